@@ -1,0 +1,43 @@
+# rt_add_tree(NAME DIR [PRECISION float|double])
+#
+# A tree is the files a student edits: DIR/intersect.cpp and DIR/trace.cpp. This makes
+#   rt_tree_NAME     a static library of the tree, linked against the framework of that precision
+#   rt-render-NAME   the render command for that tree (framework/apps/render.cpp)
+# Only the tree's own two files are compiled here; everything else comes prebuilt.
+function(rt_add_tree NAME DIR)
+  cmake_parse_arguments(ARG "" "PRECISION" "" ${ARGN})
+  if(NOT ARG_PRECISION)
+    if(RT_DOUBLE)
+      set(ARG_PRECISION double)
+    else()
+      set(ARG_PRECISION float)
+    endif()
+  endif()
+  foreach(f intersect.cpp trace.cpp)
+    if(NOT EXISTS ${DIR}/${f})
+      message(FATAL_ERROR "tree '${NAME}': ${DIR}/${f} is missing (a tree holds intersect.cpp and trace.cpp)")
+    endif()
+  endforeach()
+  add_library(rt_tree_${NAME} STATIC ${DIR}/intersect.cpp ${DIR}/trace.cpp)
+  target_link_libraries(rt_tree_${NAME} PUBLIC rt::framework_${ARG_PRECISION})
+  # Student code: warnings on, but an unused parameter in a stub is expected.
+  target_compile_options(rt_tree_${NAME} PRIVATE -Wall -Wextra -Wno-unused-parameter)
+  set_target_properties(rt_tree_${NAME} PROPERTIES RT_PRECISION ${ARG_PRECISION})
+
+  add_executable(rt-render-${NAME} ${RT_FRAMEWORK_SOURCE_DIR}/apps/render_entry.cpp)
+  target_link_libraries(rt-render-${NAME} PRIVATE rt::render_app_${ARG_PRECISION} rt_tree_${NAME})
+endfunction()
+
+# Writes rt-framework-targets.cmake into the build folder: a separate CMake project (cmake/tree,
+# used by ./rt render --tree PATH and by the grader) includes it to build one tree against this
+# framework without compiling the framework again.
+function(rt_export_framework)
+  get_property(targets GLOBAL PROPERTY RT_EXPORTED_TARGETS)
+  export(TARGETS ${targets} NAMESPACE rt:: FILE ${CMAKE_BINARY_DIR}/rt-framework-targets.cmake)
+  file(WRITE ${CMAKE_BINARY_DIR}/rt-framework-config.cmake
+    "set(RT_FRAMEWORK_SOURCE_DIR \"${RT_FRAMEWORK_SOURCE_DIR}\")\n"
+    "set(RT_SOURCE_DIR \"${CMAKE_SOURCE_DIR}\")\n"
+    "include(\"${CMAKE_SOURCE_DIR}/cmake/RtDependencies.cmake\")\n"
+    "include(\"${CMAKE_BINARY_DIR}/rt-framework-targets.cmake\")\n"
+    "include(\"${CMAKE_SOURCE_DIR}/cmake/RtTree.cmake\")\n")
+endfunction()

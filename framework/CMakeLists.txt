@@ -1,0 +1,46 @@
+set(RT_FRAMEWORK_SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR} CACHE INTERNAL "")
+
+# The framework in both precisions: rt::framework_float and rt::framework_double.
+function(rt_add_framework PRECISION)
+  set(lib rt_framework_${PRECISION})
+  add_library(${lib} STATIC
+    src/camera.cpp src/hit.cpp src/bvh.cpp src/schedule.cpp src/scene.cpp src/json_lines.cpp)
+  add_library(rt::framework_${PRECISION} ALIAS ${lib})
+  target_include_directories(${lib} PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+  target_link_libraries(${lib} PUBLIC glm::glm Threads::Threads
+                               PRIVATE nlohmann_json::nlohmann_json tinyobjloader::tinyobjloader)
+  rt_warnings(${lib})
+  if(PRECISION STREQUAL "double")
+    target_compile_definitions(${lib} PUBLIC RT_REAL_DOUBLE)
+  endif()
+  # GLM's experimental extensions (gtx) are used for nothing; keep its defaults otherwise.
+  set_property(TARGET ${lib} PROPERTY POSITION_INDEPENDENT_CODE ON)
+
+  # The render command, less the tree: main() and its options.
+  set(app rt_render_app_${PRECISION})
+  add_library(${app} STATIC apps/render.cpp src/progress.cpp)
+  add_library(rt::render_app_${PRECISION} ALIAS ${app})
+  target_link_libraries(${app} PUBLIC ${lib} rt_imageio CLI11::CLI11)
+  rt_warnings(${app})
+
+  set_property(GLOBAL APPEND PROPERTY RT_EXPORTED_TARGETS ${lib} ${app})
+endfunction()
+
+# Image files: the only place OpenImageIO is included.
+add_library(rt_imageio STATIC src/image_io.cpp)
+add_library(rt::imageio ALIAS rt_imageio)
+target_include_directories(rt_imageio PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+target_link_libraries(rt_imageio PUBLIC glm::glm PRIVATE PkgConfig::OpenImageIO)
+rt_warnings(rt_imageio)
+set_property(GLOBAL APPEND PROPERTY RT_EXPORTED_TARGETS rt_imageio)
+
+rt_add_framework(float)
+rt_add_framework(double)
+
+# Generates starter/ from solution/ (./rt starter) and checks that they agree.
+add_executable(rt-make-starter apps/make_starter.cpp)
+rt_warnings(rt-make-starter)
+
+if(RT_BUILD_PREVIEW AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/apps/preview/CMakeLists.txt)
+  add_subdirectory(apps/preview)
+endif()

@@ -1,0 +1,143 @@
+// rt-make-starter: generates the starter tree from the annotated solution tree.
+//
+//   rt-make-starter SOLUTION_DIR STARTER_DIR           write STARTER_DIR/<file> for every tree file
+//   rt-make-starter SOLUTION_DIR STARTER_DIR --check   exit 1 (and say where) if STARTER_DIR differs
+//
+// In a solution file:
+//   // BEGIN SOLUTION ... // END SOLUTION   the lines between (and the markers) are left out
+//   // STUB: text                           appears in the starter as `text`, at the marker's indent
+// A region that is unclosed, nested, or holds a STUB line is an error naming the file and line.
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+const char* const kTreeFiles[] = {"intersect.cpp", "trace.cpp"};
+
+struct MarkerError {
+    std::string message;
+};
+
+std::string trimmedStart(const std::string& line) { return line.substr(std::min(line.size(), line.find_first_not_of(" \t"))); }
+
+std::string generate(const std::string& text, const std::string& name)
+{
+    std::istringstream in(text);
+    std::ostringstream out;
+    std::string line;
+    int number = 0, openedAt = 0;
+    while (std::getline(in, line)) {
+        ++number;
+        const std::string body = trimmedStart(line);
+        const std::string indent = line.substr(0, line.size() - body.size());
+        const auto where = [&] { return name + ":" + std::to_string(number) + ": "; };
+        if (body.rfind("// BEGIN SOLUTION", 0) == 0) {
+            if (openedAt) throw MarkerError{where() + "BEGIN SOLUTION inside the region opened at line " + std::to_string(openedAt)};
+            openedAt = number;
+            continue;
+        }
+        if (body.rfind("// END SOLUTION", 0) == 0) {
+            if (!openedAt) throw MarkerError{where() + "END SOLUTION without a BEGIN SOLUTION"};
+            openedAt = 0;
+            continue;
+        }
+        if (body.rfind("// STUB:", 0) == 0) {
+            if (openedAt) throw MarkerError{where() + "a STUB line inside the solution region opened at line " + std::to_string(openedAt)};
+            std::string stub = body.substr(8);
+            if (!stub.empty() && stub[0] == ' ') stub.erase(0, 1);
+            out << indent << stub << '\n';
+            continue;
+        }
+        if (!openedAt) out << line << '\n';
+    }
+    if (openedAt) throw MarkerError{name + ":" + std::to_string(openedAt) + ": BEGIN SOLUTION is never closed"};
+    return out.str();
+}
+
+bool readFile(const fs::path& path, std::string& text)
+{
+    std::ifstream in(path, std::ios::binary);
+    if (!in) return false;
+    std::ostringstream s;
+    s << in.rdbuf();
+    text = s.str();
+    return true;
+}
+
+int firstDifferentLine(const std::string& a, const std::string& b)
+{
+    std::istringstream ia(a), ib(b);
+    std::string la, lb;
+    for (int n = 1;; ++n) {
+        const bool ga = bool(std::getline(ia, la)), gb = bool(std::getline(ib, lb));
+        if (!ga && !gb) return 0;
+        if (ga != gb || la != lb) return n;
+    }
+}
+
+}  // namespace
+
+int main(int argc, char** argv)
+{
+    if (argc < 3 || argc > 4 || (argc == 4 && std::string(argv[3]) != "--check")) {
+        std::cerr << "usage: rt-make-starter SOLUTION_DIR STARTER_DIR [--check]\n";
+        return 2;
+    }
+    const fs::path solution = argv[1], starter = argv[2];
+    const bool check = argc == 4;
+    int stale = 0;
+    for (const char* file : kTreeFiles) {
+        std::string text;
+        if (!readFile(solution / file, text)) {
+            std::cerr << "error: cannot read " << (solution / file).string() << '\n';
+            return 2;
+        }
+        std::string generated;
+        try {
+            generated = generate(text, (solution / file).string());
+        } catch (const MarkerError& e) {
+            std::cerr << "error: " << e.message << '\n';
+            return 2;
+        }
+        const fs::path target = starter / file;
+        std::string current;
+        const bool exists = readFile(target, current);
+        if (check) {
+            if (!exists) {
+                std::cerr << target.string() << ": missing; run ./rt starter\n";
+                ++stale;
+            } else if (current != generated) {
+                std::cerr << target.string() << ":" << firstDifferentLine(current, generated)
+                          << ": differs from what " << (solution / file).string() << " generates; run ./rt starter\n";
+                ++stale;
+            }
+            continue;
+        }
+        if (exists && current == generated) continue;
+        std::error_code ec;
+        fs::create_directories(starter, ec);
+        const fs::path temp = target.string() + ".tmp";
+        {
+            std::ofstream out(temp, std::ios::binary);
+            out << generated;
+            if (!out) {
+                std::cerr << "error: cannot write " << temp.string() << '\n';
+                return 2;
+            }
+        }
+        fs::rename(temp, target, ec);
+        if (ec) {
+            std::cerr << "error: cannot write " << target.string() << ": " << ec.message() << '\n';
+            return 2;
+        }
+        std::cout << "wrote " << target.string() << '\n';
+    }
+    if (check && stale == 0) std::cout << "starter/ is in sync with solution/\n";
+    return stale == 0 ? 0 : 1;
+}
