@@ -1,0 +1,185 @@
+#include "mistakes.hpp"
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+namespace fs = std::filesystem;
+
+namespace rt::grading {
+namespace {
+
+std::string readFile(const fs::path& path)
+{
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw MistakeError(path.string() + ": cannot be read");
+    std::ostringstream text;
+    text << in.rdbuf();
+    return text.str();
+}
+
+// Written beside and then renamed, so that a failure leaves no half-written tree file behind.
+void writeFile(const fs::path& path, const std::string& text)
+{
+    const fs::path tmp = path.string() + ".tmp";
+    {
+        std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+        if (!out) throw MistakeError(path.string() + ": cannot be written");
+        out << text;
+        if (!out.flush()) throw MistakeError(path.string() + ": writing failed");
+    }
+    fs::rename(tmp, path);
+}
+
+std::string stringField(const nlohmann::json& j, const char* key, const fs::path& file)
+{
+    if (!j.contains(key) || !j[key].is_string() || j[key].get<std::string>().empty())
+        throw MistakeError(file.string() + ": expected a non-empty string \"" + key + "\"");
+    return j[key].get<std::string>();
+}
+
+std::vector<std::string> stringList(const nlohmann::json& j, const char* key, const fs::path& file, bool required)
+{
+    std::vector<std::string> out;
+    if (!j.contains(key)) {
+        if (required) throw MistakeError(file.string() + ": expected a list of strings \"" + key + "\"");
+        return out;
+    }
+    if (!j[key].is_array()) throw MistakeError(file.string() + ": \"" + key + "\" must be a list of strings");
+    for (const auto& e : j[key]) {
+        if (!e.is_string()) throw MistakeError(file.string() + ": \"" + key + "\" must be a list of strings");
+        out.push_back(e.get<std::string>());
+    }
+    return out;
+}
+
+std::vector<Replacement> parseReplacements(const nlohmann::json& j, const fs::path& file)
+{
+    if (!j.is_object() || !j.contains("replacements") || !j["replacements"].is_array() || j["replacements"].empty())
+        throw MistakeError(file.string() + ": expected a non-empty list \"replacements\" of {\"from\", \"to\"}");
+    std::vector<Replacement> out;
+    int index = 0;
+    for (const auto& r : j["replacements"]) {
+        const std::string where = file.string() + ": replacements[" + std::to_string(index++) + "]";
+        if (!r.is_object() || !r.contains("from") || !r["from"].is_string() || !r.contains("to") || !r["to"].is_string())
+            throw MistakeError(where + ": expected {\"from\": string, \"to\": string}");
+        if (r["from"].get<std::string>().empty()) throw MistakeError(where + ": \"from\" must not be empty");
+        out.push_back({r["from"].get<std::string>(), r["to"].get<std::string>()});
+    }
+    return out;
+}
+
+Mistake parseMistake(const fs::path& file)
+{
+    nlohmann::json j;
+    try {
+        j = nlohmann::json::parse(readFile(file));
+    } catch (const nlohmann::json::parse_error& e) {
+        throw MistakeError(file.string() + ": not valid JSON (" + e.what() + ")");
+    }
+    if (!j.is_object()) throw MistakeError(file.string() + ": expected a JSON object");
+
+    Mistake m;
+    m.id = file.stem().string();
+    m.title = stringField(j, "title", file);
+    m.explanation = stringField(j, "explanation", file);
+    m.groups = stringList(j, "groups", file, true);
+    if (m.groups.empty()) throw MistakeError(file.string() + ": \"groups\" must name at least one group");
+    for (const auto& g : m.groups)
+        if (g != "sphere" && g != "triangle")
+            throw MistakeError(file.string() + ": group \"" + g + "\" is not one of \"sphere\", \"triangle\"");
+    m.scenes = stringList(j, "scenes", file, false);
+
+    m.replacements = parseReplacements(j, file);
+    return m;
+}
+
+std::size_t countOccurrences(const std::string& text, const std::string& what)
+{
+    std::size_t n = 0;
+    for (std::size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
+    return n;
+}
+
+}  // namespace
+
+std::vector<Mistake> loadMistakes(const std::string& mistakesDir)
+{
+    std::error_code ec;
+    if (!fs::is_directory(mistakesDir, ec))
+        throw MistakeError(mistakesDir + ": not a folder (expected the mistakes catalogue, grader/mistakes/)");
+    std::vector<fs::path> files;
+    for (const auto& entry : fs::directory_iterator(mistakesDir))
+        if (entry.is_regular_file() && entry.path().extension() == ".json") files.push_back(entry.path());
+    std::sort(files.begin(), files.end());
+    if (files.empty()) throw MistakeError(mistakesDir + ": holds no <id>.json mistake");
+
+    std::vector<Mistake> mistakes;
+    for (const auto& f : files) mistakes.push_back(parseMistake(f));
+    return mistakes;
+}
+
+std::string applyMistake(const Mistake& mistake, const std::string& mistakesDir, const std::string& solutionIntersect)
+{
+    const std::string file = (fs::path(mistakesDir) / (mistake.id + ".json")).string();
+    std::string text = solutionIntersect;
+    for (std::size_t i = 0; i < mistake.replacements.size(); ++i) {
+        const Replacement& r = mistake.replacements[i];
+        const std::size_t n = countOccurrences(text, r.from);
+        if (n != 1)
+            throw MistakeError(file + ": replacements[" + std::to_string(i) + "].from must occur exactly once in "
+                               "solution/intersect.cpp, but occurs " + std::to_string(n) +
+                               " times (has the solution changed?): \"" + r.from + "\"");
+        text.replace(text.find(r.from), r.from.size(), r.to);
+    }
+    return text;
+}
+
+void writeMistakeTree(const Mistake& mistake, const std::string& mistakesDir, const std::string& solutionDir,
+                      const std::string& outDir)
+{
+    const fs::path solution(solutionDir);
+    const std::string intersect = applyMistake(mistake, mistakesDir, readFile(solution / "intersect.cpp"));
+    const std::string trace = readFile(solution / "trace.cpp");
+    fs::create_directories(outDir);
+    writeFile(fs::path(outDir) / "intersect.cpp",
+              "// Catalogued mistake '" + mistake.id + "' (" + mistake.title + "), written by the grader from\n"
+              "// solution/intersect.cpp and grader/mistakes/" + mistake.id + ".json.\n" + intersect);
+    writeFile(fs::path(outDir) / "trace.cpp", trace);
+}
+
+void writePartialTree(const std::string& srcDir, const std::string& solutionDir, const std::string& outDir)
+{
+    const fs::path src(srcDir);
+    const fs::path solution(solutionDir);
+    std::string intersect;
+    if (fs::is_regular_file(src / "intersect.cpp")) {
+        intersect = readFile(src / "intersect.cpp");
+    } else if (fs::is_regular_file(src / "patch.json")) {
+        // A patch is a mistake without a story: replacements on the solution's intersect.cpp.
+        const fs::path file = src / "patch.json";
+        nlohmann::json j;
+        try {
+            j = nlohmann::json::parse(readFile(file));
+        } catch (const nlohmann::json::parse_error& e) {
+            throw MistakeError(file.string() + ": not valid JSON (" + e.what() + ")");
+        }
+        Mistake patch;
+        patch.id = "patch";
+        patch.replacements = parseReplacements(j, file);
+        intersect = applyMistake(patch, srcDir, readFile(solution / "intersect.cpp"));
+    } else {
+        throw MistakeError(srcDir + ": expected intersect.cpp or patch.json in it (a partial tree holds intersect.cpp, "
+                           "or patch.json with replacements on the solution's, and trace.cpp when it is not the solution's)");
+    }
+    const std::string trace = readFile(fs::is_regular_file(src / "trace.cpp") ? src / "trace.cpp" : solution / "trace.cpp");
+    fs::create_directories(outDir);
+    writeFile(fs::path(outDir) / "intersect.cpp", intersect);
+    writeFile(fs::path(outDir) / "trace.cpp", trace);
+}
+
+}  // namespace rt::grading

@@ -1,0 +1,143 @@
+// The catalogue's loader and materialiser: a broken catalogue must fail loudly, naming the file
+// and what was expected, and a mistake must be exactly the solution with its replacements.
+#include <filesystem>
+#include <cstdint>
+#include <fstream>
+#include <functional>
+#include <string>
+
+#include <unistd.h>
+
+#include <catch2/catch.hpp>
+
+#include "mistakes.hpp"
+
+namespace fs = std::filesystem;
+using namespace rt::grading;
+
+namespace {
+
+struct TempDir {
+    fs::path path;
+    TempDir()
+    {
+        path = fs::temp_directory_path() / ("rt-mistakes-test-" + std::to_string(::getpid()) + "-" +
+                                            std::to_string(reinterpret_cast<std::uintptr_t>(this)));
+        fs::remove_all(path);
+        fs::create_directories(path);
+    }
+    ~TempDir() { fs::remove_all(path); }
+    void write(const std::string& name, const std::string& text) const
+    {
+        fs::create_directories((path / name).parent_path());
+        std::ofstream(path / name) << text;
+    }
+};
+
+std::string readText(const fs::path& p)
+{
+    std::ifstream in(p);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+std::string errorOf(const std::function<void()>& f)
+{
+    try {
+        f();
+    } catch (const MistakeError& e) {
+        return e.what();
+    }
+    return "(no error)";
+}
+
+const char* kSolution = "real B = real(2) * dot;\nreturn std::min(t1, t2);\n";
+
+}  // namespace
+
+TEST_CASE("loadMistakes: reads every mistake of a folder, sorted by id", "[mistakes]")
+{
+    TempDir dir;
+    dir.write("b.json", R"({"title": "B", "explanation": "why", "groups": ["sphere"],
+                           "replacements": [{"from": "min", "to": "max"}], "scenes": ["one_sphere"]})");
+    dir.write("a.json", R"({"title": "A", "explanation": "why", "groups": ["triangle"],
+                           "replacements": [{"from": "x", "to": "y"}]})");
+    dir.write("README.txt", "not a mistake");
+    const auto mistakes = loadMistakes(dir.path.string());
+    REQUIRE(mistakes.size() == 2);
+    CHECK(mistakes[0].id == "a");
+    CHECK(mistakes[0].scenes.empty());
+    CHECK(mistakes[1].id == "b");
+    CHECK(mistakes[1].groups == std::vector<std::string>{"sphere"});
+    CHECK(mistakes[1].scenes == std::vector<std::string>{"one_sphere"});
+}
+
+TEST_CASE("loadMistakes: a broken mistake names its file and what was expected", "[mistakes]")
+{
+    TempDir dir;
+    SECTION("bad JSON")
+    {
+        dir.write("broken.json", "{\"title\": ");
+        CHECK_THAT(errorOf([&] { loadMistakes(dir.path.string()); }), Catch::Contains("broken.json: not valid JSON"));
+    }
+    SECTION("missing title")
+    {
+        dir.write("untitled.json", R"({"explanation": "e", "groups": ["sphere"], "replacements": [{"from": "a", "to": "b"}]})");
+        CHECK_THAT(errorOf([&] { loadMistakes(dir.path.string()); }),
+                   Catch::Contains("untitled.json: expected a non-empty string \"title\""));
+    }
+    SECTION("unknown group")
+    {
+        dir.write("g.json", R"({"title": "t", "explanation": "e", "groups": ["cube"], "replacements": [{"from": "a", "to": "b"}]})");
+        CHECK_THAT(errorOf([&] { loadMistakes(dir.path.string()); }), Catch::Contains("g.json: group \"cube\""));
+    }
+    SECTION("replacement without to")
+    {
+        dir.write("r.json", R"({"title": "t", "explanation": "e", "groups": ["sphere"], "replacements": [{"from": "a"}]})");
+        CHECK_THAT(errorOf([&] { loadMistakes(dir.path.string()); }),
+                   Catch::Contains("r.json: replacements[0]: expected {\"from\": string, \"to\": string}"));
+    }
+    SECTION("no folder")
+    {
+        CHECK_THAT(errorOf([&] { loadMistakes((dir.path / "nowhere").string()); }), Catch::Contains("nowhere: not a folder"));
+    }
+}
+
+TEST_CASE("applyMistake: each from must occur exactly once in the solution", "[mistakes]")
+{
+    Mistake m{"twice", "t", "e", {"sphere"}, {{"real", "float"}}, {}};
+    CHECK_THAT(errorOf([&] { applyMistake(m, "cat", kSolution); }),
+               Catch::Contains("cat/twice.json: replacements[0].from must occur exactly once") &&
+                   Catch::Contains("occurs 2 times"));
+    m.replacements = {{"std::max", "std::min"}};
+    CHECK_THAT(errorOf([&] { applyMistake(m, "cat", kSolution); }), Catch::Contains("occurs 0 times"));
+    m.replacements = {{"std::min", "std::max"}, {"real(2) * ", ""}};
+    CHECK(applyMistake(m, "cat", kSolution) == "real B = dot;\nreturn std::max(t1, t2);\n");
+}
+
+TEST_CASE("writeMistakeTree: the solution's files with the mistake applied", "[mistakes]")
+{
+    TempDir dir;
+    dir.write("solution/intersect.cpp", kSolution);
+    dir.write("solution/trace.cpp", "// trace\n");
+    const Mistake m{"farther", "the farther root", "e", {"sphere"}, {{"std::min", "std::max"}}, {}};
+    writeMistakeTree(m, (dir.path / "cat").string(), (dir.path / "solution").string(), (dir.path / "out").string());
+    const std::string intersect = readText(dir.path / "out/intersect.cpp");
+    CHECK_THAT(intersect, Catch::Contains("return std::max(t1, t2);") && !Catch::Contains("std::min"));
+    CHECK(readText(dir.path / "out/trace.cpp") == "// trace\n");
+    CHECK_FALSE(fs::exists(dir.path / "out/intersect.cpp.tmp"));
+}
+
+TEST_CASE("writePartialTree: trace.cpp comes from the solution unless the tree has its own", "[mistakes]")
+{
+    TempDir dir;
+    dir.write("solution/trace.cpp", "// solution trace\n");
+    dir.write("partial/intersect.cpp", "// mine\n");
+    writePartialTree((dir.path / "partial").string(), (dir.path / "solution").string(), (dir.path / "a").string());
+    CHECK(readText(dir.path / "a/intersect.cpp") == "// mine\n");
+    CHECK(readText(dir.path / "a/trace.cpp") == "// solution trace\n");
+    dir.write("partial/trace.cpp", "// my trace\n");
+    writePartialTree((dir.path / "partial").string(), (dir.path / "solution").string(), (dir.path / "b").string());
+    CHECK(readText(dir.path / "b/trace.cpp") == "// my trace\n");
+    CHECK_THAT(errorOf([&] { writePartialTree((dir.path / "solution").string(), "x", (dir.path / "c").string()); }),
+               Catch::Contains("expected intersect.cpp or patch.json in it"));
+}
