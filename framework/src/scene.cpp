@@ -239,6 +239,11 @@ Scene parseScene(const std::string& text, const std::string& path)
         std::string what = e.what();
         if (const auto at = what.find("syntax error"); at != std::string::npos) what = what.substr(at);
         throw SceneError(path + ":" + std::to_string(line) + ":" + std::to_string(column) + ": not valid JSON: " + what);
+    } catch (const json::exception& e) {
+        // A number beyond double's range: nlohmann names the token but not where it is.
+        std::string what = e.what();
+        if (const auto at = what.find("] "); at != std::string::npos) what = what.substr(at + 2);
+        throw SceneError(path + ": not a usable number: " + what);
     }
     const Reader r(text, path);
     r.object(doc, "", {"description", "image", "camera", "light", "background", "spheres", "triangles", "meshes"});

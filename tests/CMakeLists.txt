@@ -1,0 +1,29 @@
+# The project's own tests: the framework, the trees, the reference images.
+find_package(Catch2 2 CONFIG REQUIRED)
+include(Catch)
+
+# Framework tests that need a working tree use the solution; a handout has none and skips them.
+if(RT_HAVE_SOLUTION)
+  add_executable(rt-framework-tests
+    test_scene_loader.cpp test_bvh.cpp test_camera.cpp test_schedule.cpp test_image_io.cpp test_references.cpp)
+  target_link_libraries(rt-framework-tests PRIVATE rt_tree_solution rt::imageio Catch2::Catch2WithMain)
+  target_compile_definitions(rt-framework-tests PRIVATE RT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+  catch_discover_tests(rt-framework-tests PROPERTIES LABELS "framework")
+
+  add_test(NAME "starter is in sync with solution"
+           COMMAND rt-make-starter ${CMAKE_SOURCE_DIR}/solution ${CMAKE_SOURCE_DIR}/starter --check)
+  set_tests_properties("starter is in sync with solution" PROPERTIES LABELS "framework")
+endif()
+
+# The starter as handed out: it builds, and renders every scene as background without crashing.
+add_executable(rt-starter-tests test_starter.cpp)
+target_link_libraries(rt-starter-tests PRIVATE rt_tree_starter Catch2::Catch2WithMain)
+target_compile_definitions(rt-starter-tests PRIVATE RT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+catch_discover_tests(rt-starter-tests PROPERTIES LABELS "framework")
+
+if(RT_BUILD_PREVIEW AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/preview/CMakeLists.txt)
+  add_subdirectory(preview)
+endif()
+if(RT_BUILD_GRADER AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/grader/CMakeLists.txt)
+  add_subdirectory(grader)
+endif()
