@@ -26,6 +26,22 @@ function(rt_add_tree NAME DIR)
 
   add_executable(rt-render-${NAME} ${RT_FRAMEWORK_SOURCE_DIR}/apps/render_entry.cpp)
   target_link_libraries(rt-render-${NAME} PRIVATE rt::render_app_${ARG_PRECISION} rt_tree_${NAME})
+
+  # --- The preview's plug-in of this tree (framework/apps/preview/tree_module.h) ---
+  # rt_module_NAME: the same two files built into rt-tree-NAME.so, exporting only rtTreeModule(),
+  # so that the preview can hold a student's tree and the solution in one process and load a
+  # rebuilt tree again. Not part of `all`: only what asks for it (the preview) builds it.
+  set(module_shim ${RT_FRAMEWORK_SOURCE_DIR}/apps/preview/tree_module.cpp)
+  if(EXISTS ${module_shim})
+    add_library(rt_module_${NAME} MODULE EXCLUDE_FROM_ALL ${module_shim} ${DIR}/intersect.cpp ${DIR}/trace.cpp)
+    target_include_directories(rt_module_${NAME} PRIVATE ${RT_FRAMEWORK_SOURCE_DIR}/apps/preview)
+    target_link_libraries(rt_module_${NAME} PRIVATE rt::framework_${ARG_PRECISION})
+    target_compile_options(rt_module_${NAME} PRIVATE -Wall -Wextra -Wno-unused-parameter)
+    # The framework inside is a static library: keep its symbols out of the module's exports too.
+    target_link_options(rt_module_${NAME} PRIVATE -Wl,--exclude-libs,ALL)
+    set_target_properties(rt_module_${NAME} PROPERTIES PREFIX "" OUTPUT_NAME rt-tree-${NAME}
+      LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR} CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+  endif()
 endfunction()
 
 # Writes rt-framework-targets.cmake into the build folder: a separate CMake project (cmake/tree,
