@@ -6,6 +6,7 @@ function(rt_add_framework PRECISION)
   add_library(${lib} STATIC
     src/camera.cpp src/hit.cpp src/bvh.cpp src/schedule.cpp src/scene.cpp src/json_lines.cpp)
   add_library(rt::framework_${PRECISION} ALIAS ${lib})
+  set_target_properties(${lib} PROPERTIES EXPORT_NAME framework_${PRECISION})
   target_include_directories(${lib} PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
   target_link_libraries(${lib} PUBLIC glm::glm Threads::Threads
                                PRIVATE nlohmann_json::nlohmann_json tinyobjloader::tinyobjloader)
@@ -20,6 +21,7 @@ function(rt_add_framework PRECISION)
   set(app rt_render_app_${PRECISION})
   add_library(${app} STATIC apps/render.cpp src/progress.cpp)
   add_library(rt::render_app_${PRECISION} ALIAS ${app})
+  set_target_properties(${app} PROPERTIES EXPORT_NAME render_app_${PRECISION})
   target_link_libraries(${app} PUBLIC ${lib} rt_imageio CLI11::CLI11)
   rt_warnings(${app})
 
@@ -29,6 +31,7 @@ endfunction()
 # Image files: the only place OpenImageIO is included.
 add_library(rt_imageio STATIC src/image_io.cpp)
 add_library(rt::imageio ALIAS rt_imageio)
+set_target_properties(rt_imageio PROPERTIES EXPORT_NAME imageio)
 target_include_directories(rt_imageio PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(rt_imageio PUBLIC glm::glm PRIVATE PkgConfig::OpenImageIO)
 rt_warnings(rt_imageio)
