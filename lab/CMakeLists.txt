@@ -1,0 +1,22 @@
+# The speed-versus-accuracy lab: the intersection variants (header only, templated on the
+# scalar type), the bench that measures them (rt-bench, run by ./rt bench) and their tests.
+find_package(embree 3 CONFIG REQUIRED)
+
+# The variants and the stability sweeps, for the bench and the tests.
+add_library(rt_lab INTERFACE)
+add_library(rt::lab ALIAS rt_lab)
+target_include_directories(rt_lab INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(rt_lab INTERFACE rt::framework_float)
+
+add_executable(rt-bench bench.cpp scene_trace.cpp embree_scene.cpp ${RT_FRAMEWORK_SOURCE_DIR}/src/progress.cpp)
+target_link_libraries(rt-bench PRIVATE rt::lab embree CLI11::CLI11)
+target_compile_definitions(rt-bench PRIVATE
+  RT_LAB_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
+  RT_LAB_SCENES_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../scenes")
+rt_warnings(rt-bench)
+# ./rt bench runs the binary from the top of the build folder.
+set_target_properties(rt-bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
+if(RT_BUILD_TESTS)
+  add_subdirectory(tests)
+endif()

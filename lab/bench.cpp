@@ -1,0 +1,730 @@
+// rt-bench: speed versus accuracy of the intersection variants (./rt bench [--quick] [--out DIR]).
+//
+// 1. Random rays: wrong hit/miss decisions and the error in t against the long-double oracle,
+//    and nanoseconds per test, for every variant in float and double.
+// 2. The stability map: the largest magnitude of each sweep at which a variant still meets the
+//    tolerance of stability.hpp, and the special inputs that must never hit.
+// 3. Cracks and double hits at shared edges, by offset from the origin.
+// 4. The fixed scenes: mismatched pixels against the oracle's render, Mrays/s with the framework's
+//    BVH and brute force, one thread and all, and Embree 3 on the same rays, in the same run.
+// Tables go to stdout, progress to stderr, CSV files and PNG plots to the output folder.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <iostream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "embree_scene.hpp"
+#include "rt/progress.hpp"
+#include "rt/scene.hpp"
+#include "rt/schedule.hpp"
+#include "scene_trace.hpp"
+#include "stability.hpp"
+
+namespace fs = std::filesystem;
+using namespace rt;
+using namespace rt::lab;
+
+namespace {
+
+struct Options {
+    bool quick = false;
+    std::string out;
+    std::string scenes;
+    int threads = 0;
+    // Sizes; --quick divides them so that the whole run fits in CI's minute.
+    int randomRays = 400000;
+    int sweepRays = 2000;
+    int edgeRays = 20000;
+    double timingSeconds = 0.25;
+    int sceneSide = 0;  // 0: the scene's own size
+    long bruteForceBudget = 40'000'000;  // ray-triangle tests per brute-force timing pass
+};
+
+using Clock = std::chrono::steady_clock;
+double secondsSince(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+template <class T, class F>
+auto withSphereFn(SphereVariant v, F&& f)
+{
+    if (v == SphereVariant::Slides) return f([](const RayT<T>& r, const SphereT<T>& s) { return sphereSlides(r, s); });
+    return f([](const RayT<T>& r, const SphereT<T>& s) { return sphereStable(r, s); });
+}
+
+template <class T, class F>
+auto withTriangleFn(TriangleVariant v, F&& f)
+{
+    switch (v) {
+    case TriangleVariant::AreaSum: return f([](const RayT<T>& r, const TriangleT<T>& t) { return triangleAreaSum(r, t); });
+    case TriangleVariant::Edge: return f([](const RayT<T>& r, const TriangleT<T>& t) { return triangleEdge(r, t); });
+    case TriangleVariant::Moller: return f([](const RayT<T>& r, const TriangleT<T>& t) { return triangleMoller(r, t); });
+    case TriangleVariant::Watertight: break;
+    }
+    return f([](const RayT<T>& r, const TriangleT<T>& t) { return triangleWatertight(r, t); });
+}
+
+// Repeats `pass` (which does `work` units) until `seconds` have gone by, three times, and keeps
+// the fastest: seconds per unit.
+double bestSecondsPerUnit(const std::function<void()>& pass, double work, double seconds)
+{
+    pass();  // warm the caches
+    double best = 1e300;
+    for (int rep = 0; rep < 3; ++rep) {
+        const auto t0 = Clock::now();
+        long n = 0;
+        do { pass(); ++n; } while (secondsSince(t0) < seconds / 3);
+        best = std::min(best, secondsSince(t0) / (double(n) * work));
+    }
+    return best;
+}
+
+std::string fmt(double v, const char* f = "%.3g")
+{
+    char buf[64];
+    std::snprintf(buf, sizeof buf, f, v);
+    return buf;
+}
+
+// ---------------------------------------------------------------------------------------------
+// 1. Random rays
+
+struct AccuracyRow {
+    std::string shape, variant, precision;
+    long rays = 0, wrong = 0;
+    double medianRel = 0, p99Rel = 0, maxRel = 0, nsPerTest = 0;
+};
+
+struct ErrorStats {
+    long wrong = 0;
+    std::vector<double> rel;
+    void add(const std::optional<long double>& got, const std::optional<long double>& truth)
+    {
+        if (got.has_value() != truth.has_value()) { ++wrong; return; }
+        if (!got) return;
+        const long double scale = std::max(std::abs(*truth), std::numeric_limits<long double>::min());
+        rel.push_back(double(std::abs(*got - *truth) / scale));
+    }
+    void finish(AccuracyRow& row)
+    {
+        row.wrong = wrong;
+        if (rel.empty()) return;
+        std::sort(rel.begin(), rel.end());
+        row.medianRel = rel[rel.size() / 2];
+        row.p99Rel = rel[std::min(rel.size() - 1, rel.size() * 99 / 100)];
+        row.maxRel = rel.back();
+    }
+};
+
+// Random spheres and rays at moderate scale, some rays near the silhouette. Rounded to float
+// once, so that every precision gets exactly the same inputs.
+void randomSpheres(int n, std::vector<RayT<float>>& rays, std::vector<SphereT<float>>& spheres)
+{
+    Rng rng(1);
+    for (int i = 0; i < n; ++i) {
+        const SphereT<LD> s{{rng.uniform(-2, 2), rng.uniform(-2, 2), rng.uniform(-2, 2)}, rng.uniform(LD(0.2), 1)};
+        const Vec3<LD> eye = s.center + rng.uniform(3, 10) * rng.unitVector();
+        const Vec3<LD> axis = normalized(s.center - eye);
+        const Vec3<LD> target = s.center + (rng.uniform(0, LD(1.5)) * s.radius) * rng.perpendicular(axis);
+        rays.push_back(to<float>(rayThrough(eye, target)));
+        spheres.push_back(to<float>(s));
+    }
+}
+
+void randomTriangles(int n, std::vector<RayT<float>>& rays, std::vector<TriangleT<float>>& triangles)
+{
+    Rng rng(2);
+    for (int i = 0; i < n; ++i) {
+        TriangleT<LD> t;
+        for (auto& p : t.p) p = {rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1)};
+        const Vec3<LD> centroid = LD(1) / 3 * (t.p[0] + t.p[1] + t.p[2]);
+        const Vec3<LD> eye = centroid + rng.uniform(2, 5) * rng.unitVector();
+        const LD l0 = rng.uniform(LD(-0.25), LD(1.25)), l1 = rng.uniform(LD(-0.25), LD(1.25));
+        const Vec3<LD> target = l0 * t.p[0] + l1 * t.p[1] + (1 - l0 - l1) * t.p[2];
+        rays.push_back(to<float>(rayThrough(eye, target)));
+        triangles.push_back(to<float>(t));
+    }
+}
+
+template <class T, class Shape, class Fn>
+AccuracyRow measure(const char* shape, const char* variant, const std::vector<RayT<float>>& rays,
+                    const std::vector<Shape>& shapes, Fn fn, const Options& opt)
+{
+    using ShapeT = std::conditional_t<std::is_same_v<Shape, SphereT<float>>, SphereT<T>, TriangleT<T>>;
+    std::vector<RayT<T>> raysT;
+    std::vector<ShapeT> shapesT;
+    for (std::size_t i = 0; i < rays.size(); ++i) {
+        raysT.push_back(to<T>(rays[i]));
+        shapesT.push_back(to<T>(shapes[i]));
+    }
+    AccuracyRow row{shape, variant, precisionName<T>()};
+    row.rays = long(rays.size());
+    ErrorStats stats;
+    for (std::size_t i = 0; i < rays.size(); ++i) {
+        const std::optional<T> got = fn(raysT[i], shapesT[i]);
+        std::optional<long double> truth;
+        if constexpr (std::is_same_v<Shape, SphereT<float>>) truth = sphereOracle(rays[i], shapes[i]);
+        else truth = triangleOracle(rays[i], shapes[i]);
+        stats.add(got ? std::optional<long double>(*got) : std::nullopt, truth);
+    }
+    stats.finish(row);
+
+    // The timing loop: the same pairs, the answers summed so that the compiler keeps the work.
+    // 2048 pairs (about 120 KB), so that they stay in the cache and the timing is of the arithmetic.
+    const std::size_t n = std::min<std::size_t>(raysT.size(), 2048);
+    volatile T sink = 0;
+    const double s = bestSecondsPerUnit(
+        [&] {
+            T acc = 0;
+            for (std::size_t i = 0; i < n; ++i) {
+                const std::optional<T> t = fn(raysT[i], shapesT[i]);
+                acc += t ? *t : T(1);
+            }
+            sink = sink + acc;
+        },
+        double(n), opt.timingSeconds);
+    row.nsPerTest = s * 1e9;
+    return row;
+}
+
+std::vector<AccuracyRow> randomRays(const Options& opt)
+{
+    std::vector<RayT<float>> sphereRays, triangleRays;
+    std::vector<SphereT<float>> spheres;
+    std::vector<TriangleT<float>> triangles;
+    randomSpheres(opt.randomRays, sphereRays, spheres);
+    randomTriangles(opt.randomRays, triangleRays, triangles);
+
+    std::vector<AccuracyRow> rows;
+    Progress progress("random rays", 12);
+    for (SphereVariant v : kSphereVariants) {
+        rows.push_back(withSphereFn<float>(v, [&](auto fn) { return measure<float>("sphere", name(v), sphereRays, spheres, fn, opt); }));
+        progress.advance();
+        rows.push_back(withSphereFn<double>(v, [&](auto fn) { return measure<double>("sphere", name(v), sphereRays, spheres, fn, opt); }));
+        progress.advance();
+    }
+    for (TriangleVariant v : kTriangleVariants) {
+        rows.push_back(withTriangleFn<float>(v, [&](auto fn) { return measure<float>("triangle", name(v), triangleRays, triangles, fn, opt); }));
+        progress.advance();
+        rows.push_back(withTriangleFn<double>(v, [&](auto fn) { return measure<double>("triangle", name(v), triangleRays, triangles, fn, opt); }));
+        progress.advance();
+    }
+    progress.finish();
+    return rows;
+}
+
+// ---------------------------------------------------------------------------------------------
+// 2. Stability map
+
+struct StabilityRow {
+    std::string sweep, variant, precision;
+    SweepOutcome outcome;
+};
+
+std::vector<StabilityRow> stabilityMap(const Options& opt, const std::vector<SweepSpec>& specs)
+{
+    std::vector<StabilityRow> rows;
+    Progress progress("stability map", long(specs.size()));
+    for (const SweepSpec& spec : specs) {
+        if (spec.shape == SweepShape::Sphere) {
+            for (SphereVariant v : kSphereVariants) {
+                rows.push_back({spec.id, name(v), "float", runSweep<float>(spec, v, opt.sweepRays, 7)});
+                rows.push_back({spec.id, name(v), "double", runSweep<double>(spec, v, opt.sweepRays, 7)});
+            }
+        } else {
+            for (TriangleVariant v : kTriangleVariants) {
+                rows.push_back({spec.id, name(v), "float", runSweep<float>(spec, v, opt.sweepRays, 7)});
+                rows.push_back({spec.id, name(v), "double", runSweep<double>(spec, v, opt.sweepRays, 7)});
+            }
+        }
+        progress.advance();
+    }
+    progress.finish();
+    return rows;
+}
+
+struct SpecialRow {
+    std::string shape, variant, precision;
+    std::vector<std::string> failed;  // names of the special inputs that gave a hit
+};
+
+std::vector<SpecialRow> specialInputs()
+{
+    const std::vector<SpecialCase> cases = specialCases();
+    std::vector<SpecialRow> rows;
+    auto run = [&](auto variant, const char* shape, auto tag) {
+        using T = decltype(tag);
+        SpecialRow row{shape, name(variant), precisionName<T>(), {}};
+        const SweepShape want = std::string(shape) == "sphere" ? SweepShape::Sphere : SweepShape::Triangle;
+        for (const SpecialCase& c : cases)
+            if (c.shape == want && !passesSpecial<T>(variant, c)) row.failed.push_back(c.name);
+        rows.push_back(row);
+    };
+    for (SphereVariant v : kSphereVariants) { run(v, "sphere", float{}); run(v, "sphere", double{}); }
+    for (TriangleVariant v : kTriangleVariants) { run(v, "triangle", float{}); run(v, "triangle", double{}); }
+    return rows;
+}
+
+// ---------------------------------------------------------------------------------------------
+// 3. Cracks
+
+struct CrackRow {
+    double offset;
+    std::string variant, precision;
+    EdgeResult result;
+};
+
+const std::vector<double> kCrackOffsets{1, 10, 100, 1e3, 1e4, 1e5, 1e6, 1e7};
+
+std::vector<CrackRow> cracks(const Options& opt)
+{
+    std::vector<CrackRow> rows;
+    Progress progress("cracks", long(kCrackOffsets.size()));
+    for (double offset : kCrackOffsets) {
+        const std::vector<EdgeCase> cases = edgeCases(offset, opt.edgeRays, 11);
+        for (TriangleVariant v : kTriangleVariants) {
+            rows.push_back({offset, name(v), "float", evaluateEdges<float>(v, cases)});
+            rows.push_back({offset, name(v), "double", evaluateEdges<double>(v, cases)});
+        }
+        progress.advance();
+    }
+    progress.finish();
+    return rows;
+}
+
+// ---------------------------------------------------------------------------------------------
+// 4. Scenes
+
+struct Renderer {
+    std::string precision;
+    SphereVariant sphere;
+    TriangleVariant triangle;
+    std::string label() const { return precision + " " + name(sphere) + " + " + name(triangle); }
+};
+
+std::vector<Renderer> renderers()
+{
+    std::vector<Renderer> out;
+    for (const char* p : {"float", "double"}) {
+        out.push_back({p, SphereVariant::Slides, TriangleVariant::AreaSum});
+        out.push_back({p, SphereVariant::Stable, TriangleVariant::Edge});
+        out.push_back({p, SphereVariant::Stable, TriangleVariant::Moller});
+        out.push_back({p, SphereVariant::Stable, TriangleVariant::Watertight});
+    }
+    return out;
+}
+
+struct Frame {
+    std::vector<int> objects;  // per pixel, -1 for background
+    std::vector<float> t;
+    std::vector<Color> colors;
+};
+
+struct SceneRow {
+    std::string scene, renderer;
+    long pixels = 0, mismatched = 0, differentObject = 0;
+    double bvh1 = 0, bvhAll = 0, brute1 = 0, bruteAll = 0;  // Mrays/s
+    long embreeDisagree = -1;                              // pixels, -1: no Embree run
+};
+
+struct EmbreeRow {
+    std::string scene;
+    long triangles = 0;
+    double mrays1 = 0, mraysAll = 0;
+    long oracleDisagree = 0;
+};
+
+// Calls trace(i) for i in [0, count), on `threads` threads in chunks of 256.
+void forEachRay(std::size_t count, int threads, const std::function<void(std::size_t)>& trace)
+{
+    const int chunks = int((count + 255) / 256);
+    forEachBand(chunks, BandOptions{threads, 1}, [&](int begin, int end) {
+        const std::size_t last = std::min(count, std::size_t(end) * 256);
+        for (std::size_t i = std::size_t(begin) * 256; i < last; ++i) trace(i);
+    });
+}
+
+template <class T, class SphereFn, class TriangleFn>
+Frame renderFrame(const FlatScene& f, const SceneT<T>& s, SphereFn sf, TriangleFn tf, int threads)
+{
+    Frame frame;
+    const std::size_t n = f.rays.size();
+    frame.objects.resize(n);
+    frame.t.resize(n);
+    frame.colors.resize(n);
+    forEachRay(n, threads, [&](std::size_t i) {
+        const SceneHit<T> hit = closestHit(f, s, i, true, sf, tf);
+        frame.objects[i] = hit.object;
+        frame.t[i] = float(hit.t);
+        frame.colors[i] = shade(f, s, i, hit);
+    });
+    return frame;
+}
+
+// Mrays/s of the closest-hit query alone (no shading), with the BVH or brute force.
+template <class T, class SphereFn, class TriangleFn>
+double mraysPerSecond(const FlatScene& f, const SceneT<T>& s, SphereFn sf, TriangleFn tf, bool useBvh, int threads,
+                      const Options& opt)
+{
+    std::size_t stride = 1;
+    if (!useBvh) {
+        const long perRay = long(s.triangles.size() + s.spheres.size());
+        while (long(f.rays.size() / stride) * perRay > opt.bruteForceBudget && stride < f.rays.size()) stride *= 2;
+    }
+    const std::size_t count = (f.rays.size() + stride - 1) / stride;
+    std::vector<int> sink(std::size_t(std::max(1, threads)) * 64);
+    const double s1 = bestSecondsPerUnit(
+        [&] {
+            forEachRay(count, threads, [&](std::size_t i) {
+                const SceneHit<T> hit = closestHit(f, s, i * stride, useBvh, sf, tf);
+                if (hit.object == -2) sink[0]++;  // never true: keeps the query from being dropped
+            });
+        },
+        double(count), opt.timingSeconds);
+    return 1e-6 / s1;
+}
+
+template <class T>
+SceneRow runRenderer(const std::string& sceneName, const FlatScene& f, const Renderer& r, const Frame& oracle,
+                     const std::optional<std::vector<std::optional<EmbreeHit>>>& embreeHits, const Options& opt,
+                     int threads)
+{
+    const SceneT<T> s(f);
+    return withSphereFn<T>(r.sphere, [&](auto sf) {
+        return withTriangleFn<T>(r.triangle, [&](auto tf) {
+            SceneRow row{sceneName, r.label()};
+            const Frame frame = renderFrame(f, s, sf, tf, threads);
+            row.pixels = long(frame.colors.size());
+            for (std::size_t i = 0; i < frame.colors.size(); ++i) {
+                const Color d = glm::abs(frame.colors[i] - oracle.colors[i]);
+                if (std::max({d.x, d.y, d.z}) > 2.0f / 255.0f) ++row.mismatched;
+                if (frame.objects[i] != oracle.objects[i]) ++row.differentObject;
+            }
+            if (embreeHits) {
+                // Agreement on hits: the same hit/miss and the same triangle, or a t within 1e-4
+                // (a ray through a shared edge may fairly take either triangle).
+                row.embreeDisagree = 0;
+                const int first = f.spheres();
+                for (std::size_t i = 0; i < frame.objects.size(); ++i) {
+                    const auto& e = (*embreeHits)[i];
+                    const bool hit = frame.objects[i] >= 0;
+                    if (hit != e.has_value()) { ++row.embreeDisagree; continue; }
+                    if (!hit) continue;
+                    const bool same = std::uint32_t(frame.objects[i] - first) == e->primitive
+                                      || std::abs(frame.t[i] - e->t) <= 1e-4f * e->t;
+                    if (!same) ++row.embreeDisagree;
+                }
+            }
+            row.bvh1 = mraysPerSecond(f, s, sf, tf, true, 1, opt);
+            row.bvhAll = mraysPerSecond(f, s, sf, tf, true, threads, opt);
+            row.brute1 = mraysPerSecond(f, s, sf, tf, false, 1, opt);
+            row.bruteAll = mraysPerSecond(f, s, sf, tf, false, threads, opt);
+            return row;
+        });
+    });
+}
+
+void scenes(const Options& opt, std::vector<SceneRow>& rows, std::vector<EmbreeRow>& embreeRows)
+{
+    std::vector<fs::path> files;
+    for (const auto& e : fs::directory_iterator(opt.scenes))
+        if (e.path().extension() == ".json") files.push_back(e.path());
+    std::sort(files.begin(), files.end());
+    if (files.empty()) throw std::runtime_error(opt.scenes + ": no scene files (*.json) in this folder");
+    const int threads = opt.threads > 0 ? opt.threads : hardwareThreads();
+    const std::vector<Renderer> all = renderers();
+
+    Progress progress("scenes", long(files.size() * (all.size() + 1)));
+    for (const fs::path& file : files) {
+        Scene scene = loadScene(file.string());
+        if (opt.sceneSide > 0) scene.width = scene.height = opt.sceneSide;
+        const FlatScene f = flatten(scene);
+
+        // The oracle: the stable quadratic and the watertight test in long double.
+        const SceneT<long double> sLD(f);
+        const Frame oracle = renderFrame(
+            f, sLD, [](const RayT<LD>& r, const SphereT<LD>& s) { return sphereStable(r, s); },
+            [](const RayT<LD>& r, const TriangleT<LD>& t) { return triangleWatertight(r, t); }, threads);
+        progress.advance();
+
+        // Embree, where the scene is triangles only (Embree would need user geometry for spheres).
+        std::optional<std::vector<std::optional<EmbreeHit>>> embreeHits;
+        if (scene.spheres.empty() && !f.triangles.empty()) {
+            EmbreeScene embree(f.triangles);
+            std::vector<std::optional<EmbreeHit>> hits(f.rays.size());
+            forEachRay(f.rays.size(), threads, [&](std::size_t i) { hits[i] = embree.closestHit(f.rays[i]); });
+            EmbreeRow er{scene.name, long(f.triangles.size())};
+            for (std::size_t i = 0; i < hits.size(); ++i) {
+                const bool hit = oracle.objects[i] >= 0;
+                if (hit != hits[i].has_value()) ++er.oracleDisagree;
+                else if (hit && std::uint32_t(oracle.objects[i]) != hits[i]->primitive
+                         && std::abs(oracle.t[i] - hits[i]->t) > 1e-4f * hits[i]->t)
+                    ++er.oracleDisagree;
+            }
+            std::vector<int> sink(1);
+            auto timing = [&](int th) {
+                return 1e-6 / bestSecondsPerUnit(
+                                  [&] {
+                                      forEachRay(f.rays.size(), th, [&](std::size_t i) {
+                                          if (embree.closestHit(f.rays[i]).has_value() && i == std::size_t(-1)) sink[0]++;
+                                      });
+                                  },
+                                  double(f.rays.size()), opt.timingSeconds);
+            };
+            er.mrays1 = timing(1);
+            er.mraysAll = timing(threads);
+            embreeRows.push_back(er);
+            embreeHits = std::move(hits);
+        }
+
+        for (const Renderer& r : all) {
+            if (r.precision == "float") rows.push_back(runRenderer<float>(scene.name, f, r, oracle, embreeHits, opt, threads));
+            else rows.push_back(runRenderer<double>(scene.name, f, r, oracle, embreeHits, opt, threads));
+            progress.advance();
+        }
+    }
+    progress.finish();
+}
+
+// ---------------------------------------------------------------------------------------------
+// Output
+
+std::string magnitude(const SweepOutcome& o)
+{
+    if (o.holdsUpTo == 0) return "fails";
+    return (o.wholeSweep ? ">=" : "") + fmt(o.holdsUpTo, "%.3g");
+}
+
+// Writes through a temporary file and renames, so that an interrupted run leaves no half CSV.
+void writeFile(const fs::path& path, const std::string& text)
+{
+    const fs::path tmp = path.string() + ".tmp";
+    {
+        std::ofstream out(tmp);
+        if (!out) throw std::runtime_error(tmp.string() + ": cannot write");
+        out << text;
+        if (!out) throw std::runtime_error(tmp.string() + ": write failed");
+    }
+    fs::rename(tmp, path);
+}
+
+void report(const Options& opt, const std::vector<AccuracyRow>& acc, const std::vector<SweepSpec>& specs,
+            const std::vector<StabilityRow>& stab, const std::vector<SpecialRow>& special,
+            const std::vector<CrackRow>& crackRows, const std::vector<SceneRow>& sceneRows,
+            const std::vector<EmbreeRow>& embreeRows)
+{
+    const fs::path out(opt.out);
+    std::ostringstream csv;
+
+    // accuracy.csv and the table
+    std::printf("\n== Random rays: against the long-double oracle (%d rays per shape, float inputs) ==\n", opt.randomRays);
+    std::printf("%-9s %-17s %-7s %10s %11s %11s %11s %9s\n", "shape", "variant", "prec", "wrong", "median rel",
+                "p99 rel", "max rel", "ns/test");
+    csv << "shape,variant,precision,rays,wrong,wrong_fraction,median_rel_error,p99_rel_error,max_rel_error,ns_per_test\n";
+    for (const AccuracyRow& r : acc) {
+        std::printf("%-9s %-17s %-7s %10ld %11.2e %11.2e %11.2e %9.2f\n", r.shape.c_str(), r.variant.c_str(),
+                    r.precision.c_str(), r.wrong, r.medianRel, r.p99Rel, r.maxRel, r.nsPerTest);
+        csv << r.shape << ',' << r.variant << ',' << r.precision << ',' << r.rays << ',' << r.wrong << ','
+            << fmt(double(r.wrong) / double(r.rays), "%.6g") << ',' << fmt(r.medianRel, "%.6g") << ','
+            << fmt(r.p99Rel, "%.6g") << ',' << fmt(r.maxRel, "%.6g") << ',' << fmt(r.nsPerTest, "%.4g") << '\n';
+    }
+    writeFile(out / "accuracy.csv", csv.str());
+
+    // stability.csv (every step) and stability_summary.csv (the map)
+    csv.str("");
+    csv << "sweep,variant,precision,magnitude,rays,wrong,max_rel_error,pass\n";
+    std::ostringstream summary;
+    summary << "sweep,title,unit,variant,precision,holds_up_to,whole_sweep,sweep_end\n";
+    std::map<std::string, const SweepSpec*> byId;
+    for (const SweepSpec& s : specs) byId[s.id] = &s;
+    for (const StabilityRow& r : stab) {
+        const SweepSpec& spec = *byId[r.sweep];
+        for (std::size_t i = 0; i < r.outcome.steps.size(); ++i) {
+            const StepResult& st = r.outcome.steps[i];
+            csv << r.sweep << ',' << r.variant << ',' << r.precision << ',' << fmt(spec.magnitudes[i], "%.6g") << ','
+                << st.rays << ',' << st.wrong << ',' << fmt(st.maxRelError, "%.6g") << ',' << (st.pass() ? 1 : 0) << '\n';
+        }
+        summary << r.sweep << ",\"" << spec.title << "\"," << spec.unit << ',' << r.variant << ',' << r.precision << ','
+                << fmt(r.outcome.holdsUpTo, "%.6g") << ',' << (r.outcome.wholeSweep ? 1 : 0) << ','
+                << fmt(spec.magnitudes.back(), "%.6g") << '\n';
+    }
+    writeFile(out / "stability.csv", csv.str());
+    writeFile(out / "stability_summary.csv", summary.str());
+
+    std::printf("\n== Stability map: largest magnitude meeting the tolerance (no wrong hit/miss, rel. error in t <= %g; "
+                "%d rays a step) ==\n", kRelTolerance, opt.sweepRays);
+    for (SweepShape shape : {SweepShape::Sphere, SweepShape::Triangle}) {
+        std::printf("%-24s", "variant");
+        for (const SweepSpec& s : specs)
+            if (s.shape == shape) std::printf(" %17s", s.id + (shape == SweepShape::Sphere ? 7 : 9));
+        std::printf("\n");
+        std::map<std::string, std::map<std::string, std::string>> cells;
+        std::vector<std::string> order;
+        for (const StabilityRow& r : stab) {
+            if (byId[r.sweep]->shape != shape) continue;
+            const std::string key = r.precision + " " + r.variant;
+            if (!cells.count(key)) order.push_back(key);
+            cells[key][r.sweep] = magnitude(r.outcome);
+        }
+        for (const std::string& key : order) {
+            std::printf("%-24s", key.c_str());
+            for (const SweepSpec& s : specs)
+                if (s.shape == shape) std::printf(" %17s", cells[key][s.id].c_str());
+            std::printf("\n");
+        }
+        std::printf("\n");
+    }
+
+    csv.str("");
+    csv << "shape,variant,precision,failed\n";
+    std::printf("== Special inputs that must give no hit (NaN, inf, zero direction, parallel, degenerate) ==\n");
+    for (const SpecialRow& r : special) {
+        std::string failed;
+        for (const std::string& f : r.failed) failed += (failed.empty() ? "" : "; ") + f;
+        std::printf("%-9s %-7s %-17s %s\n", r.shape.c_str(), r.precision.c_str(), r.variant.c_str(),
+                    failed.empty() ? "all give no hit" : ("HIT on: " + failed).c_str());
+        csv << r.shape << ',' << r.variant << ',' << r.precision << ",\"" << failed << "\"\n";
+    }
+    writeFile(out / "special.csv", csv.str());
+
+    csv.str("");
+    csv << "offset,variant,precision,rays,cracks,double_hits,oracle_misses\n";
+    std::printf("\n== Cracks (hit neither triangle at a shared edge) / double hits, of %d rays, by offset ==\n", opt.edgeRays);
+    std::printf("%-24s", "variant");
+    for (double o : kCrackOffsets) std::printf(" %13s", fmt(o, "%g").c_str());
+    std::printf("\n");
+    {
+        std::map<std::string, std::map<double, std::string>> cells;
+        std::vector<std::string> order;
+        for (const CrackRow& r : crackRows) {
+            const std::string key = r.precision + " " + r.variant;
+            if (!cells.count(key)) order.push_back(key);
+            cells[key][r.offset] = std::to_string(r.result.cracks) + "/" + std::to_string(r.result.doubleHits);
+            csv << fmt(r.offset, "%g") << ',' << r.variant << ',' << r.precision << ',' << r.result.rays << ','
+                << r.result.cracks << ',' << r.result.doubleHits << ',' << r.result.oracleMisses << '\n';
+        }
+        for (const std::string& key : order) {
+            std::printf("%-24s", key.c_str());
+            for (double o : kCrackOffsets) std::printf(" %13s", cells[key][o].c_str());
+            std::printf("\n");
+        }
+    }
+    writeFile(out / "cracks.csv", csv.str());
+
+    csv.str("");
+    csv << "scene,renderer,pixels,mismatched_pixels,different_object,mrays_bvh_1thread,mrays_bvh_all_threads,"
+           "mrays_brute_1thread,mrays_brute_all_threads,embree_disagree\n";
+    const int threads = opt.threads > 0 ? opt.threads : hardwareThreads();
+    std::printf("\n== Scenes: pixels off by > 2/255 from the oracle's render, and Mrays/s of the closest-hit query "
+                "(%d threads = all) ==\n", threads);
+    std::printf("%-24s %-52s %9s %8s %8s %8s %8s %8s\n", "scene", "renderer", "mismatch", "diff.obj", "bvh 1t",
+                "bvh all", "brute 1t", "brute all");
+    for (const SceneRow& r : sceneRows) {
+        std::printf("%-24s %-52s %9ld %8ld %8.2f %8.2f %8.3f %8.3f\n", r.scene.c_str(), r.renderer.c_str(), r.mismatched,
+                    r.differentObject, r.bvh1, r.bvhAll, r.brute1, r.bruteAll);
+        csv << r.scene << ',' << r.renderer << ',' << r.pixels << ',' << r.mismatched << ',' << r.differentObject << ','
+            << fmt(r.bvh1, "%.4g") << ',' << fmt(r.bvhAll, "%.4g") << ',' << fmt(r.brute1, "%.4g") << ','
+            << fmt(r.bruteAll, "%.4g") << ',' << r.embreeDisagree << '\n';
+    }
+    writeFile(out / "scenes.csv", csv.str());
+
+    csv.str("");
+    csv << "scene,triangles,embree_mrays_1thread,embree_mrays_all_threads,oracle_disagree,renderer,"
+           "ratio_bvh_1thread,ratio_bvh_all_threads,renderer_disagree\n";
+    std::printf("\n== Embree 3 (rtcIntersect1, same rays, same threads, same run) and the framework's BVH as a ratio ==\n");
+    for (const EmbreeRow& e : embreeRows) {
+        std::printf("%s: %ld triangles, Embree %.2f Mrays/s on 1 thread, %.2f on %d; the oracle disagrees on %ld pixels\n",
+                    e.scene.c_str(), e.triangles, e.mrays1, e.mraysAll, threads, e.oracleDisagree);
+        for (const SceneRow& r : sceneRows) {
+            if (r.scene != e.scene) continue;
+            std::printf("   %-52s %5.2fx (1 thread) %5.2fx (all)   disagrees with Embree on %ld pixels\n",
+                        r.renderer.c_str(), r.bvh1 / e.mrays1, r.bvhAll / e.mraysAll, r.embreeDisagree);
+            csv << e.scene << ',' << e.triangles << ',' << fmt(e.mrays1, "%.4g") << ',' << fmt(e.mraysAll, "%.4g") << ','
+                << e.oracleDisagree << ',' << r.renderer << ',' << fmt(r.bvh1 / e.mrays1, "%.4g") << ','
+                << fmt(r.bvhAll / e.mraysAll, "%.4g") << ',' << r.embreeDisagree << '\n';
+        }
+    }
+    writeFile(out / "embree.csv", csv.str());
+
+    // summary.csv: one row per variant and precision, the numbers the plots and the docs use.
+    csv.str("");
+    csv << "shape,variant,precision,wrong_fraction,p99_rel_error,max_rel_error,ns_per_test,special_failures,cracks";
+    for (const SweepSpec& s : specs) csv << ',' << s.id;
+    csv << '\n';
+    for (const AccuracyRow& a : acc) {
+        long failures = 0, crackCount = 0;
+        for (const SpecialRow& s : special)
+            if (s.variant == a.variant && s.precision == a.precision) failures = long(s.failed.size());
+        for (const CrackRow& c : crackRows)
+            if (c.variant == a.variant && c.precision == a.precision) crackCount += c.result.cracks;
+        csv << a.shape << ',' << a.variant << ',' << a.precision << ',' << fmt(double(a.wrong) / double(a.rays), "%.6g")
+            << ',' << fmt(a.p99Rel, "%.6g") << ',' << fmt(a.maxRel, "%.6g") << ',' << fmt(a.nsPerTest, "%.4g") << ','
+            << failures << ',' << (a.shape == "triangle" ? std::to_string(crackCount) : "");
+        for (const SweepSpec& s : specs) {
+            csv << ',';
+            for (const StabilityRow& r : stab)
+                if (r.sweep == s.id && r.variant == a.variant && r.precision == a.precision)
+                    csv << fmt(r.outcome.holdsUpTo, "%.6g");
+        }
+        csv << '\n';
+    }
+    writeFile(out / "summary.csv", csv.str());
+}
+
+}  // namespace
+
+int main(int argc, char** argv)
+{
+    Options opt;
+    CLI::App app{"rt-bench: speed versus accuracy of the intersection variants"};
+    app.add_flag("--quick", opt.quick, "small sizes, for CI (under a minute)");
+    app.add_option("--out", opt.out, "output folder for the CSV files and plots (default: bench/ beside this program)");
+    app.add_option("--scenes", opt.scenes, "folder of scene files")->check(CLI::ExistingDirectory);
+    app.add_option("--threads", opt.threads, "threads for 'all threads' (default: every hardware thread)")
+        ->check(CLI::Range(0, 1024));
+    CLI11_PARSE(app, argc, argv);
+
+    if (opt.out.empty()) opt.out = (fs::absolute(fs::path(argv[0])).parent_path() / "bench").string();
+    if (opt.scenes.empty()) opt.scenes = RT_LAB_SCENES_DIR;
+    if (opt.quick) {
+        opt.randomRays = 20000;
+        opt.sweepRays = 200;
+        opt.edgeRays = 2000;
+        opt.timingSeconds = 0.012;
+        opt.sceneSide = 96;
+        opt.bruteForceBudget = 2'000'000;
+    }
+    try {
+        fs::create_directories(opt.out);
+        const auto t0 = Clock::now();
+        const std::vector<SweepSpec> specs = sweepSpecs();
+        const std::vector<AccuracyRow> acc = randomRays(opt);
+        const std::vector<StabilityRow> stab = stabilityMap(opt, specs);
+        const std::vector<SpecialRow> special = specialInputs();
+        const std::vector<CrackRow> crackRows = cracks(opt);
+        std::vector<SceneRow> sceneRows;
+        std::vector<EmbreeRow> embreeRows;
+        scenes(opt, sceneRows, embreeRows);
+        report(opt, acc, specs, stab, special, crackRows, sceneRows, embreeRows);
+
+        // The plots: matplotlib from Debian's python3-matplotlib, when it is there.
+        const std::string python = fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
+        const std::string cmd = python + " '" + std::string(RT_LAB_SOURCE_DIR) + "/plot.py' '" + opt.out + "'";
+        if (std::system(cmd.c_str()) != 0)
+            std::fprintf(stderr, "rt-bench: the plots were not drawn (needs python3-matplotlib: ./rt setup installs it)\n");
+        std::printf("\nrt-bench: wrote %s (CSV and PNG) in %.1f s\n", opt.out.c_str(), secondsSince(t0));
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "rt-bench: %s\n", e.what());
+        return 1;
+    }
+    return 0;
+}

@@ -1,0 +1,180 @@
+#!/usr/bin/env python3
+"""Draws rt-bench's plots from the CSV files it wrote: python3 plot.py OUTDIR.
+
+pareto.png     error against time per variant, with the Pareto front
+stability.png  the stability map: the largest magnitude each variant survives, per sweep
+cracks.png     cracks at shared edges by offset from the origin
+speed.png      Mrays/s on the mesh scene: the framework's BVH with each variant, and Embree
+"""
+import csv
+import math
+import os
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")  # no display: write files only
+import matplotlib.pyplot as plt  # noqa: E402
+
+
+def read(folder, name):
+    with open(os.path.join(folder, name), newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def pareto_front(points):
+    """The points no other point beats on both time and error, sorted by time."""
+    front = []
+    for x, y, label in sorted(points):
+        if not front or y < front[-1][1]:
+            front.append((x, y, label))
+    return front
+
+
+def plot_pareto(folder, rows):
+    fig, axes = plt.subplots(2, 2, figsize=(12, 8.5))
+    for col, shape in enumerate(["sphere", "triangle"]):
+        sub = [r for r in rows if r["shape"] == shape]
+        rays = max(int(r["rays"]) for r in sub)
+        for row, (key, title) in enumerate(
+            [("p99_rel_error", "99th percentile of |t - t*| / t*"), ("wrong_fraction", "wrong hit/miss decisions (fraction)")]
+        ):
+            ax = axes[row][col]
+            # Zero is drawn on a line of its own: the oracle's resolution for t, "none" for decisions.
+            floor = 1e-19 if key == "p99_rel_error" else 0.3 / rays
+            if key == "wrong_fraction":
+                ax.axhline(floor, color="grey", lw=0.8)
+                ax.text(0.01, floor, f" none of {rays}", transform=ax.get_yaxis_transform(), va="bottom", fontsize=8,
+                        color="grey")
+            points = []
+            for r in sub:
+                x = float(r["ns_per_test"])
+                y = max(float(r[key]), floor)
+                marker = "o" if r["precision"] == "float" else "s"
+                ax.scatter([x], [y], marker=marker, s=60, label=f'{r["precision"]} {r["variant"]}')
+                ax.annotate(f'{r["variant"]}\n({r["precision"]})', (x, y), textcoords="offset points", xytext=(6, 4),
+                            fontsize=7)
+                points.append((x, y, r["variant"]))
+            front = pareto_front(points)
+            if key == "wrong_fraction":
+                ax.set_ylim(floor / 3, 1)
+            ax.plot([p[0] for p in front], [p[1] for p in front], "k--", lw=1, label="Pareto front")
+            ax.set_yscale("log")
+            ax.set_xlabel("ns per intersection test (1 thread)")
+            ax.set_ylabel(title)
+            ax.set_title(f"{shape}s: {title.split(' (')[0]}")
+            ax.grid(True, which="both", alpha=0.3)
+    fig.suptitle("Error against time, random rays against the long-double oracle (circles float, squares double)")
+    fig.tight_layout()
+    fig.savefig(os.path.join(folder, "pareto.png"), dpi=110)
+    plt.close(fig)
+
+
+def plot_stability(folder, summary):
+    sweeps = []
+    for r in summary:
+        if r["sweep"] not in [s[0] for s in sweeps]:
+            sweeps.append((r["sweep"], r["title"], float(r["sweep_end"])))
+    fig, axes = plt.subplots(1, 2, figsize=(15, 5.5), gridspec_kw={"width_ratios": [4, 5]})
+    for ax, shape in zip(axes, ["sphere", "triangle"]):
+        cols = [s for s in sweeps if s[0].startswith(shape)]
+        variants = []
+        for r in summary:
+            key = f'{r["precision"]} {r["variant"]}'
+            if r["sweep"].startswith(shape) and key not in variants:
+                variants.append(key)
+        grid = []
+        for v in variants:
+            line = []
+            for sweep, _, _ in cols:
+                cell = next(r for r in summary if r["sweep"] == sweep and f'{r["precision"]} {r["variant"]}' == v)
+                line.append(cell)
+            grid.append(line)
+        # Colour: how far along its sweep (in decades) the variant holds, 0 = fails at once, 1 = all.
+        values = []
+        for line in grid:
+            vals = []
+            for (sweep, _, end), cell in zip(cols, line):
+                held = float(cell["holds_up_to"])
+                start = float(next(r for r in summary if r["sweep"] == sweep)["sweep_end"])
+                vals.append(1.0 if cell["whole_sweep"] == "1" else
+                            (0.0 if held <= 0 else max(0.05, math.log10(held) / max(math.log10(end), 1e-9))))
+            values.append(vals)
+        ax.imshow(values, cmap="RdYlGn", vmin=0, vmax=1, aspect="auto")
+        for i, line in enumerate(grid):
+            for j, cell in enumerate(line):
+                held = float(cell["holds_up_to"])
+                text = "fails" if held <= 0 else ("≥" if cell["whole_sweep"] == "1" else "") + f"{held:.3g}"
+                ax.text(j, i, text, ha="center", va="center", fontsize=9)
+        ax.set_xticks(range(len(cols)))
+        ax.set_xticklabels([c[1].split(": ", 1)[1] + f"\n(to {c[2]:.0e})" for c in cols], fontsize=8)
+        ax.set_yticks(range(len(variants)))
+        ax.set_yticklabels(variants, fontsize=9)
+        ax.set_title(f"{shape}s")
+    fig.suptitle("Stability map: the largest magnitude at which every hit/miss is right and |t - t*| <= 1e-4 t*")
+    fig.tight_layout()
+    fig.savefig(os.path.join(folder, "stability.png"), dpi=110)
+    plt.close(fig)
+
+
+def plot_cracks(folder, rows):
+    fig, ax = plt.subplots(figsize=(8, 5))
+    keys = []
+    for r in rows:
+        k = (r["precision"], r["variant"])
+        if k not in keys:
+            keys.append(k)
+    for prec, var in keys:
+        sub = [r for r in rows if r["precision"] == prec and r["variant"] == var]
+        xs = [float(r["offset"]) for r in sub]
+        ys = [int(r["cracks"]) / int(r["rays"]) for r in sub]
+        ax.plot(xs, [max(y, 1e-5) for y in ys], "o-" if prec == "float" else "s--", label=f"{prec} {var}")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_ylim(0.7e-5, 1.5)
+    ax.set_xlabel("offset of the mesh from the origin")
+    ax.set_ylabel("fraction of shared-edge rays that hit neither triangle\n(1e-5 = none)")
+    ax.set_title("Cracks at shared edges")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(os.path.join(folder, "cracks.png"), dpi=110)
+    plt.close(fig)
+
+
+def plot_speed(folder, embree):
+    rows = [r for r in embree if r["scene"] == "torus_knot_mesh"] or embree
+    if not rows:
+        return
+    fig, ax = plt.subplots(figsize=(10, 5))
+    e1, eall = float(rows[0]["embree_mrays_1thread"]), float(rows[0]["embree_mrays_all_threads"])
+    labels = ["Embree 3"] + [r["renderer"].replace(" + ", "\n+ ") for r in rows]
+    one = [e1] + [float(r["ratio_bvh_1thread"]) * e1 for r in rows]
+    alls = [eall] + [float(r["ratio_bvh_all_threads"]) * eall for r in rows]
+    xs = range(len(labels))
+    ax.bar([x - 0.2 for x in xs], one, 0.4, label="1 thread")
+    ax.bar([x + 0.2 for x in xs], alls, 0.4, label="all threads")
+    ax.axhline(0.5 * e1, color="k", ls=":", lw=1, label="target: 0.5x Embree (1 thread)")
+    ax.set_xticks(list(xs))
+    ax.set_xticklabels(labels, fontsize=6.5)
+    ax.set_ylabel("Mrays/s, primary rays, closest hit")
+    ax.set_title(f'{rows[0]["scene"]} ({rows[0]["triangles"]} triangles): the framework BVH with each variant, and Embree')
+    ax.legend()
+    ax.grid(True, axis="y", alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(os.path.join(folder, "speed.png"), dpi=110)
+    plt.close(fig)
+
+
+def main():
+    if len(sys.argv) != 2:
+        sys.exit("usage: plot.py OUTDIR (the folder rt-bench wrote its CSV files to)")
+    folder = sys.argv[1]
+    plot_pareto(folder, read(folder, "accuracy.csv"))
+    plot_stability(folder, read(folder, "stability_summary.csv"))
+    plot_cracks(folder, read(folder, "cracks.csv"))
+    plot_speed(folder, read(folder, "embree.csv"))
+
+
+if __name__ == "__main__":
+    main()

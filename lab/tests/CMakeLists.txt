@@ -1,0 +1,14 @@
+# The lab's tests (ctest label "lab"): what the variants teach, and the bench's quick run.
+find_package(Catch2 2 CONFIG REQUIRED)
+include(Catch)
+
+add_executable(rt-lab-tests test_lab.cpp)
+target_link_libraries(rt-lab-tests PRIVATE rt::lab Catch2::Catch2WithMain)
+rt_warnings(rt-lab-tests)
+catch_discover_tests(rt-lab-tests TEST_PREFIX "lab: " PROPERTIES LABELS "lab")
+
+# ./rt bench --quick, as CI runs it: it must finish, and its summary must name every variant.
+add_test(NAME "lab: rt-bench --quick writes every variant"
+         COMMAND ${CMAKE_COMMAND} -DBENCH=$<TARGET_FILE:rt-bench> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/bench-quick
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/check_bench.cmake)
+set_tests_properties("lab: rt-bench --quick writes every variant" PROPERTIES LABELS "lab" TIMEOUT 180)
