@@ -1,0 +1,224 @@
+// The preview shows what is graded: its screenshots, from a real window and from OSMesa, hold the
+// same bytes as the PNG that ./rt render writes for the same scene; its heat map is black exactly
+// where two images agree; and it says what is wrong when it cannot run.
+//
+// The screenshots are compared exactly, not within 1/255: the preview's shader rounds each colour
+// to 8 bits as writeImage does, so the framebuffer only ever receives k / 255 and stores k.
+#include <array>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+#include <sys/wait.h>
+
+#include <catch2/catch.hpp>
+
+#include "rt/image_io.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Run {
+    int status = -1;
+    std::string output;
+};
+
+Run run(const std::string& command)
+{
+    Run r;
+    FILE* pipe = ::popen((command + " 2>&1").c_str(), "r");
+    REQUIRE(pipe);
+    std::array<char, 4096> chunk;
+    while (std::size_t n = std::fread(chunk.data(), 1, chunk.size(), pipe)) r.output.append(chunk.data(), n);
+    const int status = ::pclose(pipe);
+    r.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    return r;
+}
+
+std::string quote(const fs::path& p) { return "'" + p.string() + "'"; }
+
+fs::path scene(const std::string& name) { return fs::path(RT_SOURCE_DIR) / "scenes" / (name + ".json"); }
+
+// A fresh folder per test case: ctest runs them in parallel.
+fs::path outDir(const std::string& name)
+{
+    const fs::path dir = fs::path(RT_TEST_OUT) / name;
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    return dir;
+}
+
+// Runs a command that needs an X display: under xvfb-run when this process has none, as in CI.
+std::string withDisplay(const std::string& command)
+{
+    const char* display = std::getenv("DISPLAY");
+    if (display && *display) return command;
+    return "xvfb-run -a -s '-screen 0 1280x1024x24' " + command;
+}
+
+fs::path render(const char* renderer, const std::string& name, const fs::path& dir)
+{
+    const fs::path png = dir / (std::string("render-") + name + ".png");
+    const Run r = run(std::string(renderer) + " " + quote(scene(name)) + " -q -o " + quote(png));
+    INFO(r.output);
+    REQUIRE(r.status == 0);
+    return png;
+}
+
+struct Difference {
+    long pixels = 0;   // pixels where any channel differs
+    float largest = 0; // the largest difference of a channel
+};
+
+Difference compare(const rt::Image& a, const rt::Image& b)
+{
+    REQUIRE(a.width() == b.width());
+    REQUIRE(a.height() == b.height());
+    Difference d;
+    for (std::size_t i = 0; i < a.pixels().size(); ++i) {
+        const rt::Color delta = glm::abs(a.pixels()[i] - b.pixels()[i]);
+        const float m = std::max(delta.r, std::max(delta.g, delta.b));
+        if (m > 0) ++d.pixels;
+        d.largest = std::max(d.largest, m);
+    }
+    return d;
+}
+
+void requireSameImage(const fs::path& shot, const fs::path& reference)
+{
+    const Difference d = compare(rt::readImage(shot.string()), rt::readImage(reference.string()));
+    INFO(shot.string() << " vs " << reference.string() << ": " << d.pixels << " pixels differ, by up to "
+                       << d.largest * 255 << "/255");
+    CHECK(d.pixels == 0);
+}
+
+}  // namespace
+
+TEST_CASE("preview --headless: the OSMesa screenshot holds the bytes of ./rt render's PNG", "[preview][headless]")
+{
+    const fs::path dir = outDir("headless");
+    for (const char* name : {"one_sphere", "spheres_and_triangles", "torus_knot_mesh", "camera_inside_sphere"}) {
+        const fs::path shot = dir / (std::string(name) + ".png");
+        const Run r = run(std::string(RT_PREVIEW) + " " + quote(scene(name)) + " --tree solution --headless --screenshot " + quote(shot));
+        INFO(r.output);
+        REQUIRE(r.status == 0);
+        requireSameImage(shot, render(RT_RENDER_SOLUTION, name, dir));
+    }
+}
+
+TEST_CASE("preview window: under X the window's screenshot holds the bytes of ./rt render's PNG", "[preview][window]")
+{
+    const fs::path dir = outDir("window");
+    for (const char* name : {"spheres_and_triangles", "torus_knot_mesh"}) {
+        const fs::path shot = dir / (std::string(name) + ".png");
+        const Run r = run(withDisplay("timeout 120 " + std::string(RT_PREVIEW) + " " + quote(scene(name)) +
+                                      " --tree solution --screenshot " + quote(shot)));
+        INFO(r.output);
+        REQUIRE(r.status == 0);
+        requireSameImage(shot, render(RT_RENDER_SOLUTION, name, dir));
+    }
+}
+
+TEST_CASE("preview heat map: the solution against itself is black", "[preview][heat]")
+{
+    const fs::path dir = outDir("heat-self");
+    const fs::path shot = dir / "heat.png";
+    // --tree solution loads a second, separate copy of the solution's module beside the first.
+    const Run r = run(std::string(RT_PREVIEW) + " " + quote(scene("spheres_and_triangles")) +
+                      " --tree solution --view diff --headless --screenshot " + quote(shot));
+    INFO(r.output);
+    REQUIRE(r.status == 0);
+    const rt::Image heat = rt::readImage(shot.string());
+    const rt::Image black(heat.width(), heat.height(), rt::Color(0));
+    const Difference d = compare(heat, black);
+    INFO(d.pixels << " pixels are not black");
+    CHECK(d.pixels == 0);
+}
+
+TEST_CASE("preview heat map: black exactly where the starter and the solution agree", "[preview][heat]")
+{
+    const fs::path dir = outDir("heat-starter");
+    const fs::path shot = dir / "heat.png";
+    const Run r = run(std::string(RT_PREVIEW) + " " + quote(scene("spheres_and_triangles")) +
+                      " --tree starter --view diff --headless --screenshot " + quote(shot));
+    INFO(r.output);
+    REQUIRE(r.status == 0);
+    const rt::Image heat = rt::readImage(shot.string());
+    const rt::Image starter = rt::readImage(render(RT_RENDER_STARTER, "spheres_and_triangles", dir).string());
+    const rt::Image solution = rt::readImage(render(RT_RENDER_SOLUTION, "spheres_and_triangles", dir).string());
+    REQUIRE(heat.width() == solution.width());
+    long wrong = 0, differing = 0;
+    for (std::size_t i = 0; i < heat.pixels().size(); ++i) {
+        const bool same = starter.pixels()[i] == solution.pixels()[i];
+        const bool black = heat.pixels()[i] == rt::Color(0);
+        differing += same ? 0 : 1;
+        wrong += same == black ? 0 : 1;
+    }
+    INFO(differing << " pixels differ between the starter and the solution; the heat map is wrong at " << wrong);
+    CHECK(differing > 1000);  // the starter renders only background: the objects must show
+    CHECK(wrong == 0);
+}
+
+TEST_CASE("preview --tree PATH: builds a tree folder and shows its pixels", "[preview][tree]")
+{
+    const fs::path dir = outDir("tree-path");
+    const fs::path tree = dir / "my tree";  // a space, as a student's folder may have
+    fs::create_directories(tree);
+    for (const char* f : {"intersect.cpp", "trace.cpp"})
+        fs::copy_file(fs::path(RT_SOURCE_DIR) / "solution" / f, tree / f);
+    const fs::path shot = dir / "shot.png";
+    const Run r = run(std::string(RT_PREVIEW) + " " + quote(scene("one_sphere")) + " --tree " + quote(tree) +
+                      " --headless --screenshot " + quote(shot));
+    INFO(r.output);
+    REQUIRE(r.status == 0);
+    requireSameImage(shot, render(RT_RENDER_SOLUTION, "one_sphere", dir));
+}
+
+TEST_CASE("preview --tree PATH: a tree that does not compile is reported with the compiler's error", "[preview][tree]")
+{
+    const fs::path dir = outDir("tree-broken");
+    const fs::path tree = dir / "broken";
+    fs::create_directories(tree);
+    fs::copy_file(fs::path(RT_SOURCE_DIR) / "solution" / "trace.cpp", tree / "trace.cpp");
+    {
+        FILE* f = std::fopen((tree / "intersect.cpp").c_str(), "w");
+        REQUIRE(f);
+        std::fputs("#include \"rt/student.hpp\"\nnamespace rt { this is not C++ }\n", f);
+        std::fclose(f);
+    }
+    const Run r = run(std::string(RT_PREVIEW) + " " + quote(scene("one_sphere")) + " --tree " + quote(tree) +
+                      " --headless --screenshot " + quote(dir / "shot.png"));
+    INFO(r.output);
+    CHECK(r.status == 4);
+    CHECK(r.output.find("does not compile") != std::string::npos);
+    CHECK(r.output.find("intersect.cpp") != std::string::npos);
+    CHECK_FALSE(fs::exists(dir / "shot.png"));
+}
+
+TEST_CASE("preview without a display: names the missing DISPLAY and --headless, not a bare GLFW error", "[preview][display]")
+{
+    const Run r = run("env -u DISPLAY " + std::string(RT_PREVIEW) + " " + quote(scene("one_sphere")));
+    INFO(r.output);
+    CHECK(r.status == 5);
+    CHECK(r.output.find("DISPLAY") != std::string::npos);
+    CHECK(r.output.find("--headless") != std::string::npos);
+    CHECK(r.output.find("GLFW error") == std::string::npos);
+}
+
+TEST_CASE("preview with a bad scene: exits 2 naming the file", "[preview][scene]")
+{
+    const fs::path dir = outDir("bad-scene");
+    const fs::path bad = dir / "bad.json";
+    {
+        FILE* f = std::fopen(bad.c_str(), "w");
+        REQUIRE(f);
+        std::fputs("{\"image\": {\"width\": 512, \"height\": 512},\n \"spheres\": [{\"center\": [0, 0, 0], \"radius\": -1}]}\n", f);
+        std::fclose(f);
+    }
+    const Run r = run(std::string(RT_PREVIEW) + " " + quote(bad) + " --headless --screenshot " + quote(dir / "shot.png"));
+    INFO(r.output);
+    CHECK(r.status == 2);
+    CHECK(r.output.find("bad.json") != std::string::npos);
+    CHECK_FALSE(fs::exists(dir / "shot.png"));
+}
