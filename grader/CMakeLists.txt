@@ -1,0 +1,46 @@
+# The grader (issue 3): rt-grade builds a submission against the prebuilt framework, renders and
+# queries it in sandboxed children, compares with the solution rendered in the same run, scores
+# by grader/rubric.json and writes the reports. See docs/grading.md.
+find_package(Catch2 2 CONFIG REQUIRED)
+
+# The worker's code, in both precisions, exported with the framework so that a tree's build
+# (cmake/tree + src/tree_hook.cmake) compiles only the tree and a one-line entry.
+foreach(precision float double)
+  add_library(rt_grade_worker_${precision} STATIC src/worker.cpp)
+  target_link_libraries(rt_grade_worker_${precision} PUBLIC rt::framework_${precision})
+  rt_warnings(rt_grade_worker_${precision})
+  set_target_properties(rt_grade_worker_${precision} PROPERTIES EXPORT_NAME grade_worker_${precision})
+  set_property(GLOBAL APPEND PROPERTY RT_EXPORTED_TARGETS rt_grade_worker_${precision})
+endforeach()
+
+# The intersection tests the grader runs: public (grader/tests) and hidden (grader/hidden/tests).
+# They are compiled into rt-grade itself, against src/remote.cpp, which answers intersectSphere
+# and intersectTriangle by asking the submission's worker: the assertions run in the grader.
+file(GLOB RT_GRADE_PUBLIC_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tests/*.cpp)
+file(GLOB RT_GRADE_HIDDEN_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/hidden/tests/*.cpp)
+# Catch2's runner is compiled into unit_tests.cpp; its signal handlers are off (crashes happen in
+# the workers, never in the grader).
+add_library(rt_grade_catch INTERFACE)
+target_link_libraries(rt_grade_catch INTERFACE Catch2::Catch2)
+target_compile_definitions(rt_grade_catch INTERFACE CATCH_CONFIG_NO_POSIX_SIGNALS)
+
+set(RT_GRADE_MISTAKES_SOURCES)
+if(EXISTS ${CMAKE_SOURCE_DIR}/grader/mistakes/mistakes.cpp)
+  set(RT_GRADE_MISTAKES_SOURCES ${CMAKE_SOURCE_DIR}/grader/mistakes/mistakes.cpp)
+endif()
+
+add_executable(rt-grade
+  src/main.cpp src/sandbox.cpp src/build.cpp src/compare.cpp src/remote.cpp src/unit_tests.cpp
+  src/differential.cpp src/scenes.cpp src/grade.cpp src/report.cpp src/rubric.cpp src/diagnosis.cpp
+  ${RT_GRADE_MISTAKES_SOURCES} ${RT_GRADE_PUBLIC_TESTS} ${RT_GRADE_HIDDEN_TESTS})
+target_include_directories(rt-grade PRIVATE src ${CMAKE_SOURCE_DIR}/grader/tests ${CMAKE_SOURCE_DIR}/grader/mistakes)
+target_link_libraries(rt-grade PRIVATE rt::framework_float rt::imageio rt::render_app_float rt_grade_catch nlohmann_json::nlohmann_json)
+if(RT_GRADE_MISTAKES_SOURCES)
+  target_compile_definitions(rt-grade PRIVATE RT_GRADE_HAVE_MISTAKES)
+endif()
+target_compile_definitions(rt-grade PRIVATE
+  RT_GRADE_SOURCE_DIR="${CMAKE_SOURCE_DIR}" RT_GRADE_FRAMEWORK_BUILD="${CMAKE_BINARY_DIR}")
+rt_warnings(rt-grade)
+set_target_properties(rt-grade PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+add_dependencies(rt-grade rt_grade_worker_float rt_grade_worker_double rt_framework_double rt_imageio)
+

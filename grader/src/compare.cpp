@@ -1,0 +1,136 @@
+#include "compare.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <stdexcept>
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include "worker_protocol.hpp"
+
+namespace rt::grading {
+
+namespace {
+
+bool finite(Color c) { return std::isfinite(c.r) && std::isfinite(c.g) && std::isfinite(c.b); }
+
+float channelDifference(Color a, Color b)
+{
+    const float d = std::max({std::fabs(a.r - b.r), std::fabs(a.g - b.g), std::fabs(a.b - b.b)});
+    return std::isnan(d) ? INFINITY : d;
+}
+
+// Does some pixel of the 3x3 neighbourhood of (x, y) in `other` match `c` within the threshold?
+bool neighbourMatches(const Image& other, int x, int y, Color c, float threshold)
+{
+    for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+            const int nx = x + dx, ny = y + dy;
+            if (nx < 0 || ny < 0 || nx >= other.width() || ny >= other.height()) continue;
+            if (channelDifference(c, other.pixel(nx, ny)) <= threshold) return true;
+        }
+    return false;
+}
+
+}  // namespace
+
+Comparison compareImages(const Image& image, const Image& truth, float threshold)
+{
+    Comparison result;
+    result.sizesMatch = image.width() == truth.width() && image.height() == truth.height();
+    result.total = long(truth.width()) * long(truth.height());
+    if (!result.sizesMatch) {
+        result.differing = result.total;
+        return result;
+    }
+    result.mask.assign(std::size_t(result.total), 0);
+    for (int y = 0; y < truth.height(); ++y)
+        for (int x = 0; x < truth.width(); ++x) {
+            const Color a = image.pixel(x, y), b = truth.pixel(x, y);
+            const std::size_t i = std::size_t(y) * std::size_t(truth.width()) + std::size_t(x);
+            if (!finite(a)) {
+                ++result.nonFinite;
+                ++result.differing;
+                result.mask[i] = 2;
+                result.maxDifference = INFINITY;
+                continue;
+            }
+            const float d = channelDifference(a, b);
+            result.maxDifference = std::max(result.maxDifference, double(d));
+            if (d <= threshold) continue;
+            if (neighbourMatches(truth, x, y, a, threshold) && neighbourMatches(image, x, y, b, threshold)) {
+                ++result.forgiven;
+                result.mask[i] = 1;
+            } else {
+                ++result.differing;
+                result.mask[i] = 2;
+            }
+        }
+    return result;
+}
+
+Image heatMap(const Image& truth, const Comparison& comparison, const Image& image)
+{
+    Image map(truth.width(), truth.height());
+    if (!comparison.sizesMatch) return Image(truth.width(), truth.height(), Color(1, 0, 0.6f));
+    for (int y = 0; y < truth.height(); ++y)
+        for (int x = 0; x < truth.width(); ++x) {
+            const std::size_t i = std::size_t(y) * std::size_t(truth.width()) + std::size_t(x);
+            const Color t = truth.pixel(x, y);
+            const float grey = 0.25f * std::clamp((t.r + t.g + t.b) / 3.0f, 0.0f, 1.0f);
+            Color c(grey);
+            if (comparison.mask[i] == 1) c = Color(0.1f, 0.3f, 0.9f);
+            if (comparison.mask[i] == 2) {
+                const float d = std::min(1.0f, channelDifference(image.pixel(x, y), t));
+                c = Color(1.0f, d, 0.0f);  // red when barely off, yellow when far off (or NaN)
+            }
+            map.setPixel(x, y, c);
+        }
+    return map;
+}
+
+double agreement(const Comparison& imageVsTruth, const Comparison& mistakeVsTruth, const Comparison& imageVsMistake,
+                 long& relevant)
+{
+    relevant = 0;
+    if (!imageVsTruth.sizesMatch || !mistakeVsTruth.sizesMatch || !imageVsMistake.sizesMatch) return 0;
+    long agree = 0;
+    for (std::size_t i = 0; i < imageVsTruth.mask.size(); ++i) {
+        if (imageVsTruth.mask[i] != 2 && mistakeVsTruth.mask[i] != 2) continue;
+        ++relevant;
+        if (imageVsMistake.mask[i] != 2) ++agree;
+    }
+    return relevant > 0 ? double(agree) / double(relevant) : 1.0;
+}
+
+Image readWorkerImage(const std::string& path, int expectedWidth, int expectedHeight, int owner)
+{
+    namespace proto = protocol;
+    const int fd = ::open(path.c_str(), O_RDONLY | O_NOFOLLOW | O_CLOEXEC);
+    if (fd < 0) throw std::runtime_error("no image was written");
+    std::unique_ptr<std::FILE, int (*)(std::FILE*)> f(::fdopen(fd, "rb"), std::fclose);
+    if (!f) {
+        ::close(fd);
+        throw std::runtime_error("the image cannot be read");
+    }
+    struct stat st{};
+    if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) throw std::runtime_error("the image is not a plain file");
+    if (owner >= 0 && int(st.st_uid) != owner) throw std::runtime_error("the image file was not written by the render");
+    proto::ImageHeader header{};
+    if (std::fread(&header, sizeof header, 1, f.get()) != 1 || header.magic != proto::kImageMagic)
+        throw std::runtime_error("the image file is not one the worker writes");
+    if (header.width != expectedWidth || header.height != expectedHeight)
+        throw std::runtime_error("the image is " + std::to_string(header.width) + "x" + std::to_string(header.height) +
+                                 ", the scene asks for " + std::to_string(expectedWidth) + "x" + std::to_string(expectedHeight));
+    const std::size_t expectedBytes = sizeof header + std::size_t(expectedWidth) * std::size_t(expectedHeight) * sizeof(Color);
+    if (std::size_t(st.st_size) != expectedBytes) throw std::runtime_error("the image file has the wrong length");
+    Image image(expectedWidth, expectedHeight);
+    if (std::fread(image.pixels().data(), sizeof(Color), image.pixels().size(), f.get()) != image.pixels().size())
+        throw std::runtime_error("the image file is cut short");
+    return image;
+}
+
+}  // namespace rt::grading

@@ -1,0 +1,43 @@
+#pragma once
+// Comparing two float images the way the grader scores them.
+//
+// A pixel differs when some channel is off by more than the threshold AND no pixel of the 3x3
+// neighbourhood in the other image is within the threshold of it, checked both ways: a
+// silhouette moved by one pixel is forgiven, a wrong colour, a missing object or a wrong depth
+// order is not. A NaN or infinite pixel always differs. Sizes are checked first.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "rt/image.hpp"
+
+namespace rt::grading {
+
+struct Comparison {
+    bool sizesMatch = false;
+    long differing = 0;  // pixels
+    long forgiven = 0;   // over the threshold, but matched by a neighbour
+    long nonFinite = 0;  // NaN or infinity in the first image
+    long total = 0;
+    double maxDifference = 0;  // the largest channel difference, before forgiveness
+    std::vector<std::uint8_t> mask;  // per pixel: 0 same, 1 forgiven, 2 differs
+
+    double fraction() const { return total > 0 ? double(differing) / double(total) : 1.0; }
+};
+
+Comparison compareImages(const Image& image, const Image& truth, float threshold);
+
+// The truth in dim grey, forgiven pixels in blue, differing pixels from red to yellow by how far off.
+Image heatMap(const Image& truth, const Comparison& comparison, const Image& image);
+
+// Of the pixels where either image differs from the truth, the share where the two agree with
+// each other (for the diagnosis: does a submission look like a mistake?). `relevant` gets how
+// many pixels that share is of.
+double agreement(const Comparison& imageVsTruth, const Comparison& mistakeVsTruth, const Comparison& imageVsMistake,
+                 long& relevant);
+
+// The raw image a worker writes (worker_protocol.hpp); throws std::runtime_error with the cause.
+// With owner >= 0 the file must be a plain file of that uid (not a link to something else).
+Image readWorkerImage(const std::string& path, int expectedWidth, int expectedHeight, int owner = -1);
+
+}  // namespace rt::grading

@@ -1,0 +1,32 @@
+#pragma once
+// The diagnosis: build each catalogued mistake (grader/mistakes, through its API), render the
+// fixed scenes and run the unit tests with it (cached), and name the mistake whose images and
+// test results agree best with the submission's, per group that lost points.
+#include <map>
+#include <string>
+#include <vector>
+
+#include "grade.hpp"
+#include "rt/image.hpp"
+#include "scenes.hpp"
+#include "unit_tests.hpp"
+
+namespace rt::grading {
+
+struct DiagnosisInput {
+    std::string root, cacheDir, binDir, trustedDir, support, frameworkBuild, logsDir;
+    float threshold = 0.02f;
+    double minAgreement = 0.9, querySeconds = 2;
+    int threads = 1;
+    std::size_t memoryBytes = 0;
+    std::vector<SceneJob> scenes;                   // the fixed scenes (public and hidden)
+    const std::map<std::string, Image>* subImages;  // by scene tag, the submission's
+    const std::map<std::string, Image>* solImages;
+    const std::vector<TestCaseResult>* subTests;
+    std::vector<std::string> groupsLost;            // sphere and/or triangle
+};
+
+// The best match per group lost, best first; empty when the catalogue is absent.
+std::vector<DiagnosisEntry> diagnose(const DiagnosisInput& in);
+
+}  // namespace rt::grading

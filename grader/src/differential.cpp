@@ -1,0 +1,359 @@
+#include "differential.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <sstream>
+
+namespace rt::grading {
+
+namespace {
+
+using LD = long double;
+using Rng = std::mt19937_64;
+
+// Every value goes through float: a float tree and a double tree then see the same numbers.
+double f(double x) { return double(float(x)); }
+
+struct V3 {
+    double x, y, z;
+};
+V3 operator+(V3 a, V3 b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
+V3 operator-(V3 a, V3 b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
+V3 operator*(double s, V3 a) { return {s * a.x, s * a.y, s * a.z}; }
+double dot(V3 a, V3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+V3 cross(V3 a, V3 b) { return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x}; }
+double length(V3 a) { return std::sqrt(dot(a, a)); }
+V3 normalize(V3 a) { return (1.0 / length(a)) * a; }
+V3 rounded(V3 a) { return {f(a.x), f(a.y), f(a.z)}; }
+
+double uniform(Rng& rng, double lo, double hi) { return std::uniform_real_distribution<double>(lo, hi)(rng); }
+V3 inBox(Rng& rng, double h) { return {uniform(rng, -h, h), uniform(rng, -h, h), uniform(rng, -h, h)}; }
+V3 onUnitSphere(Rng& rng)
+{
+    for (;;) {
+        const V3 p = inBox(rng, 1);
+        const double l = length(p);
+        if (l > 0.1 && l <= 1) return (1 / l) * p;
+    }
+}
+// Any vector perpendicular to n.
+V3 perpendicular(Rng& rng, V3 n)
+{
+    for (;;) {
+        const V3 p = cross(n, onUnitSphere(rng));
+        if (length(p) > 0.1) return normalize(p);
+    }
+}
+
+enum class Verdict { Hit, Miss, Either };
+
+struct Truth {
+    Verdict verdict;
+    double t = 0;      // the exact t of a clear hit
+    double scale = 1;  // how big t's rounding may be
+};
+
+bool agrees(const Truth& truth, const protocol::Answer& a)
+{
+    if (truth.verdict == Verdict::Either) return true;
+    if (truth.verdict == Verdict::Miss) return !a.hit;
+    if (!a.hit || !std::isfinite(a.t)) return false;
+    return std::fabs(a.t - truth.t) <= 2e-3 * truth.scale;
+}
+
+std::string describeAnswer(const protocol::Answer& a)
+{
+    if (!a.hit) return "no hit";
+    std::ostringstream out;
+    out.precision(9);
+    out << "t = " << a.t;
+    return out.str();
+}
+
+std::string vecLiteral(const double* v)
+{
+    return "{rt::real(" + hexfloat(v[0]) + "), rt::real(" + hexfloat(v[1]) + "), rt::real(" + hexfloat(v[2]) + ")}";
+}
+
+std::string regression(const std::string& routine, const std::string& tag, const double* ray, const std::string& shape,
+                       const std::string& what, const protocol::Answer& expected, const protocol::Answer& got)
+{
+    std::ostringstream out;
+    out.precision(17);
+    out << "TEST_CASE(\"" << routine << ": regression found by the grader's differential test\", \"[" << tag << "]\")\n"
+        << "{\n"
+        << "    // " << what << "\n"
+        << "    // the solution: " << describeAnswer(expected) << "; yours: " << describeAnswer(got) << "\n"
+        << "    const rt::Ray ray{" << vecLiteral(ray) << ", " << vecLiteral(ray + 3) << "};\n"
+        << "    const auto t = rt::" << routine << "(ray, " << shape << ");\n";
+    if (expected.hit) {
+        out << "    REQUIRE(t);\n"
+            << "    CHECK_THAT(double(*t), Catch::Matchers::WithinRel(" << expected.t << ", 1e-3));\n";
+    } else {
+        out << "    CHECK_FALSE(t);\n";
+    }
+    out << "}\n";
+    return out.str();
+}
+
+// The exact answer for a sphere, in long double, and whether it is clear-cut.
+Truth sphereTruth(const SphereQuery& q)
+{
+    const LD s[3] = {q.ray[0], q.ray[1], q.ray[2]}, v[3] = {q.ray[3], q.ray[4], q.ray[5]};
+    const LD c[3] = {q.sphere[0], q.sphere[1], q.sphere[2]}, r = q.sphere[3];
+    LD qq = 0, qv = 0, vv = 0;
+    for (int i = 0; i < 3; ++i) {
+        const LD d = s[i] - c[i];
+        qq += d * d;
+        qv += d * v[i];
+        vv += v[i] * v[i];
+    }
+    const LD lenV = std::sqrt(vv), lenQ = std::sqrt(qq);
+    Truth truth{Verdict::Miss};
+    truth.scale = double((lenQ + r) / lenV);
+    // Distance of the line from the centre, and of the origin from the surface.
+    const LD along = qv / vv;
+    const LD closest2 = std::max(LD(0), qq - along * along * vv);
+    const LD closest = std::sqrt(closest2);
+    if (std::fabs(closest - r) < 2e-3L * r) return {Verdict::Either};  // grazing
+    if (std::fabs(lenQ - r) < 2e-3L * r) return {Verdict::Either};     // starts on the surface
+    if (closest > r) return truth;
+    const LD half = std::sqrt(r * r - closest2) / lenV;
+    const LD t1 = -along - half, t2 = -along + half;
+    if (t2 < 0) return truth;
+    truth.verdict = Verdict::Hit;
+    truth.t = double(t1 >= 0 ? t1 : t2);
+    return truth;
+}
+
+Truth triangleTruth(const TriangleQuery& q)
+{
+    const V3 s{q.ray[0], q.ray[1], q.ray[2]}, v{q.ray[3], q.ray[4], q.ray[5]};
+    const V3 p0{q.p[0], q.p[1], q.p[2]}, p1{q.p[3], q.p[4], q.p[5]}, p2{q.p[6], q.p[7], q.p[8]};
+    const LD e1[3] = {LD(p1.x) - p0.x, LD(p1.y) - p0.y, LD(p1.z) - p0.z};
+    const LD e2[3] = {LD(p2.x) - p0.x, LD(p2.y) - p0.y, LD(p2.z) - p0.z};
+    const LD N[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
+    const LD nn = N[0] * N[0] + N[1] * N[1] + N[2] * N[2];
+    const LD nv = N[0] * v.x + N[1] * v.y + N[2] * v.z;
+    const LD vv = LD(v.x) * v.x + LD(v.y) * v.y + LD(v.z) * v.z;
+    const LD sp[3] = {LD(s.x) - p0.x, LD(s.y) - p0.y, LD(s.z) - p0.z};
+    const LD ns = N[0] * sp[0] + N[1] * sp[1] + N[2] * sp[2];
+    if (nv == 0) return {Verdict::Miss};  // exactly parallel: the slides say no intersection
+    const LD cosine = std::fabs(nv) / std::sqrt(nn * vv);
+    if (cosine < 1e-3L) return {Verdict::Either};  // nearly parallel: rounding decides
+    const LD t = -ns / nv;
+    const LD distance = std::fabs(ns) / std::sqrt(nn);  // of the origin from the plane
+    const LD size = std::sqrt(std::sqrt(nn));
+    if (distance < 1e-3L * size) return {Verdict::Either};  // starts on the plane
+    if (t < 0) return {Verdict::Miss};
+    // Barycentric coordinates of ip by signed areas against N.
+    LD ip[3];
+    for (int i = 0; i < 3; ++i) ip[i] = sp[i] + t * LD(i == 0 ? v.x : i == 1 ? v.y : v.z);  // relative to p0
+    auto signedArea = [&](const LD a[3], const LD b[3]) {
+        const LD c[3] = {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
+        return (c[0] * N[0] + c[1] * N[1] + c[2] * N[2]) / nn;
+    };
+    const LD b2 = signedArea(e1, ip);  // weight of p2
+    const LD b1 = signedArea(ip, e2);  // weight of p1
+    const LD b0 = 1 - b1 - b2;
+    const LD lowest = std::min({b0, b1, b2});
+    // The slides accept areas summing to 1.001 (about 0.0005 outside an edge): a band either way.
+    if (std::fabs(lowest) < 3e-3L) return {Verdict::Either};
+    if (lowest < 0) return {Verdict::Miss};
+    Truth truth{Verdict::Hit, double(t)};
+    truth.scale = std::max(double(t), double(std::sqrt(nn) / std::sqrt(vv)) * 1e-3) + double(distance / std::sqrt(vv));
+    return truth;
+}
+
+SphereQuery sphereRay(Rng& rng, int kind)
+{
+    const V3 c = rounded(inBox(rng, 5));
+    const double r = f(uniform(rng, 0.2, 3));
+    const double speed = std::exp(uniform(rng, std::log(0.05), std::log(20.0)));
+    V3 s, dir;
+    switch (kind) {
+    case 0: {  // from outside towards a point near the sphere: hits and misses
+        s = c + uniform(rng, 1.2 * r, 20 * r) * onUnitSphere(rng);
+        const V3 target = c + uniform(rng, 0, 1.6 * r) * onUnitSphere(rng);
+        dir = normalize(target - s);
+        break;
+    }
+    case 1:  // from inside: the far root
+        s = c + uniform(rng, 0, 0.95 * r) * onUnitSphere(rng);
+        dir = onUnitSphere(rng);
+        break;
+    case 2: {  // grazing: the line passes at r times (1 +- a little)
+        const V3 n = onUnitSphere(rng);
+        const V3 along = perpendicular(rng, n);
+        const double k = 1 + uniform(rng, -0.01, 0.01);
+        const V3 touch = c + (k * r) * n;
+        s = touch - uniform(rng, 1, 10) * r * along;
+        dir = along;
+        break;
+    }
+    case 3: {  // from the surface, inwards or outwards
+        const V3 n = onUnitSphere(rng);
+        s = c + r * n;
+        dir = uniform(rng, 0, 1) < 0.5 ? -1.0 * n : n;
+        dir = normalize(dir + 0.5 * onUnitSphere(rng));
+        break;
+    }
+    default: {  // behind the origin: must miss
+        s = c + uniform(rng, 1.5 * r, 10 * r) * onUnitSphere(rng);
+        dir = normalize(s - c + 0.3 * r * onUnitSphere(rng));
+        break;
+    }
+    }
+    s = rounded(s);
+    dir = rounded(speed * dir);
+    return SphereQuery{{s.x, s.y, s.z, dir.x, dir.y, dir.z}, {c.x, c.y, c.z, r}};
+}
+
+TriangleQuery triangleRay(Rng& rng, int kind)
+{
+    V3 p0, p1, p2;
+    for (;;) {
+        const V3 centre = inBox(rng, 4);
+        p0 = rounded(centre + uniform(rng, 0.3, 3) * onUnitSphere(rng));
+        p1 = rounded(centre + uniform(rng, 0.3, 3) * onUnitSphere(rng));
+        p2 = rounded(centre + uniform(rng, 0.3, 3) * onUnitSphere(rng));
+        const V3 N = cross(p1 - p0, p2 - p0);
+        const double longest = std::max({length(p1 - p0), length(p2 - p1), length(p0 - p2)});
+        if (length(N) > 0.05 * longest * longest) break;  // no slivers: a clear inside and outside
+    }
+    if (kind == 5) {  // exactly parallel: a triangle in the plane z = k, a ray with v.z = 0
+        const double z = f(uniform(rng, -3, 3));
+        p0.z = p1.z = p2.z = z;
+    }
+    const V3 N = normalize(cross(p1 - p0, p2 - p0));
+    double b1 = 0, b2 = 0;
+    switch (kind) {
+    case 0:  // well inside
+        do {
+            b1 = uniform(rng, 0, 1);
+            b2 = uniform(rng, 0, 1);
+        } while (b1 + b2 > 0.96 || b1 < 0.02 || b2 < 0.02);
+        break;
+    case 1:  // clearly outside, some just beyond an edge (a tolerance far from 1.001 shows here)
+        b1 = uniform(rng, -1, 2);
+        b2 = uniform(rng, -1, 2);
+        if (uniform(rng, 0, 1) < 0.5) {
+            b1 = uniform(rng, 0.05, 0.9);
+            b2 = 1 - b1 + uniform(rng, 0.006, 0.06);
+        }
+        break;
+    case 2:  // on an edge
+        b1 = uniform(rng, 0, 1);
+        b2 = 1 - b1 + uniform(rng, -1e-3, 1e-3);
+        break;
+    case 3:  // at a vertex
+        b1 = uniform(rng, -1e-3, 1e-3);
+        b2 = uniform(rng, -1e-3, 1e-3);
+        break;
+    default:
+        b1 = uniform(rng, -0.3, 1.1);
+        b2 = uniform(rng, -0.3, 1.1);
+        break;
+    }
+    const V3 target = p0 + b1 * (p1 - p0) + b2 * (p2 - p0);
+    V3 s, dir;
+    if (kind == 4) {  // behind the origin
+        s = target + uniform(rng, 0.5, 10) * ((uniform(rng, 0, 1) < 0.5 ? 1.0 : -1.0) * N + 0.4 * onUnitSphere(rng));
+        dir = s - target;
+    } else if (kind == 5) {
+        s = target + uniform(rng, 0.5, 5) * (0.3 * onUnitSphere(rng));
+        s.z = p0.z + (uniform(rng, 0, 1) < 0.5 ? 0.0 : uniform(rng, -2, 2));
+        dir = perpendicular(rng, V3{0, 0, 1});
+        dir.z = 0;
+    } else {
+        s = target + uniform(rng, 0.5, 10) * normalize(N + 1.2 * onUnitSphere(rng));
+        dir = target - s;
+    }
+    const double speed = std::exp(uniform(rng, std::log(0.05), std::log(20.0)));
+    s = rounded(s);
+    dir = rounded(speed * normalize(dir));
+    if (kind == 5) dir.z = 0;
+    return TriangleQuery{{s.x, s.y, s.z, dir.x, dir.y, dir.z}, {p0.x, p0.y, p0.z, p1.x, p1.y, p1.z, p2.x, p2.y, p2.z}};
+}
+
+template <typename Query, typename Make, typename TruthOf, typename Ask, typename Describe>
+DifferentialResult differential(const std::string& routine, const std::string& tag, RemoteTree& submission,
+                                RemoteTree& solution, std::uint64_t seed, int count, int kinds, Make make,
+                                TruthOf truthOf, Ask ask, Describe describe)
+{
+    DifferentialResult result;
+    result.routine = routine;
+    Rng rng(seed);
+    std::vector<Query> queries;
+    for (int i = 0; i < count; ++i) queries.push_back(make(rng, i % kinds));
+    result.rays = long(queries.size());
+    std::vector<protocol::Answer> expected, got;
+    try {
+        solution.restart();
+        expected = ask(solution, queries);
+        solution.stop();
+    } catch (const TreeFailure& e) {
+        result.failure = std::string("the solution failed (the grader's own error): ") + e.what();
+        return result;
+    }
+    try {
+        submission.restart();
+        got = ask(submission, queries);
+        submission.stop();
+    } catch (const TreeFailure& e) {
+        result.failure = e.what();
+        return result;
+    }
+    for (std::size_t i = 0; i < queries.size(); ++i) {
+        const Truth truth = truthOf(queries[i]);
+        if (truth.verdict == Verdict::Either) continue;
+        if (!agrees(truth, expected[i])) {
+            ++result.solutionOff;
+            continue;
+        }
+        ++result.counted;
+        if (agrees(truth, got[i])) continue;
+        if (result.disagreements++ == 0) {
+            const auto [shape, what] = describe(queries[i]);
+            result.firstDisagreement = "on the ray " + describeRay(queries[i].ray) + " and " + what + ", the solution gives " +
+                                       describeAnswer(expected[i]) + " and yours gives " + describeAnswer(got[i]);
+            result.regressionTest = regression(routine, tag, queries[i].ray, shape, what, expected[i], got[i]);
+        }
+    }
+    return result;
+}
+
+}  // namespace
+
+DifferentialResult differentialSpheres(RemoteTree& submission, RemoteTree& solution, std::uint64_t seed, int count)
+{
+    return differential<SphereQuery>(
+        "intersectSphere", "sphere", submission, solution, seed, count, 5, sphereRay, sphereTruth,
+        [](RemoteTree& t, const std::vector<SphereQuery>& q) { return t.spheres(q); },
+        [](const SphereQuery& q) {
+            std::ostringstream what;
+            what.precision(9);
+            what << "the sphere c = (" << q.sphere[0] << ", " << q.sphere[1] << ", " << q.sphere[2] << "), r = " << q.sphere[3];
+            return std::pair<std::string, std::string>(
+                "rt::Sphere{" + vecLiteral(q.sphere) + ", rt::real(" + hexfloat(q.sphere[3]) + ")}", what.str());
+        });
+}
+
+DifferentialResult differentialTriangles(RemoteTree& submission, RemoteTree& solution, std::uint64_t seed, int count)
+{
+    return differential<TriangleQuery>(
+        "intersectTriangle", "triangle", submission, solution, seed, count, 6, triangleRay, triangleTruth,
+        [](RemoteTree& t, const std::vector<TriangleQuery>& q) { return t.triangles(q); },
+        [](const TriangleQuery& q) {
+            std::ostringstream what;
+            what.precision(9);
+            what << "the triangle p0 = (" << q.p[0] << ", " << q.p[1] << ", " << q.p[2] << "), p1 = (" << q.p[3] << ", "
+                 << q.p[4] << ", " << q.p[5] << "), p2 = (" << q.p[6] << ", " << q.p[7] << ", " << q.p[8] << ")";
+            return std::pair<std::string, std::string>("rt::Triangle{{" + vecLiteral(q.p) + ", " + vecLiteral(q.p + 3) +
+                                                           ", " + vecLiteral(q.p + 6) + "}}",
+                                                       what.str());
+        });
+}
+
+}  // namespace rt::grading

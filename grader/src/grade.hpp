@@ -1,0 +1,88 @@
+#pragma once
+// One grading run: build the submission and the solution, render and compare every scene, run
+// the unit and differential tests, diagnose, score by the rubric. report.cpp writes it out.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "rubric.hpp"
+
+namespace rt::grading {
+
+struct Options {
+    std::string tree = "starter";
+    std::string out;
+    std::string solution;           // default: the kit's solution/
+    std::uint64_t seed = 0;
+    bool seedGiven = false;
+    int jobs = 0;                   // render threads; 0: the cores
+    std::string precision = "float";
+    int uid = 0;                    // batch: a uid of the submission's own
+    bool quiet = false;
+};
+
+struct Event {
+    std::string kind;    // compile_error, crash, timeout, bad_image, nonfinite, output, missing_file, sandbox, note
+    std::string where;   // "render of one_sphere", "intersectSphere: ..."
+    std::string detail;  // in words a student understands
+};
+
+struct TestEntry {           // one line of results.json's tests[]
+    std::string name;        // "sphere: intersectSphere: ..."
+    std::string group;       // sphere, triangle, scenes, stability, speed
+    double score = 0, maxScore = 0;
+    bool passed = false;
+    bool hidden = false;
+    std::string output;
+};
+
+struct SceneEntry {
+    std::string name, kind, group, description;
+    double score = 0, maxScore = 0;
+    double fraction = 1;        // of differing pixels against the truth
+    double maxDifference = 0;
+    double floatVsDouble = -1;  // stability: the float solution's own fraction against the double one
+    double subSeconds = 0, solSeconds = 0;
+    bool rendered = false;
+    std::string problem;        // why it has no image, in words
+    std::string referenceNote;  // reference_images/ against the solution rendered now
+    std::string imageSub, imageSol, imageDiff;  // PNGs beside report.html
+    std::string truthName = "the solution";
+};
+
+struct DiagnosisEntry {
+    std::string group, mistake, title, explanation;
+    double agreement = 0;
+    double imageAgreement = -1, testAgreement = -1;
+};
+
+struct GroupTotal {
+    std::string name, title;
+    double score = 0, maxScore = 0;
+};
+
+struct GradeResult {
+    std::string treeName, treeDir, outDir;
+    std::uint64_t seed = 0;
+    bool buildOk = false;
+    std::string buildLog;
+    std::vector<TestEntry> tests;
+    std::vector<SceneEntry> scenes;
+    std::vector<DiagnosisEntry> diagnosis;
+    std::vector<Event> events;
+    std::vector<GroupTotal> groups;
+    std::vector<std::string> regressionTests;  // from the differential tests
+    double score = 0, maxScore = 0;
+    double speedRatio = 0;      // submission / solution render time, geometric mean over scenes
+    double meanImageError = 0;  // mean differing fraction over the scenes
+    double seconds = 0, compileSeconds = 0, solutionBuildSeconds = 0, renderSeconds = 0, testSeconds = 0,
+           diagnosisSeconds = 0;
+};
+
+// Grades opts.tree. Throws std::runtime_error only when the grader itself cannot run.
+GradeResult grade(const Options& opts);
+
+std::string repoRoot();
+std::string frameworkBuild();
+
+}  // namespace rt::grading

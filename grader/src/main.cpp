@@ -1,0 +1,217 @@
+// rt-grade: grades a submission (a tree like starter/) against the solution; see docs/grading.md.
+//
+//   rt-grade [TREE] [--out DIR] [--seed N] [--jobs N] [--solution DIR] [--precision float|double]
+//   rt-grade --batch FOLDER --out DIR [--seed N] [--jobs N]
+//   rt-grade gradescope [--out FILE]     rt-grade handout [--out FILE]
+//
+// Exit status: 0 when grading completed, whatever the score; 1 on a bad command line; 2 when the
+// grader itself cannot run (the reason on stderr).
+#include <algorithm>
+#include <csignal>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include "build.hpp"
+#include "grade.hpp"
+#include "report.hpp"
+#include "rt/progress.hpp"
+#include "rt/schedule.hpp"
+
+namespace fs = std::filesystem;
+using namespace rt::grading;
+
+namespace {
+
+int usage(const std::string& problem)
+{
+    if (!problem.empty()) std::cerr << "rt-grade: " << problem << "\n";
+    std::cerr << "usage: rt-grade [TREE] [--out DIR] [--seed N] [--jobs N] [--solution DIR] [--precision float|double]\n"
+                 "       rt-grade --batch FOLDER --out DIR [--seed N] [--jobs N]\n"
+                 "       rt-grade gradescope [--out FILE] | rt-grade handout [--out FILE]\n";
+    return 1;
+}
+
+// B's packaging scripts (grader/package/): rt-grade only hands over.
+int package(const std::string& what, int argc, char** argv)
+{
+    const std::string dir = repoRoot() + "/grader/package/";
+    for (const std::string& name : {what, what + ".sh", what + ".py"}) {
+        const std::string path = dir + name;
+        if (::access(path.c_str(), X_OK) != 0) continue;
+        std::vector<char*> args;
+        args.push_back(const_cast<char*>(path.c_str()));
+        for (int i = 2; i < argc; ++i) args.push_back(argv[i]);
+        args.push_back(nullptr);
+        ::execv(path.c_str(), args.data());
+        std::cerr << "rt-grade: cannot run " << path << ": " << std::strerror(errno) << "\n";
+        return 2;
+    }
+    std::cerr << "rt-grade: no " << what << " script in " << dir << " (is grader/package/ part of this checkout?)\n";
+    return 2;
+}
+
+std::string selfPath()
+{
+    std::error_code ec;
+    const auto p = fs::read_symlink("/proc/self/exe", ec);
+    return ec ? "rt-grade" : p.string();
+}
+
+std::string csvField(const std::string& s)
+{
+    if (s.find_first_of(",\"\n") == std::string::npos) return s;
+    std::string out = "\"";
+    for (char c : s) out += c == '"' ? std::string("\"\"") : std::string(1, c);
+    return out + "\"";
+}
+
+int batch(const std::string& folder, const std::string& out, const Options& base)
+{
+    if (!fs::is_directory(folder)) {
+        std::cerr << "rt-grade: --batch " << folder << ": not a folder\n";
+        return 2;
+    }
+    std::vector<fs::path> subs;
+    for (const auto& entry : fs::directory_iterator(folder))
+        if (entry.is_directory()) subs.push_back(entry.path());
+    std::sort(subs.begin(), subs.end());
+    fs::create_directories(out);
+    const int parallel = std::max(1, base.jobs > 0 ? base.jobs : rt::hardwareThreads());
+    const std::uint64_t seed = base.seedGiven ? base.seed : (std::uint64_t(::getpid()) << 20) ^ std::uint64_t(::time(nullptr));
+    std::cerr << "rt-grade: grading " << subs.size() << " submissions, " << parallel << " at a time, seed " << seed << "\n";
+    rt::Progress progress("grading", long(subs.size()), true);
+    std::vector<std::pair<pid_t, int>> running;  // pid, slot
+    std::vector<int> status(subs.size(), -1);
+    std::map<pid_t, std::size_t> which;
+    std::vector<bool> slotBusy(std::size_t(parallel), false);
+    std::size_t next = 0, done = 0;
+    const std::string self = selfPath();
+    while (done < subs.size()) {
+        while (next < subs.size() && int(which.size()) < parallel) {
+            int slot = 0;
+            while (slotBusy[std::size_t(slot)]) ++slot;
+            const std::string name = subs[next].filename().string();
+            const std::string args[] = {self, subs[next].string(), "--out", out + "/" + name, "--seed", std::to_string(seed),
+                                        "--jobs", "1", "--uid", std::to_string(61000 + slot), "--quiet"};
+            const std::string log = out + "/" + name + ".log";
+            const pid_t pid = ::fork();
+            if (pid == 0) {
+                std::FILE* f = std::freopen(log.c_str(), "w", stderr);
+                (void)f;
+                std::vector<char*> argv;
+                for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+                argv.push_back(nullptr);
+                ::execv(self.c_str(), argv.data());
+                ::_exit(127);
+            }
+            slotBusy[std::size_t(slot)] = true;
+            which[pid] = next;
+            running.push_back({pid, slot});
+            ++next;
+        }
+        int st = 0;
+        const pid_t pid = ::wait(&st);
+        if (pid < 0) break;
+        if (!which.count(pid)) continue;
+        status[which[pid]] = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+        for (auto& [p, slot] : running)
+            if (p == pid) slotBusy[std::size_t(slot)] = false;
+        which.erase(pid);
+        ++done;
+        progress.advance();
+    }
+    progress.finish();
+
+    std::ofstream csv(out + "/grades.csv");
+    csv << "submission,score,max_score,sphere,triangle,scenes,stability,build_ok,speed_ratio,diagnosis,error\n";
+    int failed = 0;
+    for (std::size_t i = 0; i < subs.size(); ++i) {
+        const std::string name = subs[i].filename().string();
+        std::ifstream in(out + "/" + name + "/results.json");
+        nlohmann::json j;
+        if (status[i] != 0 || !in || !(in >> j)) {
+            ++failed;
+            const std::string why = readTail(out + "/" + name + ".log", 300);
+            csv << csvField(name) << ",,,,,,,,,," << csvField("the grader failed: " + why) << "\n";
+            continue;
+        }
+        const auto& x = j["extra_data"];
+        auto group = [&](const char* g) { return x["groups"].contains(g) ? x["groups"][g]["score"].dump() : std::string(); };
+        std::string diag;
+        for (const auto& d : x["diagnosis"]) diag += (diag.empty() ? "" : " ") + d["mistake"].get<std::string>();
+        csv << csvField(name) << "," << j["score"].dump() << "," << x["max_score"].dump() << "," << group("sphere") << ","
+            << group("triangle") << "," << group("scenes") << "," << group("stability") << ","
+            << (x["build"]["ok"].get<bool>() ? "yes" : "no") << "," << x["speed_ratio"].dump() << "," << csvField(diag) << ",\n";
+    }
+    std::cerr << "rt-grade: wrote " << out << "/grades.csv (" << subs.size() - std::size_t(failed) << " graded"
+              << (failed ? ", " + std::to_string(failed) + " could not be graded" : std::string()) << ")\n";
+    return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv)
+{
+    std::signal(SIGPIPE, SIG_IGN);
+    if (argc >= 2 && (std::strcmp(argv[1], "gradescope") == 0 || std::strcmp(argv[1], "handout") == 0))
+        return package(argv[1], argc, argv);
+
+    Options opts;
+    std::string batchFolder;
+    bool treeGiven = false;
+    try {
+        for (int i = 1; i < argc; ++i) {
+            const std::string a = argv[i];
+            auto value = [&]() -> std::string {
+                if (i + 1 >= argc) throw std::invalid_argument(a + " needs a value");
+                return argv[++i];
+            };
+            if (a == "--out" || a == "-o") opts.out = value();
+            else if (a == "--seed") {
+                opts.seed = std::stoull(value());
+                opts.seedGiven = true;
+            } else if (a == "--jobs" || a == "-j") opts.jobs = std::stoi(value());
+            else if (a == "--solution") opts.solution = value();
+            else if (a == "--precision") {
+                opts.precision = value();
+                if (opts.precision != "float" && opts.precision != "double")
+                    throw std::invalid_argument("--precision: expected float or double, got " + opts.precision);
+            } else if (a == "--uid") opts.uid = std::stoi(value());
+            else if (a == "--batch") batchFolder = value();
+            else if (a == "--quiet" || a == "-q") opts.quiet = true;
+            else if (a == "--help" || a == "-h") return usage(""), 0;
+            else if (!a.empty() && a[0] == '-') throw std::invalid_argument("unknown option " + a);
+            else if (treeGiven) throw std::invalid_argument("more than one tree given (" + opts.tree + ", " + a + ")");
+            else {
+                opts.tree = a;
+                treeGiven = true;
+            }
+        }
+    } catch (const std::exception& e) {
+        return usage(e.what());
+    }
+    if (!treeGiven && batchFolder.empty()) {
+        opts.tree = fs::exists("starter") ? "starter" : repoRoot() + "/starter";
+    }
+    if (opts.jobs < 0) return usage("--jobs must be at least 1");
+
+    try {
+        if (!batchFolder.empty()) {
+            if (opts.out.empty()) return usage("--batch needs --out DIR");
+            return batch(batchFolder, opts.out, opts);
+        }
+        const GradeResult result = grade(opts);
+        writeReports(result);
+        if (!opts.quiet) std::cout << summaryText(result);
+        return 0;
+    } catch (const std::exception& e) {
+        std::cerr << "rt-grade: cannot grade: " << e.what() << "\n";
+        return 2;
+    }
+}

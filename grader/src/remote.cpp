@@ -1,0 +1,125 @@
+#include "remote.hpp"
+
+#include <cstdio>
+#include <cstring>
+
+#include "rt/student.hpp"
+
+namespace rt::grading {
+
+namespace {
+RemoteTree* gCurrent = nullptr;
+}
+
+void setCurrentTree(RemoteTree* tree) { gCurrent = tree; }
+RemoteTree* currentTree() { return gCurrent; }
+
+std::string hexfloat(double value)
+{
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%a", value);
+    return buf;
+}
+
+std::string describeRay(const double* r)
+{
+    char buf[256];
+    std::snprintf(buf, sizeof buf, "s = (%.9g, %.9g, %.9g), v = (%.9g, %.9g, %.9g)", r[0], r[1], r[2], r[3], r[4], r[5]);
+    return buf;
+}
+
+RemoteTree::RemoteTree(std::string label, ChildSpec spec, double queryTimeout) :
+    label_(std::move(label)), spec_(std::move(spec)), timeout_(queryTimeout)
+{
+}
+
+void RemoteTree::restart()
+{
+    failure_.clear();
+    ++starts_;
+    if (!child_.start(spec_)) failure_ = label_ + " could not be started: " + child_.why();
+}
+
+std::vector<protocol::Answer> RemoteTree::ask(std::uint32_t kind, const void* data, std::size_t doubles,
+                                              std::size_t count, const std::string& what)
+{
+    if (!failure_.empty()) throw TreeFailure(failure_);
+    if (!child_.running()) restart();
+    if (!failure_.empty()) throw TreeFailure(failure_);
+    std::vector<protocol::Answer> answers;
+    const auto* bytes = static_cast<const char*>(data);
+    for (std::size_t begin = 0; begin < count; begin += protocol::kMaxBatch) {
+        const std::size_t n = std::min<std::size_t>(protocol::kMaxBatch, count - begin);
+        const protocol::RequestHeader header{protocol::kRequestMagic, kind, std::uint32_t(n), 0};
+        std::string request(reinterpret_cast<const char*>(&header), sizeof header);
+        request.append(bytes + begin * doubles * sizeof(double), n * doubles * sizeof(double));
+        std::string reply;
+        const std::size_t replySize = sizeof(protocol::ReplyHeader) + n * sizeof(protocol::Answer);
+        // A query costs microseconds: the limit is for a loop that never ends, scaled for big batches.
+        const double seconds = timeout_ + 1e-4 * double(n);
+        if (!child_.exchange(request, reply, replySize, seconds)) {
+            failure_ = "your " + what + " " + child_.why();
+            if (n == 1) failure_ += ", on the ray " + describeRay(reinterpret_cast<const double*>(bytes + begin * doubles * sizeof(double)));
+            throw TreeFailure(failure_);
+        }
+        protocol::ReplyHeader rh{};
+        std::memcpy(&rh, reply.data(), sizeof rh);
+        if (rh.magic != protocol::kReplyMagic || rh.count != n) {
+            child_.stop();
+            failure_ = "your " + what + " garbled the grader's answers (did it write to a file descriptor it does not own?)";
+            throw TreeFailure(failure_);
+        }
+        const std::size_t at = answers.size();
+        answers.resize(at + n);
+        std::memcpy(answers.data() + at, reply.data() + sizeof rh, n * sizeof(protocol::Answer));
+    }
+    return answers;
+}
+
+std::vector<protocol::Answer> RemoteTree::spheres(const std::vector<SphereQuery>& queries)
+{
+    static_assert(sizeof(SphereQuery) == protocol::kSphereDoubles * sizeof(double));
+    return ask(protocol::kSphere, queries.data(), protocol::kSphereDoubles, queries.size(), "intersectSphere");
+}
+
+std::vector<protocol::Answer> RemoteTree::triangles(const std::vector<TriangleQuery>& queries)
+{
+    static_assert(sizeof(TriangleQuery) == protocol::kTriangleDoubles * sizeof(double));
+    return ask(protocol::kTriangle, queries.data(), protocol::kTriangleDoubles, queries.size(), "intersectTriangle");
+}
+
+}  // namespace rt::grading
+
+// The student contract, as rt-grade's tests see it: each call is a question to the tree's worker.
+namespace rt {
+
+namespace {
+grading::RemoteTree& tree()
+{
+    if (!grading::gCurrent) throw grading::TreeFailure("no tree to ask (the grader's own error)");
+    return *grading::gCurrent;
+}
+
+std::optional<real> answer(const grading::protocol::Answer& a)
+{
+    if (!a.hit) return std::nullopt;
+    return real(a.t);
+}
+}  // namespace
+
+std::optional<real> intersectSphere(const Ray& ray, const Sphere& sphere)
+{
+    grading::SphereQuery q{{ray.origin.x, ray.origin.y, ray.origin.z, ray.direction.x, ray.direction.y, ray.direction.z},
+                           {sphere.center.x, sphere.center.y, sphere.center.z, sphere.radius}};
+    return answer(tree().spheres({q}).at(0));
+}
+
+std::optional<real> intersectTriangle(const Ray& ray, const Triangle& triangle)
+{
+    grading::TriangleQuery q{{ray.origin.x, ray.origin.y, ray.origin.z, ray.direction.x, ray.direction.y, ray.direction.z},
+                             {triangle.p[0].x, triangle.p[0].y, triangle.p[0].z, triangle.p[1].x, triangle.p[1].y,
+                              triangle.p[1].z, triangle.p[2].x, triangle.p[2].y, triangle.p[2].z}};
+    return answer(tree().triangles({q}).at(0));
+}
+
+}  // namespace rt

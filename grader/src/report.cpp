@@ -1,0 +1,270 @@
+#include "report.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "build.hpp"
+
+namespace rt::grading {
+
+using nlohmann::json;
+
+namespace {
+
+std::string fmt(const char* format, double x)
+{
+    char buf[64];
+    std::snprintf(buf, sizeof buf, format, x);
+    return buf;
+}
+
+std::string points(double score, double max) { return fmt("%.1f", score) + "/" + fmt("%.1f", max); }
+
+std::string pct(double fraction)
+{
+    if (fraction > 0 && fraction < 0.001) return fmt("%.3f%%", 100 * fraction);
+    return fmt("%.1f%%", 100 * fraction);
+}
+
+std::string sceneLabel(const SceneEntry& s)
+{
+    if (s.group == "stability") return "stability: " + s.name;
+    if (s.kind == "hidden scene") return "hidden scene: " + s.name;
+    if (s.kind == "variation") return "variation: " + s.name;
+    return "scene: " + s.name;
+}
+
+std::string sceneLine(const SceneEntry& s)
+{
+    std::string line;
+    if (!s.rendered) {
+        line = s.problem;
+    } else {
+        line = pct(s.fraction) + " of the object pixels differ from " + s.truthName;
+        if (s.floatVsDouble >= 0) line += " (the float solution: " + pct(s.floatVsDouble) + ")";
+        if (s.solSeconds > 0) line += ", speed x" + fmt("%.2f", s.subSeconds / s.solSeconds) + " of the solution's time";
+    }
+    return line;
+}
+
+std::string html(const std::string& text)
+{
+    std::string out;
+    for (char c : text) {
+        switch (c) {
+        case '&': out += "&amp;"; break;
+        case '<': out += "&lt;"; break;
+        case '>': out += "&gt;"; break;
+        case '"': out += "&quot;"; break;
+        default:
+            // Control bytes a submission printed are dropped: the page shows text, nothing else.
+            if (static_cast<unsigned char>(c) < 32 && c != '\n' && c != '\t') continue;
+            out += c;
+        }
+    }
+    return out;
+}
+
+// Text a submission may have produced, made safe for JSON (valid UTF-8 only) and kept short.
+std::string clean(const std::string& text, std::size_t max = 6000)
+{
+    std::string out;
+    for (std::size_t i = 0; i < text.size() && out.size() < max; ++i) {
+        const unsigned char c = static_cast<unsigned char>(text[i]);
+        if (c < 0x80) {
+            if (c >= 32 || c == '\n' || c == '\t') out += char(c);
+            continue;
+        }
+        const int extra = (c >> 5) == 6 ? 1 : (c >> 4) == 14 ? 2 : (c >> 3) == 30 ? 3 : -1;
+        bool ok = extra > 0 && i + std::size_t(extra) < text.size() + 0;
+        for (int k = 1; ok && k <= extra; ++k) ok = i + std::size_t(k) < text.size() && (static_cast<unsigned char>(text[i + std::size_t(k)]) >> 6) == 2;
+        if (ok) {
+            out.append(text, i, std::size_t(extra) + 1);
+            i += std::size_t(extra);
+        } else {
+            out += '?';
+        }
+    }
+    if (out.size() >= max) out += "\n[... cut short ...]";
+    return out;
+}
+
+std::string diagnosisLine(const DiagnosisEntry& d)
+{
+    std::string line = "your " + std::string(d.group == "sphere" ? "spheres" : "triangles") + " look like '" + d.title + "'";
+    if (d.imageAgreement >= 0) line += ": " + pct(d.imageAgreement) + " of the pixels that differ agree with it";
+    if (d.testAgreement >= 0) line += (d.imageAgreement >= 0 ? ", and " : ": ") + pct(d.testAgreement) + " of the failing tests match";
+    return line;
+}
+
+}  // namespace
+
+std::string summaryText(const GradeResult& r)
+{
+    std::ostringstream out;
+    out << "rt-grade: " << r.treeDir << " (seed " << r.seed << "; rerun with --seed " << r.seed << ")\n";
+    out << "build: " << (r.buildOk ? "ok" : "FAILED: the submission does not compile (the compiler's messages are in report.html)")
+        << fmt(" (%.1f s)", r.compileSeconds) << "\n";
+    for (const SceneEntry& s : r.scenes) {
+        char buf[80];
+        std::snprintf(buf, sizeof buf, "  %-42s %9s  ", sceneLabel(s).c_str(), points(s.score, s.maxScore).c_str());
+        out << buf << sceneLine(s) << "\n";
+    }
+    for (const GroupTotal& g : r.groups) {
+        int passed = 0, total = 0;
+        for (const TestEntry& t : r.tests)
+            if (t.group == g.name) {
+                ++total;
+                passed += t.passed ? 1 : 0;
+            }
+        char buf[200];
+        std::snprintf(buf, sizeof buf, "group %-10s %9s", g.name.c_str(), points(g.score, g.maxScore).c_str());
+        out << buf;
+        if (total > 0) out << "  (" << passed << " of " << total << " tests pass)";
+        out << "  " << g.title << "\n";
+    }
+    for (const TestEntry& t : r.tests)
+        if (!t.passed && !t.hidden) out << "  failed: " << t.name << "\n";
+    for (const DiagnosisEntry& d : r.diagnosis) out << "diagnosis: " << diagnosisLine(d) << "\n";
+    for (const Event& e : r.events)
+        if (e.kind != "note" && e.kind != "output") out << "note: " << e.where << ": " << clean(e.detail, 300) << "\n";
+    out << "total: " << points(r.score, r.maxScore) << fmt("  (graded in %.1f s", r.seconds)
+        << fmt("; speed x%.2f of the solution)", r.speedRatio) << "\n";
+    out << "report: " << r.outDir << "/report.html\n";
+    return out.str();
+}
+
+std::string resultsJson(const GradeResult& r)
+{
+    json j;
+    j["score"] = std::round(r.score * 1000) / 1000;
+    j["execution_time"] = std::round(r.seconds * 10) / 10;
+    j["output"] = clean(summaryText(r), 20000);
+    j["output_format"] = "text";
+    j["visibility"] = "visible";
+    j["stdout_visibility"] = "hidden";
+    json tests = json::array();
+    int number = 0;
+    auto add = [&](const std::string& name, const std::string& group, double score, double max, bool passed,
+                   const std::string& output, bool hidden) {
+        json t;
+        t["name"] = name;
+        t["number"] = std::to_string(++number);
+        t["score"] = std::round(score * 1000) / 1000;
+        t["max_score"] = max;
+        t["status"] = passed ? "passed" : "failed";
+        t["output"] = clean(output);
+        t["output_format"] = "text";
+        t["visibility"] = hidden ? "after_published" : "visible";
+        t["tags"] = json::array({group});
+        tests.push_back(t);
+    };
+    for (const SceneEntry& s : r.scenes) {
+        std::string output = sceneLine(s);
+        if (!s.referenceNote.empty()) output += "\n" + s.referenceNote;
+        json extra;
+        add(sceneLabel(s), s.group, s.score, s.maxScore, s.score >= s.maxScore - 1e-9, output, s.kind == "hidden scene");
+        tests.back()["extra_data"] = {{"fraction", s.fraction}, {"seconds", s.subSeconds}, {"solution_seconds", s.solSeconds},
+                                      {"float_vs_double", s.floatVsDouble}, {"rendered", s.rendered}};
+    }
+    for (const TestEntry& t : r.tests) add(t.name, t.group, t.score, t.maxScore, t.passed, t.output, t.hidden);
+    j["tests"] = tests;
+    j["leaderboard"] = json::array({
+        {{"name", "Speed (your time / solution's)"}, {"value", std::round(r.speedRatio * 1000) / 1000}, {"order", "asc"}},
+        {{"name", "Image error (%)"}, {"value", std::round(r.meanImageError * 1e5) / 1e3}, {"order", "asc"}},
+        {{"name", "Score"}, {"value", std::round(r.score * 1000) / 1000}, {"order", "desc"}},
+    });
+    json diagnosis = json::array();
+    for (const DiagnosisEntry& d : r.diagnosis)
+        diagnosis.push_back({{"group", d.group}, {"mistake", d.mistake}, {"title", d.title}, {"agreement", d.agreement},
+                             {"image_agreement", d.imageAgreement}, {"test_agreement", d.testAgreement}});
+    json events = json::array();
+    for (const Event& e : r.events) events.push_back({{"kind", e.kind}, {"where", e.where}, {"detail", clean(e.detail, 2000)}});
+    json groups = json::object();
+    for (const GroupTotal& g : r.groups) groups[g.name] = {{"score", std::round(g.score * 1000) / 1000}, {"max_score", g.maxScore}};
+    j["extra_data"] = {
+        {"diagnosis", diagnosis},
+        {"build", {{"ok", r.buildOk}, {"seconds", r.compileSeconds}, {"log", clean(r.buildLog, 20000)}}},
+        {"events", events},
+        {"groups", groups},
+        {"seed", r.seed},
+        {"max_score", r.maxScore},
+        {"speed_ratio", r.speedRatio},
+        {"timings", {{"total", r.seconds}, {"solution_build", r.solutionBuildSeconds}, {"compile", r.compileSeconds},
+                     {"renders", r.renderSeconds}, {"tests", r.testSeconds}, {"diagnosis", r.diagnosisSeconds}}},
+    };
+    return j.dump(2);
+}
+
+std::string reportHtml(const GradeResult& r)
+{
+    std::ostringstream o;
+    o << "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>Grade: " << html(r.treeName) << "</title>\n"
+      << "<style>body{font-family:sans-serif;margin:2em;max-width:1300px;color:#222}"
+         "table{border-collapse:collapse}td,th{padding:3px 10px;border-bottom:1px solid #ddd;text-align:left;vertical-align:top}"
+         ".scene{margin:1.5em 0;padding:0.8em;border:1px solid #ccc;border-radius:6px}.scene img{width:300px;image-rendering:pixelated;margin-right:8px}"
+         ".full{color:#080}.lost{color:#b00}pre{background:#f4f4f4;padding:8px;overflow-x:auto;white-space:pre-wrap}"
+         ".diag{background:#fff4d6;padding:10px;border-radius:6px}figure{display:inline-block;margin:0}figcaption{font-size:90%;color:#555}</style>\n"
+      << "</head><body>\n<h1>Grade of " << html(r.treeName) << ": " << points(r.score, r.maxScore) << "</h1>\n"
+      << "<p>" << html(r.treeDir) << " &middot; seed " << r.seed << " (rerun with <code>--seed " << r.seed << "</code>) &middot; graded in "
+      << fmt("%.1f", r.seconds) << " s &middot; your renders take " << fmt("%.2f", r.speedRatio) << " times the solution's time</p>\n";
+
+    o << "<h2>Groups</h2><table><tr><th>group</th><th>points</th><th></th></tr>\n";
+    for (const GroupTotal& g : r.groups)
+        o << "<tr><td>" << html(g.name) << "</td><td class=\"" << (g.score >= g.maxScore - 1e-9 ? "full" : "lost") << "\">"
+          << points(g.score, g.maxScore) << "</td><td>" << html(g.title) << "</td></tr>\n";
+    o << "</table>\n";
+
+    if (!r.diagnosis.empty()) {
+        o << "<h2>Diagnosis</h2>\n";
+        for (const DiagnosisEntry& d : r.diagnosis)
+            o << "<div class=\"diag\"><b>" << html(diagnosisLine(d)) << "</b><p>" << html(d.explanation) << "</p></div>\n";
+    }
+    if (!r.buildOk) {
+        o << "<h2>Your code does not compile</h2><p>Every test and scene scores zero until it does. The compiler said:</p><pre>"
+          << html(clean(r.buildLog, 20000)) << "</pre>\n";
+    }
+    std::string happened;
+    for (const Event& e : r.events)
+        if (e.kind != "note" || e.where.rfind("reference", 0) == 0)
+            happened += "<li><b>" + html(e.where) + "</b>: " + html(clean(e.detail, 1500)) + "</li>\n";
+    if (!happened.empty()) o << "<h2>What happened</h2><ul>" << happened << "</ul>\n";
+
+    o << "<h2>Tests</h2><table><tr><th>test</th><th>points</th><th>result</th></tr>\n";
+    for (const TestEntry& t : r.tests) {
+        o << "<tr><td>" << html(t.name) << (t.hidden ? " <i>(hidden)</i>" : "") << "</td><td class=\""
+          << (t.score >= t.maxScore - 1e-9 ? "full" : "lost") << "\">" << points(t.score, t.maxScore) << "</td><td>";
+        if (!t.passed || t.score < t.maxScore - 1e-9) o << "<pre>" << html(clean(t.output)) << "</pre>";
+        else o << "passed";
+        o << "</td></tr>\n";
+    }
+    o << "</table>\n<h2>Scenes</h2>\n<p>Left: yours; middle: the truth; right: the difference (grey: same; blue: off by a "
+         "pixel's shift, forgiven; red to yellow: differs, by how much).</p>\n";
+    for (const SceneEntry& s : r.scenes) {
+        o << "<div class=\"scene\"><h3>" << html(sceneLabel(s)) << " <span class=\""
+          << (s.score >= s.maxScore - 1e-9 ? "full" : "lost") << "\">" << points(s.score, s.maxScore) << "</span></h3>\n"
+          << "<p>" << html(s.description) << "</p><p>" << html(sceneLine(s)) << "</p>\n";
+        if (!s.referenceNote.empty()) o << "<p><i>" << html(s.referenceNote) << "</i></p>\n";
+        if (!s.imageSub.empty()) o << "<figure><img src=\"" << html(s.imageSub) << "\" alt=\"yours\"><figcaption>yours"
+                                   << fmt(" (%.3f s)", s.subSeconds) << "</figcaption></figure>";
+        else o << "<figure><div style=\"width:300px;height:300px;background:#eee;display:inline-block\"></div><figcaption>no image</figcaption></figure>";
+        o << "<figure><img src=\"" << html(s.imageSol) << "\" alt=\"truth\"><figcaption>" << html(s.truthName)
+          << fmt(" (%.3f s)", s.solSeconds) << "</figcaption></figure>";
+        if (!s.imageDiff.empty()) o << "<figure><img src=\"" << html(s.imageDiff) << "\" alt=\"difference\"><figcaption>difference"
+                                    << fmt(", largest %.3f", s.maxDifference) << "</figcaption></figure>";
+        o << "</div>\n";
+    }
+    o << "</body></html>\n";
+    return o.str();
+}
+
+void writeReports(const GradeResult& r)
+{
+    writeFile(r.outDir + "/summary.txt", summaryText(r));
+    writeFile(r.outDir + "/results.json", resultsJson(r));
+    writeFile(r.outDir + "/report.html", reportHtml(r));
+}
+
+}  // namespace rt::grading

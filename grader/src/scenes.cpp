@@ -1,0 +1,164 @@
+#include "scenes.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <random>
+#include <stdexcept>
+
+#include "build.hpp"
+#include "rt/scene.hpp"
+
+namespace rt::grading {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+std::vector<fs::path> sceneFiles(const fs::path& dir)
+{
+    std::vector<fs::path> files;
+    std::error_code ec;
+    if (!fs::is_directory(dir, ec)) return files;
+    for (const auto& entry : fs::directory_iterator(dir))
+        if (entry.path().extension() == ".json") files.push_back(entry.path());
+    std::sort(files.begin(), files.end());
+    return files;
+}
+
+// Copies the meshes a scene names into dir/meshes and points the scene at the copies.
+void relocateMeshes(json& scene, const fs::path& from, const fs::path& dir)
+{
+    if (!scene.contains("meshes")) return;
+    fs::create_directories(dir / "meshes");
+    for (json& mesh : scene["meshes"]) {
+        if (!mesh.contains("file") || !mesh["file"].is_string()) continue;
+        const fs::path source = from.parent_path() / mesh["file"].get<std::string>();
+        const std::string copy = "meshes/" + source.filename().string();
+        if (!fs::exists(dir / copy)) fs::copy_file(source, dir / copy, fs::copy_options::overwrite_existing);
+        mesh["file"] = copy;
+    }
+}
+
+using Vec = std::array<double, 3>;
+
+Vec vec(const json& j) { return {j.at(0).get<double>(), j.at(1).get<double>(), j.at(2).get<double>()}; }
+
+// Rodrigues: p turned by angle about the unit axis k.
+Vec rotate(Vec p, Vec k, double angle)
+{
+    const double c = std::cos(angle), s = std::sin(angle);
+    const double kp = k[0] * p[0] + k[1] * p[1] + k[2] * p[2];
+    const Vec kxp = {k[1] * p[2] - k[2] * p[1], k[2] * p[0] - k[0] * p[2], k[0] * p[1] - k[1] * p[0]};
+    Vec r;
+    for (int i = 0; i < 3; ++i) r[i] = p[i] * c + kxp[i] * s + k[i] * kp * (1 - c);
+    return r;
+}
+
+Vec normalized(Vec v)
+{
+    const double l = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+    return {v[0] / l, v[1] / l, v[2] / l};
+}
+
+// A view no submission has seen: the eye turned about the target by 6 to 18 degrees (around the
+// up hint, then a little up or down) and the light moved by up to a fifth of its distance.
+json varied(json scene, std::mt19937_64& rng, int size)
+{
+    std::uniform_real_distribution<double> unit(0, 1);
+    auto sign = [&] { return unit(rng) < 0.5 ? -1.0 : 1.0; };
+    json& cam = scene["camera"];
+    if (cam.contains("target") && cam.contains("eye")) {
+        const Vec eye = vec(cam["eye"]), target = vec(cam["target"]);
+        const Vec up = cam.contains("up") ? normalized(vec(cam["up"])) : Vec{0, 1, 0};
+        Vec offset = {eye[0] - target[0], eye[1] - target[1], eye[2] - target[2]};
+        offset = rotate(offset, up, sign() * (6 + 12 * unit(rng)) * M_PI / 180);
+        const Vec side = normalized({up[1] * offset[2] - up[2] * offset[1], up[2] * offset[0] - up[0] * offset[2],
+                                     up[0] * offset[1] - up[1] * offset[0]});
+        offset = rotate(offset, side, sign() * (2 + 6 * unit(rng)) * M_PI / 180);
+        cam["eye"] = {target[0] + offset[0], target[1] + offset[1], target[2] + offset[2]};
+    }
+    if (scene.contains("light") && scene["light"].contains("position")) {
+        Vec light = vec(scene["light"]["position"]);
+        const double reach = std::sqrt(light[0] * light[0] + light[1] * light[1] + light[2] * light[2]);
+        for (double& x : light) x += 0.2 * reach * (2 * unit(rng) - 1) / std::sqrt(3.0);
+        scene["light"]["position"] = {light[0], light[1], light[2]};
+    }
+    scene["image"] = {{"width", size}, {"height", size}};
+    scene["description"] = "A variation drawn for this grading run: " + scene.value("description", std::string());
+    return scene;
+}
+
+SceneJob writeJob(const json& scene, const std::string& name, const std::string& kind, const fs::path& dir,
+                  const std::string& fileName)
+{
+    const std::string path = (dir / fileName).string();
+    const std::string text = scene.dump(2);
+    writeFile(path, text);
+    const Scene loaded = loadScene(path);  // the loader's own checks, with the file's name
+    SceneJob job;
+    job.name = name;
+    job.kind = kind;
+    job.path = path;
+    job.description = scene.value("description", std::string());
+    job.width = loaded.width;
+    job.height = loaded.height;
+    job.hasSpheres = !loaded.spheres.empty();
+    job.hasTriangles = !loaded.triangles.empty() || !loaded.meshes.empty();
+    job.hasGeometry = job.hasSpheres || job.hasTriangles;
+    job.contentHash = hashText(text);
+    for (const Mesh& m : loaded.meshes) job.contentHash = hashText(job.contentHash + readFile(m.file));
+    return job;
+}
+
+json readScene(const fs::path& file)
+{
+    try {
+        return json::parse(readFile(file.string()));
+    } catch (const json::parse_error& e) {
+        throw std::runtime_error(file.string() + ": not valid JSON: " + e.what());
+    }
+}
+
+}  // namespace
+
+std::vector<SceneJob> prepareScenes(const std::string& repoRoot, const std::string& dir, std::uint64_t seed,
+                                    int variationSize, const std::vector<std::string>& stabilityScenes)
+{
+    fs::create_directories(dir);
+    std::vector<SceneJob> jobs;
+    std::mt19937_64 rng(seed ^ 0x5ce7e5ull);
+    auto isStability = [&](const std::string& name) {
+        return std::find(stabilityScenes.begin(), stabilityScenes.end(), name) != stabilityScenes.end();
+    };
+    std::vector<SceneJob> variations;
+    for (const fs::path& file : sceneFiles(fs::path(repoRoot) / "scenes")) {
+        json scene = readScene(file);
+        relocateMeshes(scene, file, dir);
+        const std::string name = file.stem().string();
+        SceneJob job = writeJob(scene, name, "scene", dir, name + ".json");
+        job.group = isStability(name) ? "stability" : "scenes";
+        const fs::path reference = fs::path(repoRoot) / "reference_images" / (name + ".png");
+        if (fs::exists(reference)) job.reference = reference.string();
+        jobs.push_back(job);
+        if (job.group == "scenes") {
+            SceneJob v = writeJob(varied(scene, rng, variationSize), name, "variation", dir, "variation_" + name + ".json");
+            v.group = "scenes";
+            variations.push_back(v);
+        }
+    }
+    for (const fs::path& file : sceneFiles(fs::path(repoRoot) / "grader" / "hidden" / "scenes")) {
+        json scene = readScene(file);
+        relocateMeshes(scene, file, dir);
+        const std::string name = file.stem().string();
+        SceneJob job = writeJob(scene, name, "hidden scene", dir, "hidden_" + name + ".json");
+        job.group = isStability(name) ? "stability" : "scenes";
+        jobs.push_back(job);
+    }
+    jobs.insert(jobs.end(), variations.begin(), variations.end());
+    return jobs;
+}
+
+}  // namespace rt::grading

@@ -1,0 +1,27 @@
+#pragma once
+// The intersection tests (grader/tests and grader/hidden/tests, compiled into rt-grade), run by
+// Catch2 inside the grader against one tree's worker, a fresh worker process per test case.
+#include <string>
+#include <vector>
+
+#include "remote.hpp"
+
+namespace rt::grading {
+
+struct TestCaseResult {
+    std::string name;    // the Catch2 test case name, "intersectSphere: ..."
+    std::string group;   // sphere, triangle or stability (from the tags)
+    bool hidden = false; // from grader/hidden/tests
+    bool hit = false;    // tagged [hit]: a stub fails it
+    bool miss = false;   // tagged [miss]: a stub passes it
+    bool passed = false;
+    std::string output;  // the failed assertions with their messages
+};
+
+// Runs every test case (or those matching `filter`, a Catch2 test spec) against `tree`.
+std::vector<TestCaseResult> runUnitTests(RemoteTree& tree, const std::string& filter = "");
+
+// The test cases compiled in, without running them.
+std::vector<TestCaseResult> listUnitTests();
+
+}  // namespace rt::grading

@@ -1,0 +1,136 @@
+// rt-grade-worker: the one program of a graded tree that the grader runs. It is linked with the
+// tree (submission, solution, a mistake) and nothing of the grader, and runs in a sandboxed child.
+//
+//   rt-grade-worker render SCENE OUT [--threads N]   render SCENE, write OUT as a raw float image
+//   rt-grade-worker serve                            answer intersection queries: fd 0 in, fd 3 out
+//
+// It links no OpenImageIO, so that a child starts in milliseconds. The grader trusts only the
+// image file it asked for and the answers on fd 3; whatever the tree prints goes to a capped log.
+#include <cerrno>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <exception>
+#include <string>
+#include <vector>
+#include <unistd.h>
+
+#include "rt/schedule.hpp"
+#include "rt/student.hpp"
+#include "worker_protocol.hpp"
+
+namespace {
+
+using namespace rt;
+namespace proto = rt::grading::protocol;
+
+bool readAll(int fd, void* data, std::size_t size)
+{
+    auto* p = static_cast<char*>(data);
+    while (size > 0) {
+        const ssize_t n = ::read(fd, p, size);
+        if (n < 0 && errno == EINTR) continue;
+        if (n <= 0) return false;
+        p += n;
+        size -= std::size_t(n);
+    }
+    return true;
+}
+
+bool writeAll(int fd, const void* data, std::size_t size)
+{
+    const auto* p = static_cast<const char*>(data);
+    while (size > 0) {
+        const ssize_t n = ::write(fd, p, size);
+        if (n < 0 && errno == EINTR) continue;
+        if (n <= 0) return false;
+        p += n;
+        size -= std::size_t(n);
+    }
+    return true;
+}
+
+vec3 toVec(const double* d) { return vec3(real(d[0]), real(d[1]), real(d[2])); }
+
+int serve()
+{
+    std::vector<double> in;
+    std::vector<proto::Answer> out;
+    for (;;) {
+        proto::RequestHeader header{};
+        if (!readAll(0, &header, sizeof header)) return 0;  // the grader closed the pipe: done
+        if (header.magic != proto::kRequestMagic || header.count > proto::kMaxBatch) {
+            std::fprintf(stderr, "rt-grade-worker: bad request\n");
+            return 2;
+        }
+        const std::size_t per = header.kind == proto::kSphere ? proto::kSphereDoubles : proto::kTriangleDoubles;
+        in.resize(per * header.count);
+        if (!readAll(0, in.data(), in.size() * sizeof(double))) return 2;
+        out.assign(header.count, proto::Answer{});
+        for (std::uint32_t i = 0; i < header.count; ++i) {
+            const double* d = in.data() + per * i;
+            const Ray ray{toVec(d), toVec(d + 3)};
+            std::optional<real> t;
+            if (header.kind == proto::kSphere) {
+                t = intersectSphere(ray, Sphere{toVec(d + 6), real(d[9])});
+            } else {
+                t = intersectTriangle(ray, Triangle{{toVec(d + 6), toVec(d + 9), toVec(d + 12)}});
+            }
+            out[i].hit = t ? 1 : 0;
+            out[i].t = t ? double(*t) : 0.0;
+        }
+        const proto::ReplyHeader reply{proto::kReplyMagic, header.count};
+        if (!writeAll(proto::kReplyFd, &reply, sizeof reply)) return 2;
+        if (!writeAll(proto::kReplyFd, out.data(), out.size() * sizeof(proto::Answer))) return 2;
+    }
+}
+
+int renderScene(const std::string& scenePath, const std::string& outPath, int threads)
+{
+    Scene scene;
+    try {
+        scene = loadScene(scenePath);
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "error: %s\n", e.what());
+        return 2;
+    }
+    Image image(scene.width, scene.height, Color(scene.background));
+    BandOptions options;
+    options.threads = threads;
+    forEachBand(scene.height, options, [&](int begin, int end) { render(scene, image, begin, end); });
+
+    std::FILE* f = std::fopen(outPath.c_str(), "wb");
+    if (!f) {
+        std::fprintf(stderr, "error: cannot write %s: %s\n", outPath.c_str(), std::strerror(errno));
+        return 3;
+    }
+    const proto::ImageHeader header{proto::kImageMagic, std::int32_t(image.width()), std::int32_t(image.height())};
+    bool ok = std::fwrite(&header, sizeof header, 1, f) == 1;
+    ok = ok && std::fwrite(image.pixels().data(), sizeof(Color), image.pixels().size(), f) == image.pixels().size();
+    ok = (std::fclose(f) == 0) && ok;
+    if (!ok) {
+        std::fprintf(stderr, "error: writing %s failed\n", outPath.c_str());
+        return 3;
+    }
+    return 0;
+}
+
+}  // namespace
+
+int rtGradeWorkerMain(int argc, char** argv)
+{
+    const std::vector<std::string> args(argv + 1, argv + argc);
+    try {
+        if (args.size() == 1 && args[0] == "serve") return serve();
+        if ((args.size() == 3 || args.size() == 5) && args[0] == "render") {
+            int threads = 1;
+            if (args.size() == 5 && args[3] == "--threads") threads = std::stoi(args[4]);
+            return renderScene(args[1], args[2], threads);
+        }
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "error: %s\n", e.what());
+        return 4;
+    }
+    std::fprintf(stderr, "usage: rt-grade-worker render SCENE OUT [--threads N] | serve\n");
+    return 1;
+}
