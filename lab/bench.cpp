@@ -18,6 +18,7 @@
 #include <functional>
 #include <iostream>
 #include <map>
+#include <memory>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -86,6 +87,29 @@ double bestSecondsPerUnit(const std::function<void()>& pass, double work, double
         best = std::min(best, secondsSince(t0) / (double(n) * work));
     }
     return best;
+}
+
+// Times two passes over the same work in alternation, round after round, and keeps each one's
+// fastest round: on a shared machine the load then falls on both alike, and their ratio holds
+// better than two separate timings would.
+std::pair<double, double> pairedSecondsPerUnit(const std::function<void()>& a, const std::function<void()>& b,
+                                               double work, double seconds)
+{
+    a();
+    b();
+    double bestA = 1e300, bestB = 1e300;
+    const auto t0 = Clock::now();
+    int rounds = 0;
+    do {
+        auto t = Clock::now();
+        a();
+        bestA = std::min(bestA, secondsSince(t) / work);
+        t = Clock::now();
+        b();
+        bestB = std::min(bestB, secondsSince(t) / work);
+        ++rounds;
+    } while (rounds < 5 || secondsSince(t0) < seconds);
+    return {bestA, bestB};
 }
 
 std::string fmt(double v, const char* f = "%.3g")
@@ -334,6 +358,8 @@ struct SceneRow {
     long pixels = 0, mismatched = 0, differentObject = 0;
     double bvh1 = 0, bvhAll = 0, brute1 = 0, bruteAll = 0;  // Mrays/s
     long embreeDisagree = -1;                              // pixels, -1: no Embree run
+    // Timed in alternation with Embree on the same rays (Mrays/s): 1 thread and all threads.
+    double pairedBvh1 = 0, pairedEmbree1 = 0, pairedBvhAll = 0, pairedEmbreeAll = 0;
 };
 
 struct EmbreeRow {
@@ -372,6 +398,26 @@ Frame renderFrame(const FlatScene& f, const SceneT<T>& s, SphereFn sf, TriangleF
 
 // Mrays/s of the closest-hit query alone (no shading), with the BVH or brute force.
 template <class T, class SphereFn, class TriangleFn>
+std::function<void()> tracePass(const FlatScene& f, const SceneT<T>& s, SphereFn sf, TriangleFn tf, int threads,
+                                std::vector<int>& sink)
+{
+    return [&f, &s, sf, tf, threads, &sink] {
+        forEachRay(f.rays.size(), threads, [&](std::size_t i) {
+            if (closestHit(f, s, i, true, sf, tf).object == -2) sink[0]++;  // never: keeps the query
+        });
+    };
+}
+
+std::function<void()> embreePass(const FlatScene& f, const EmbreeScene& embree, int threads, std::vector<int>& sink)
+{
+    return [&f, &embree, threads, &sink] {
+        forEachRay(f.rays.size(), threads, [&](std::size_t i) {
+            if (embree.closestHit(f.rays[i]).has_value() && i == std::size_t(-1)) sink[0]++;
+        });
+    };
+}
+
+template <class T, class SphereFn, class TriangleFn>
 double mraysPerSecond(const FlatScene& f, const SceneT<T>& s, SphereFn sf, TriangleFn tf, bool useBvh, int threads,
                       const Options& opt)
 {
@@ -395,8 +441,8 @@ double mraysPerSecond(const FlatScene& f, const SceneT<T>& s, SphereFn sf, Trian
 
 template <class T>
 SceneRow runRenderer(const std::string& sceneName, const FlatScene& f, const Renderer& r, const Frame& oracle,
-                     const std::optional<std::vector<std::optional<EmbreeHit>>>& embreeHits, const Options& opt,
-                     int threads)
+                     const std::optional<std::vector<std::optional<EmbreeHit>>>& embreeHits,
+                     const EmbreeScene* embree, const Options& opt, int threads)
 {
     const SceneT<T> s(f);
     return withSphereFn<T>(r.sphere, [&](auto sf) {
@@ -423,6 +469,18 @@ SceneRow runRenderer(const std::string& sceneName, const FlatScene& f, const Ren
                                       || std::abs(frame.t[i] - e->t) <= 1e-4f * e->t;
                     if (!same) ++row.embreeDisagree;
                 }
+            }
+            if (embree) {
+                std::vector<int> sink(1);
+                const double n = double(f.rays.size());
+                auto [b1, e1] = pairedSecondsPerUnit(tracePass(f, s, sf, tf, 1, sink), embreePass(f, *embree, 1, sink), n,
+                                                     opt.timingSeconds * 2);
+                auto [bAll, eAll] = pairedSecondsPerUnit(tracePass(f, s, sf, tf, threads, sink),
+                                                         embreePass(f, *embree, threads, sink), n, opt.timingSeconds * 2);
+                row.pairedBvh1 = 1e-6 / b1;
+                row.pairedEmbree1 = 1e-6 / e1;
+                row.pairedBvhAll = 1e-6 / bAll;
+                row.pairedEmbreeAll = 1e-6 / eAll;
             }
             row.bvh1 = mraysPerSecond(f, s, sf, tf, true, 1, opt);
             row.bvhAll = mraysPerSecond(f, s, sf, tf, true, threads, opt);
@@ -458,8 +516,10 @@ void scenes(const Options& opt, std::vector<SceneRow>& rows, std::vector<EmbreeR
 
         // Embree, where the scene is triangles only (Embree would need user geometry for spheres).
         std::optional<std::vector<std::optional<EmbreeHit>>> embreeHits;
+        std::unique_ptr<EmbreeScene> embreeScene;
         if (scene.spheres.empty() && !f.triangles.empty()) {
-            EmbreeScene embree(f.triangles);
+            embreeScene = std::make_unique<EmbreeScene>(f.triangles);
+            const EmbreeScene& embree = *embreeScene;
             std::vector<std::optional<EmbreeHit>> hits(f.rays.size());
             forEachRay(f.rays.size(), threads, [&](std::size_t i) { hits[i] = embree.closestHit(f.rays[i]); });
             EmbreeRow er{scene.name, long(f.triangles.size())};
@@ -487,8 +547,8 @@ void scenes(const Options& opt, std::vector<SceneRow>& rows, std::vector<EmbreeR
         }
 
         for (const Renderer& r : all) {
-            if (r.precision == "float") rows.push_back(runRenderer<float>(scene.name, f, r, oracle, embreeHits, opt, threads));
-            else rows.push_back(runRenderer<double>(scene.name, f, r, oracle, embreeHits, opt, threads));
+            if (r.precision == "float") rows.push_back(runRenderer<float>(scene.name, f, r, oracle, embreeHits, embreeScene.get(), opt, threads));
+            else rows.push_back(runRenderer<double>(scene.name, f, r, oracle, embreeHits, embreeScene.get(), opt, threads));
             progress.advance();
         }
     }
@@ -639,18 +699,23 @@ void report(const Options& opt, const std::vector<AccuracyRow>& acc, const std::
 
     csv.str("");
     csv << "scene,triangles,embree_mrays_1thread,embree_mrays_all_threads,oracle_disagree,renderer,"
-           "ratio_bvh_1thread,ratio_bvh_all_threads,renderer_disagree\n";
-    std::printf("\n== Embree 3 (rtcIntersect1, same rays, same threads, same run) and the framework's BVH as a ratio ==\n");
+           "bvh_mrays_1thread,bvh_mrays_all_threads,ratio_bvh_1thread,ratio_bvh_all_threads,renderer_disagree\n";
+    std::printf("\n== Embree 3 (rtcIntersect1) against the framework's BVH with each variant: the same rays and threads, "
+                "timed in alternation ==\n");
     for (const EmbreeRow& e : embreeRows) {
-        std::printf("%s: %ld triangles, Embree %.2f Mrays/s on 1 thread, %.2f on %d; the oracle disagrees on %ld pixels\n",
+        std::printf("%s: %ld triangles, Embree %.2f Mrays/s on 1 thread, %.2f on %d (timed alone); the oracle "
+                    "disagrees with Embree on %ld pixels\n",
                     e.scene.c_str(), e.triangles, e.mrays1, e.mraysAll, threads, e.oracleDisagree);
+        std::printf("   %-52s %17s %17s %9s\n", "renderer (BVH)", "1 thread: Mrays/s", "all: Mrays/s", "disagree");
         for (const SceneRow& r : sceneRows) {
             if (r.scene != e.scene) continue;
-            std::printf("   %-52s %5.2fx (1 thread) %5.2fx (all)   disagrees with Embree on %ld pixels\n",
-                        r.renderer.c_str(), r.bvh1 / e.mrays1, r.bvhAll / e.mraysAll, r.embreeDisagree);
-            csv << e.scene << ',' << e.triangles << ',' << fmt(e.mrays1, "%.4g") << ',' << fmt(e.mraysAll, "%.4g") << ','
-                << e.oracleDisagree << ',' << r.renderer << ',' << fmt(r.bvh1 / e.mrays1, "%.4g") << ','
-                << fmt(r.bvhAll / e.mraysAll, "%.4g") << ',' << r.embreeDisagree << '\n';
+            const double ratio1 = r.pairedBvh1 / r.pairedEmbree1, ratioAll = r.pairedBvhAll / r.pairedEmbreeAll;
+            std::printf("   %-52s %6.2f = %5.2fx %6.2f = %5.2fx %9ld\n", r.renderer.c_str(), r.pairedBvh1, ratio1,
+                        r.pairedBvhAll, ratioAll, r.embreeDisagree);
+            csv << e.scene << ',' << e.triangles << ',' << fmt(r.pairedEmbree1, "%.4g") << ','
+                << fmt(r.pairedEmbreeAll, "%.4g") << ',' << e.oracleDisagree << ',' << r.renderer << ','
+                << fmt(r.pairedBvh1, "%.4g") << ',' << fmt(r.pairedBvhAll, "%.4g") << ',' << fmt(ratio1, "%.4g") << ','
+                << fmt(ratioAll, "%.4g") << ',' << r.embreeDisagree << '\n';
         }
     }
     writeFile(out / "embree.csv", csv.str());

@@ -147,10 +147,15 @@ def plot_speed(folder, embree):
     if not rows:
         return
     fig, ax = plt.subplots(figsize=(10, 5))
-    e1, eall = float(rows[0]["embree_mrays_1thread"]), float(rows[0]["embree_mrays_all_threads"])
+    # Each renderer was timed in alternation with Embree: Embree's bar is its median over those runs.
+    def median(values):
+        values = sorted(values)
+        return values[len(values) // 2]
+    e1 = median([float(r["embree_mrays_1thread"]) for r in rows])
+    eall = median([float(r["embree_mrays_all_threads"]) for r in rows])
     labels = ["Embree 3"] + [r["renderer"].replace(" + ", "\n+ ") for r in rows]
-    one = [e1] + [float(r["ratio_bvh_1thread"]) * e1 for r in rows]
-    alls = [eall] + [float(r["ratio_bvh_all_threads"]) * eall for r in rows]
+    one = [e1] + [float(r["bvh_mrays_1thread"]) for r in rows]
+    alls = [eall] + [float(r["bvh_mrays_all_threads"]) for r in rows]
     xs = range(len(labels))
     ax.bar([x - 0.2 for x in xs], one, 0.4, label="1 thread")
     ax.bar([x + 0.2 for x in xs], alls, 0.4, label="all threads")
