@@ -23,15 +23,20 @@ GLADapiproc osmesaProc(const char* name) { return reinterpret_cast<GLADapiproc>(
 
 }  // namespace
 
+std::string missingDisplay()
+{
+    const char* display = std::getenv("DISPLAY");
+    if (display && *display) return {};
+    return "no display: the DISPLAY environment variable is not set, so no window can open. "
+           "Use --headless (with --screenshot FILE) to draw off-screen through OSMesa, or run under xvfb-run.";
+}
+
 WindowContext::WindowContext(int width, int height, const std::string& title)
 {
     // GLFW here is an X11 build: without DISPLAY it can only fail, with an error that names
     // neither the way out nor this program. Say both first.
+    if (const std::string why = missingDisplay(); !why.empty()) throw DisplayError(why);
     const char* display = std::getenv("DISPLAY");
-    if (!display || !*display)
-        throw DisplayError("no display: the DISPLAY environment variable is not set, so no window can open. "
-                           "Use --headless (with --screenshot FILE) to draw off-screen through OSMesa, "
-                           "or run under xvfb-run.");
     glfwSetErrorCallback(onGlfwError);
     if (!glfwInit())
         throw DisplayError("cannot open the display '" + std::string(display) + "': " + lastGlfwError +

@@ -17,6 +17,9 @@ public:
     using std::runtime_error::runtime_error;
 };
 
+// The message for a missing display, or an empty string when DISPLAY is set.
+std::string missingDisplay();
+
 class WindowContext {
 public:
     // Opens a window of width x height pixels and makes its context current. Throws DisplayError

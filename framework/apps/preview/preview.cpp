@@ -274,11 +274,14 @@ private:
         case GLFW_KEY_S: {
             int fw = 0, fh = 0;
             glfwGetFramebufferSize(context_.window(), &fw, &fh);
-            // What is on screen now: the front buffer holds the last frame shown.
-            glReadBuffer(GL_FRONT);
+            // What is on screen, drawn again into the back buffer and read there: reading the
+            // front buffer gave black under Xvfb. The drawing is the same, so are the pixels.
+            session_.pump(canvas_);
+            session_.draw(canvas_, fh);
+            glReadBuffer(GL_BACK);
             const std::string name = "preview-" + session_.sceneName() + "-" + std::to_string(++shots_) + ".png";
             save(name, canvas_.readBack(session_.width(), session_.height(), fh));
-            glReadBuffer(GL_BACK);
+            glfwSwapBuffers(context_.window());
             break;
         }
         case GLFW_KEY_Q: case GLFW_KEY_ESCAPE: glfwSetWindowShouldClose(context_.window(), GLFW_TRUE); break;
@@ -392,6 +395,12 @@ int main(int argc, char** argv)
         std::cerr << "rt-preview: one scene at a time (N and P switch scenes in the window)\n";
         return 1;
     }
+    // Before building or loading anything: a window that cannot open should say so at once.
+    if (!options.headless && !options.bench)
+        if (const std::string why = missingDisplay(); !why.empty()) {
+            std::cerr << "rt-preview: " << why << '\n';
+            return 5;
+        }
     const std::optional<View> view = parseView(options.view);
     if (!view) {
         std::cerr << "rt-preview: --view " << options.view << ": expected tree, solution, reference, diff or diff-reference\n";
