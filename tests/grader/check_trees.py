@@ -43,12 +43,15 @@ def main():
             tool("tree", str(src), str(out))
             expect = json.loads((src / "expect.json").read_text()) if (src / "expect.json").exists() else {}
             trees.append((f"{kind} {src.name}", out, expect.get("compiles", True)))
+    solution_trace = (root / "solution/trace.cpp").read_text()
 
     def compile_tree(item):
         name, tree, must = item
         problems = []
         for defs in ([], ["-DRT_REAL_DOUBLE"]):
-            for f in ("intersect.cpp", "trace.cpp"):
+            # trace.cpp is checked only where the tree brings its own: the solution's compiles.
+            own_trace = (tree / "trace.cpp").read_text() != solution_trace
+            for f in ("intersect.cpp", "trace.cpp") if own_trace else ("intersect.cpp",):
                 r = subprocess.run([args.cxx, "-std=c++17", "-fsyntax-only", "-Wall", "-Wextra", "-Wno-unused-parameter",
                                     f"-I{root / 'framework/include'}", *defs, str(tree / f)], capture_output=True, text=True)
                 ok = r.returncode == 0

@@ -1,0 +1,202 @@
+#!/usr/bin/env python3
+"""Writes the two zips the kit ships (run as `rt-grade gradescope|handout [--out FILE]`):
+
+  gradescope   the Gradescope autograder: setup.sh and run_autograder at the root, the kit
+               (solution, hidden scenes and tests, rubric, mistakes included) under kit/.
+  handout      the student's zip: the framework, the starter, the public scenes, reference images
+               and public tests, cmake/, rt, README and docs. No solution, hidden scenes or tests,
+               rubric, mistakes, calibration trees, fixtures or grader code.
+
+Files are taken from the git index when the kit is a git checkout (what is committed or staged,
+never a stray build folder), else from the folder as it is.
+"""
+import argparse
+import os
+import pathlib
+import re
+import stat
+import subprocess
+import sys
+import zipfile
+
+HERE = pathlib.Path(__file__).resolve().parent
+ROOT = HERE.parent.parent
+
+# What a student gets. Everything else of the kit stays with the instructor.
+HANDOUT = ["CMakeLists.txt", "README.md", "rt", "cmake/", "framework/", "starter/", "scenes/",
+           "reference_images/", "grader/tests/", "docs/"]
+# Never in a handout, whatever the list above grows to hold.
+HANDOUT_NEVER = ["solution/", "grader/hidden/", "grader/mistakes/", "grader/calibration/", "grader/src/",
+                 "grader/package/", "grader/rubric.json", "grader/CMakeLists.txt", "tests/", "lab/"]
+# What the autograder needs to build rt-grade and grade: the kit less its own tests and the lab.
+GRADESCOPE = ["CMakeLists.txt", "rt", "cmake/", "framework/", "starter/", "solution/", "scenes/",
+              "reference_images/", "grader/"]
+GRADESCOPE_NEVER = ["grader/calibration/", "grader/package/"]
+
+
+def kit_files(root):
+    """Paths relative to root: the git index when root is a checkout, else every file."""
+    try:
+        out = subprocess.run(["git", "-C", str(root), "ls-files", "-z", "--cached"], capture_output=True, check=True)
+        files = [f for f in out.stdout.decode().split("\0") if f]
+        return [f for f in files if (root / f).is_file()]
+    except (subprocess.CalledProcessError, FileNotFoundError):
+        return [str(p.relative_to(root)) for p in root.rglob("*") if p.is_file() and ".git" not in p.parts]
+
+
+def selected(files, keep, never):
+    def under(f, prefixes):
+        return any(f == p or (p.endswith("/") and f.startswith(p)) for p in prefixes)
+    return sorted(f for f in files if under(f, keep) and not under(f, never))
+
+
+def add_file(z, arcname, data, executable=False):
+    info = zipfile.ZipInfo(arcname, date_time=(2024, 1, 1, 0, 0, 0))
+    info.compress_type = zipfile.ZIP_DEFLATED
+    info.external_attr = ((0o755 if executable else 0o644) | stat.S_IFREG) << 16
+    z.writestr(info, data)
+
+
+def write_zip(out, entries):
+    """entries: (arcname, bytes, executable). Written beside and renamed: no half-written zip."""
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = out.with_name(out.name + ".tmp")
+    with zipfile.ZipFile(tmp, "w") as z:
+        for arcname, data, executable in entries:
+            add_file(z, arcname, data, executable)
+    os.replace(tmp, out)
+
+
+def file_entries(root, files, prefix=""):
+    for f in files:
+        p = root / f
+        yield prefix + f, p.read_bytes(), bool(p.stat().st_mode & stat.S_IXUSR)
+
+
+def solution_lines(root):
+    """The lines inside BEGIN/END SOLUTION regions of solution/*.cpp that are long enough to be
+    code a student could only have from the solution."""
+    lines = set()
+    for f in sorted((root / "solution").glob("*.cpp")):
+        inside = False
+        for line in f.read_text().splitlines():
+            s = line.strip()
+            if "BEGIN SOLUTION" in s:
+                inside = True
+            elif "END SOLUTION" in s:
+                inside = False
+            elif inside and len(s) >= 24 and not s.startswith("//"):
+                lines.add(s)
+    return lines
+
+
+def handout(root, out):
+    files = selected(kit_files(root), HANDOUT, HANDOUT_NEVER)
+    if "starter/intersect.cpp" not in files:
+        sys.exit(f"handout: {root}/starter/intersect.cpp is not part of the kit (is starter/ committed?)")
+    entries = list(file_entries(root, files, "raytracing-kit/"))
+    # A last guard against the list above letting solution code through (e.g. a scene comment or
+    # a doc that quotes it): a handout that would carry a line of a solution region is not written.
+    secret = solution_lines(root) if (root / "solution").is_dir() else set()
+    for arcname, data, _ in entries:
+        text = data.decode(errors="replace")
+        for s in secret:
+            if s in text:
+                sys.exit(f"handout: {arcname} holds a line of the solution ({s!r}); not writing {out}")
+    write_zip(out, entries)
+    print(f"wrote {out} ({len(entries)} files)")
+
+
+SETUP_SH = r"""#!/usr/bin/env bash
+# Gradescope runs this once, as root, when it builds the autograder image (Ubuntu 22.04).
+set -euo pipefail
+export DEBIAN_FRONTEND=noninteractive
+apt-get update -qq
+# The kit's build dependencies less the preview's and the lab's (OpenImageIO is 2.2 here: the
+# framework keeps to its API).
+apt-get install -y -qq --no-install-recommends \
+  cmake ninja-build g++ pkg-config python3 \
+  libglm-dev nlohmann-json3-dev libtinyobjloader-dev libcli11-dev libopenimageio-dev catch2 >/dev/null
+cmake -S /autograder/source/kit -B /autograder/build -G Ninja -DCMAKE_BUILD_TYPE=Release \
+  -DRT_BUILD_PREVIEW=OFF -DRT_BUILD_LAB=OFF -DRT_BUILD_TESTS=OFF
+cmake --build /autograder/build --target rt-grade rt-render-solution rt-render-solution_double -j "$(nproc)"
+# Student code runs as this user (rt-grade drops to it for every child it starts).
+id student >/dev/null 2>&1 || useradd --system --no-create-home --shell /usr/sbin/nologin student
+"""
+
+RUN_AUTOGRADER = r"""#!/usr/bin/env bash
+# Gradescope runs this for every submission, as root, in /autograder. It grades the submission with
+# rt-grade and writes /autograder/results/results.json, whatever happens.
+# (AUTOGRADER and AUTOGRADER_BUILD stand in for /autograder and its build in the kit's own test.)
+set -uo pipefail
+AG="${AUTOGRADER:-/autograder}"
+BUILD="${AUTOGRADER_BUILD:-$AG/build}"
+RESULTS="$AG/results/results.json"
+WORK="$AG/work"
+mkdir -p "$AG/results"
+rm -rf "$WORK" && mkdir -p "$WORK/submission"
+
+fail() {  # A results.json that says why no grade could be given (not "failed to execute").
+  python3 - "$1" >"$RESULTS" <<'PY'
+import json, sys
+print(json.dumps({"score": 0, "output": sys.argv[1], "tests": [], "extra_data": {"build": {"ok": False}}}))
+PY
+  exit 0
+}
+
+# The student's two files, wherever in the upload they sit; trace.cpp may be left out (the
+# starter's is complete).
+intersect="$(find "$AG/submission" -name intersect.cpp -type f | sort | head -n 1)"
+[ -n "$intersect" ] || fail "No intersect.cpp in your submission: upload intersect.cpp (and trace.cpp) from your starter/ folder."
+cp "$intersect" "$WORK/submission/intersect.cpp"
+trace="$(dirname "$intersect")/trace.cpp"
+[ -f "$trace" ] || trace="$AG/source/kit/starter/trace.cpp"
+cp "$trace" "$WORK/submission/trace.cpp"
+
+# Nothing of the grader is readable by others: the sandboxed children run as another user.
+chmod -R go-rwx "$AG/source" "$AG/results"
+[ -n "${AUTOGRADER_BUILD:-}" ] || chmod -R go-rwx "$BUILD"
+
+export RT_GRADE_SANDBOX_USER="${RT_GRADE_SANDBOX_USER:-student}"
+# Gradescope stops the whole run at its limit (10 minutes by default): stop a little before it,
+# so that a results.json is always written.
+timeout --kill-after=10 "${RT_GRADE_TIMEOUT:-540}" "$BUILD/rt-grade" "$WORK/submission" \
+  --out "$WORK/out" --jobs "$(nproc)" >"$WORK/rt-grade.log" 2>&1
+rc=$?
+cat "$WORK/rt-grade.log"
+if [ $rc -eq 0 ] && [ -f "$WORK/out/results.json" ]; then
+  cp "$WORK/out/results.json" "$RESULTS"
+elif [ $rc -eq 124 ] || [ $rc -eq 137 ]; then
+  fail "The grader ran out of time. Look for an endless loop or a very slow intersection routine."
+else
+  fail "The grader could not run (exit $rc). Tell the course staff: $(tail -n 3 "$WORK/rt-grade.log" | tr '\n' ' ')"
+fi
+"""
+
+
+def gradescope(root, out):
+    files = selected(kit_files(root), GRADESCOPE, GRADESCOPE_NEVER)
+    for needed in ("solution/intersect.cpp", "grader/CMakeLists.txt", "grader/rubric.json"):
+        if needed not in files:
+            sys.exit(f"gradescope: {root}/{needed} is not part of the kit (the autograder needs it)")
+    entries = [("setup.sh", SETUP_SH.encode(), True), ("run_autograder", RUN_AUTOGRADER.encode(), True)]
+    entries += list(file_entries(root, files, "kit/"))
+    write_zip(out, entries)
+    print(f"wrote {out} ({len(entries)} files)")
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("what", choices=("gradescope", "handout"))
+    ap.add_argument("--out", type=pathlib.Path, help="the zip to write (default BUILD/<what>.zip)")
+    ap.add_argument("--root", type=pathlib.Path, default=ROOT, help="the kit (default: this checkout)")
+    ap.add_argument("--build", type=pathlib.Path, help="the build folder for the default --out (default ROOT/build)")
+    args = ap.parse_args()
+    root = args.root.resolve()
+    out = args.out or (args.build or root / "build") / ("gradescope-autograder.zip" if args.what == "gradescope"
+                                                         else "raytracing-kit-handout.zip")
+    (gradescope if args.what == "gradescope" else handout)(root, out.resolve())
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,158 @@
+#!/usr/bin/env python3
+"""The two zips of grader/package/package.py, checked as their users meet them.
+
+  handout     unzips with unzip, holds no solution code (no line of a BEGIN/END SOLUTION region of
+              solution/*.cpp, in any file) and none of the instructor's files, then configures and
+              builds on its own and renders a scene with the starter.
+  gradescope  has setup.sh and an executable run_autograder at its root, the kit under kit/ with the
+              solution, the rubric and the hidden scenes, and nothing of the project's own tests;
+              with --rt-grade, run_autograder grades a submission in a stand-in /autograder folder
+              and writes a results.json, also for a submission without intersect.cpp.
+"""
+import argparse
+import json
+import os
+import pathlib
+import shutil
+import subprocess
+import sys
+import time
+import zipfile
+
+
+def fail(msg):
+    sys.exit(f"FAIL: {msg}")
+
+
+def run(cmd, **kw):
+    r = subprocess.run(cmd, capture_output=True, text=True, **kw)
+    if r.returncode != 0:
+        fail(f"{' '.join(map(str, cmd))} exited {r.returncode}:\n{(r.stdout + r.stderr)[-4000:]}")
+    return r
+
+
+def solution_lines(root):
+    lines = set()
+    for f in sorted((root / "solution").glob("*.cpp")):
+        inside = False
+        for line in f.read_text().splitlines():
+            s = line.strip()
+            if "BEGIN SOLUTION" in s:
+                inside = True
+            elif "END SOLUTION" in s:
+                inside = False
+            elif inside and len(s) >= 24 and not s.startswith("//"):
+                lines.add(s)
+    if len(lines) < 10:
+        fail(f"found only {len(lines)} solution lines in {root}/solution: the check would prove nothing")
+    return lines
+
+
+def check_handout(args):
+    work = args.work / "handout"
+    shutil.rmtree(work, ignore_errors=True)
+    work.mkdir(parents=True)
+    zip_path = work / "handout.zip"
+    run([sys.executable, str(args.root / "grader/package/package.py"), "handout", "--out", str(zip_path)])
+    run(["unzip", "-q", str(zip_path), "-d", str(work / "unzipped")])
+    kit = work / "unzipped/raytracing-kit"
+    if not (kit / "starter/intersect.cpp").is_file():
+        fail("the handout has no raytracing-kit/starter/intersect.cpp")
+    files = [p for p in kit.rglob("*") if p.is_file()]
+    for forbidden in ("solution", "grader/hidden", "grader/mistakes", "grader/calibration", "grader/src",
+                      "grader/rubric.json", "tests/fixtures", "lab"):
+        if (kit / forbidden).exists():
+            fail(f"the handout holds {forbidden}")
+    hidden = {p.name for p in (args.root / "grader/hidden").rglob("*") if p.is_file()} \
+        if (args.root / "grader/hidden").is_dir() else set()
+    secret = solution_lines(args.root)
+    for p in files:
+        if p.name in hidden:
+            fail(f"the handout holds {p.relative_to(kit)}, named like a hidden file")
+        text = p.read_bytes().decode(errors="replace")
+        for s in secret:
+            if s in text:
+                fail(f"{p.relative_to(kit)} holds solution code: {s!r}")
+    if not os.access(kit / "rt", os.X_OK):
+        fail("rt is not executable in the handout")
+    print(f"handout: {len(files)} files, none with any of {len(secret)} solution lines")
+
+    start = time.monotonic()
+    build = work / "build"
+    run(["cmake", "-S", str(kit), "-B", str(build), "-G", "Ninja", "-DCMAKE_BUILD_TYPE=Release",
+         f"-DRT_BUILD_PREVIEW={'ON' if args.preview else 'OFF'}"])
+    run(["cmake", "--build", str(build), "-j", str(args.jobs)])
+    print(f"handout: configured and built in {time.monotonic() - start:.0f} s")
+    image = work / "one_sphere.png"
+    run([str(build / "rt-render-starter"), str(kit / "scenes/one_sphere.json"), "-o", str(image)], cwd=kit)
+    if not image.is_file() or image.stat().st_size == 0:
+        fail("the handout's starter rendered no image")
+    print("handout: the starter renders scenes/one_sphere.json")
+
+
+def check_gradescope(args):
+    work = args.work / "gradescope"
+    shutil.rmtree(work, ignore_errors=True)
+    work.mkdir(parents=True)
+    zip_path = work / "autograder.zip"
+    run([sys.executable, str(args.root / "grader/package/package.py"), "gradescope", "--out", str(zip_path)])
+    with zipfile.ZipFile(zip_path) as z:
+        names = set(z.namelist())
+        modes = {i.filename: (i.external_attr >> 16) & 0o777 for i in z.infolist()}
+    for needed in ("setup.sh", "run_autograder", "kit/solution/intersect.cpp", "kit/grader/rubric.json",
+                   "kit/CMakeLists.txt", "kit/framework/CMakeLists.txt"):
+        if needed not in names:
+            fail(f"the autograder zip has no {needed}")
+    for exe in ("setup.sh", "run_autograder"):
+        if not modes[exe] & 0o100:
+            fail(f"{exe} is not executable in the autograder zip")
+    if any(n.startswith(("kit/tests/", "kit/grader/calibration/", "kit/build")) for n in names):
+        fail("the autograder zip carries the project's own tests or a build folder")
+    source = work / "autograder/source"
+    run(["unzip", "-q", str(zip_path), "-d", str(source)])
+    for script in ("setup.sh", "run_autograder"):
+        run(["bash", "-n", str(source / script)])
+    print(f"gradescope: {len(names)} files, setup.sh and run_autograder at the root")
+    if not args.rt_grade:
+        return
+
+    # run_autograder end to end in a stand-in /autograder, with the kit's own build as its build.
+    base = work / "autograder"
+    env = dict(os.environ, AUTOGRADER=str(base), AUTOGRADER_BUILD=str(pathlib.Path(args.rt_grade).parent))
+    submission = base / "submission/uploaded"
+    submission.mkdir(parents=True)
+    shutil.copy(args.root / "solution/intersect.cpp", submission / "intersect.cpp")
+    start = time.monotonic()
+    run(["bash", str(source / "run_autograder")], env=env)
+    results = json.loads((base / "results/results.json").read_text())
+    if not results.get("tests") or abs(float(results["score"]) - sum(float(t["max_score"]) for t in results["tests"])) > 1e-6:
+        fail(f"run_autograder on the solution gave score {results.get('score')} of "
+             f"{sum(float(t['max_score']) for t in results.get('tests', []))}")
+    print(f"gradescope: run_autograder graded the solution: {results['score']} points in {time.monotonic() - start:.0f} s")
+    shutil.rmtree(base / "submission")
+    (base / "submission").mkdir()
+    (base / "submission/notes.txt").write_text("forgot the code\n")
+    run(["bash", str(source / "run_autograder")], env=env)
+    results = json.loads((base / "results/results.json").read_text())
+    if results.get("score") != 0 or "intersect.cpp" not in results.get("output", ""):
+        fail(f"run_autograder without intersect.cpp wrote {results}")
+    print("gradescope: a submission without intersect.cpp gets 0 and a message saying so")
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("what", choices=("handout", "gradescope"))
+    ap.add_argument("--root", required=True, type=pathlib.Path)
+    ap.add_argument("--work", required=True, type=pathlib.Path)
+    ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--preview", action="store_true", help="build the handout's preview too")
+    ap.add_argument("--rt-grade", help="run run_autograder end to end with this rt-grade's build folder")
+    args = ap.parse_args()
+    args.root = args.root.resolve()
+    args.work = args.work.resolve()
+    (check_handout if args.what == "handout" else check_gradescope)(args)
+    print("ok")
+
+
+if __name__ == "__main__":
+    main()
