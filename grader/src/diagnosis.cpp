@@ -15,10 +15,6 @@ namespace rt::grading {
 
 namespace fs = std::filesystem;
 
-#ifndef RT_GRADE_HAVE_MISTAKES
-std::vector<DiagnosisEntry> diagnose(const DiagnosisInput&) { return {}; }
-#else
-
 namespace {
 
 // A mistake's image of a fixed scene: rendered once per worker and scene, then kept.
@@ -52,9 +48,11 @@ bool mistakeImage(const DiagnosisInput& in, const std::string& worker, const std
     }
 }
 
-std::map<std::string, bool> mistakeTests(const DiagnosisInput& in, const std::string& worker, const std::string& key,
-                                         const std::string& id)
+}  // namespace
+
+std::map<std::string, bool> cachedTestOutcomes(const DiagnosisInput& in, const std::string& worker, const std::string& id)
 {
+    const std::string key = hashText(readFile(worker));
     std::map<std::string, bool> passed;
     std::string names;
     for (const TestCaseResult& t : *in.subTests) names += t.name + "\n";
@@ -75,7 +73,7 @@ std::map<std::string, bool> mistakeTests(const DiagnosisInput& in, const std::st
     spec.limits.wallSeconds = 1e9;
     spec.limits.cpuSeconds = 60;
     spec.limits.addressSpace = in.memoryBytes;
-    RemoteTree tree("the mistake '" + id + "'", spec, in.querySeconds);
+    RemoteTree tree("the tree '" + id + "'", spec, in.querySeconds);
     std::ostringstream out;
     for (const TestCaseResult& t : runUnitTests(tree)) {
         passed[t.name] = t.passed;
@@ -86,8 +84,9 @@ std::map<std::string, bool> mistakeTests(const DiagnosisInput& in, const std::st
     return passed;
 }
 
-}  // namespace
-
+#ifndef RT_GRADE_HAVE_MISTAKES
+std::vector<DiagnosisEntry> diagnose(const DiagnosisInput&) { return {}; }
+#else
 std::vector<DiagnosisEntry> diagnose(const DiagnosisInput& in)
 {
     const std::string mistakesDir = in.root + "/grader/mistakes";
@@ -132,7 +131,7 @@ std::vector<DiagnosisEntry> diagnose(const DiagnosisInput& in)
         }
         // Tests of the same routine: of those either fails, the share with the same outcome.
         const std::string routine = group == "sphere" ? "intersectSphere" : "intersectTriangle";
-        const auto mistakePassed = mistakeTests(in, build.worker, key, m.id);
+        const auto mistakePassed = cachedTestOutcomes(in, build.worker, m.id);
         int testsRelevant = 0, testsAgreeing = 0;
         for (const TestCaseResult& t : *in.subTests) {
             if (t.name.rfind(routine, 0) != 0 || !mistakePassed.count(t.name)) continue;

@@ -26,6 +26,10 @@ struct DiagnosisInput {
     std::vector<std::string> groupsLost;            // sphere and/or triangle
 };
 
+// Which unit tests a trusted tree's worker passes, by test case name: run once, then cached
+// under cacheDir by the worker's content.
+std::map<std::string, bool> cachedTestOutcomes(const DiagnosisInput& in, const std::string& worker, const std::string& id);
+
 // The best match per group lost, best first; empty when the catalogue is absent.
 std::vector<DiagnosisEntry> diagnose(const DiagnosisInput& in);
 

@@ -50,13 +50,6 @@ double median(std::vector<double> v)
     return v[v.size() / 2];
 }
 
-std::string percent(double fraction)
-{
-    char buf[32];
-    std::snprintf(buf, sizeof buf, fraction < 0.001 && fraction > 0 ? "%.3f%%" : "%.1f%%", 100 * fraction);
-    return buf;
-}
-
 struct Rendered {
     bool ok = false;
     Image image;
@@ -149,30 +142,32 @@ struct Run {
 
 int groupIndex(const std::string& group) { return group == "sphere" ? 0 : group == "triangle" ? 1 : 2; }
 
-std::string routineOf(const std::string& testName)
+// A stub passes the tests where a miss is right (tagged [miss], or passed by the starter's
+// do-nothing routines): those earn their points only in the proportion of the same routine's
+// other tests (the hit tests) that pass.
+void scoreUnitTests(Run& run, const std::vector<TestCaseResult>& cases, const std::map<std::string, bool>& stubPasses)
 {
-    if (testName.rfind("intersectSphere", 0) == 0) return "intersectSphere";
-    if (testName.rfind("intersectTriangle", 0) == 0) return "intersectTriangle";
-    return "";
-}
-
-void scoreUnitTests(Run& run, const std::vector<TestCaseResult>& cases)
-{
-    // A stub passes the tests where a miss is right: those earn their points only in the
-    // proportion of the same routine's hit tests that pass.
-    std::map<std::string, std::pair<int, int>> hits;  // routine -> (passed, total)
+    auto missType = [&](const TestCaseResult& c) {
+        const auto it = stubPasses.find(c.name);
+        return c.miss || (it != stubPasses.end() && it->second && !c.hit);
+    };
+    std::map<std::string, std::pair<int, int>> hits;  // routine -> (passed, total); "" all routines
     for (const TestCaseResult& c : cases)
-        if (c.hit) {
-            auto& h = hits[routineOf(c.name)];
-            h.second += 1;
-            h.first += c.passed ? 1 : 0;
+        if (!missType(c)) {
+            auto count = [&](const std::string& key) {
+                hits[key].second += 1;
+                hits[key].first += c.passed ? 1 : 0;
+            };
+            count(c.routine);
+            if (!c.routine.empty()) count("");
         }
     for (const TestCaseResult& c : cases) {
         TestEntry e;
         std::string group = c.group;
-        if (group == "other") group = routineOf(c.name) == "intersectTriangle" ? "triangle" : "sphere";
+        if (group == "other") group = c.routine == "intersectTriangle" ? "triangle" : "sphere";
         e.group = group;
-        e.name = group + ": " + c.name;
+        // "stability: ..." test cases keep their name as it is rather than "stability: stability: ...".
+        e.name = c.name.rfind(group + ": ", 0) == 0 ? c.name : group + ": " + c.name;
         e.hidden = c.hidden;
         const int gi = groupIndex(group);
         e.maxScore = run.rubric.testOverrides.count(c.name) ? run.rubric.testOverrides.at(c.name)
@@ -181,15 +176,16 @@ void scoreUnitTests(Run& run, const std::vector<TestCaseResult>& cases)
         e.passed = c.passed;
         e.output = c.output;
         e.score = c.passed ? e.maxScore : 0;
-        if (c.miss && c.passed) {
-            const auto h = hits[routineOf(c.name)];
+        if (missType(c) && c.passed) {
+            const auto h = hits[c.routine];
             const double share = h.second > 0 ? double(h.first) / double(h.second) : 1.0;
             e.score = e.maxScore * share;
             if (share < 1) {
-                e.passed = share > 0 && false;
-                e.output = "This test passes, but a routine that never reports a hit passes it too: it earns its points "
-                           "in the proportion of " + routineOf(c.name) + "'s hit tests that pass (" +
-                           std::to_string(h.first) + " of " + std::to_string(h.second) + ").";
+                e.passed = false;
+                const std::string who = c.routine.empty() ? std::string("the intersection routines") : c.routine;
+                e.output = "This test passes, but routines that never report a hit pass it too: it earns its points in "
+                           "the proportion of " + who + "'s other tests that pass (" + std::to_string(h.first) + " of " +
+                           std::to_string(h.second) + ").";
             }
         }
         if (!c.passed && e.output.empty()) e.output = "failed";
@@ -258,6 +254,37 @@ void writePng(const std::string& path, const Image& image)
         for (int k = 0; k < 3; ++k)
             if (!std::isfinite(c[k])) c[k] = k == 1 ? 0.0f : 1.0f;  // NaN and infinity show magenta
     writeImage(path, clamped);
+}
+
+// Which tests the starter's stubs pass (cached): those are the tests a do-nothing routine passes.
+std::map<std::string, bool> stubOutcomes(Run& run, const std::string& root, const std::string& fwBuild,
+                                         const std::string& support, const std::vector<TestCaseResult>& cases)
+{
+    const std::string starter = root + "/starter";
+    if (!fs::exists(starter + "/intersect.cpp")) return {};
+    try {
+        BuildRequest req;
+        req.name = "the starter";
+        req.sourceDir = run.trustedDir + "/starter-src";
+        if (!copyTreeSources(starter, req.sourceDir).empty()) return {};
+        req.supportDir = support;
+        req.repoRoot = root;
+        req.frameworkBuild = fwBuild;
+        req.seconds = 300;
+        const TreeBuild build = buildCachedTree(req, run.cacheDir + "/trees", run.binDir, "starter");
+        if (!build.ok) return {};
+        DiagnosisInput in;
+        in.cacheDir = run.cacheDir;
+        in.trustedDir = run.trustedDir;
+        in.logsDir = run.logsDir;
+        in.querySeconds = run.rubric.querySeconds;
+        in.memoryBytes = run.rubric.memoryBytes;
+        in.subTests = &cases;
+        return cachedTestOutcomes(in, build.worker, "starter");
+    } catch (const std::exception& e) {
+        run.event("note", "stub rule", std::string("the starter could not be tested, so only [miss] tags count: ") + e.what());
+        return {};
+    }
 }
 
 }  // namespace
@@ -413,7 +440,9 @@ GradeResult grade(const Options& opts)
         const Scene scene = loadScene(job.path);
         const Color background(scene.background);
 
-        const Rendered sol1 = run.render(sol.worker, job, true, rubric.rendersPerScene, 600);
+        // The public scenes are timed as the median of a few renders; the rest render once.
+        const int repeats = job.kind == "scene" ? rubric.rendersPerScene : 1;
+        const Rendered sol1 = run.render(sol.worker, job, true, repeats, 600);
         if (!sol1.ok) throw std::runtime_error("the solution cannot render " + job.path + ": " + sol1.problem);
         Image truth = sol1.image;
         if (stability) {
@@ -447,7 +476,7 @@ GradeResult grade(const Options& opts)
             e.problem = "not rendered: the submission does not compile";
         } else {
             const double limit = std::max(rubric.renderMinSeconds, rubric.renderFactor * sol1.seconds);
-            const Rendered mine = run.render(subWorker, job, false, rubric.rendersPerScene, limit);
+            const Rendered mine = run.render(subWorker, job, false, repeats, limit);
             if (!mine.ok) {
                 e.problem = "your program " + mine.problem;
                 const bool hang = mine.problem.find("time limit") != std::string::npos;
@@ -495,7 +524,7 @@ GradeResult grade(const Options& opts)
     if (subBuild.ok) {
         RemoteTree subTree("your submission", run.serverSpec(subWorker, false, "submission"), rubric.querySeconds);
         cases = runUnitTests(subTree);
-        scoreUnitTests(run, cases);
+        scoreUnitTests(run, cases, stubOutcomes(run, root, fwBuild, support, cases));
         addDifferential(run, differentialSpheres(subTree, solutionTree, result.seed, rubric.differentialRays), "sphere");
         addDifferential(run, differentialTriangles(subTree, solutionTree, result.seed + 1, rubric.differentialRays), "triangle");
     } else {
@@ -504,7 +533,7 @@ GradeResult grade(const Options& opts)
             c.output = "not run: the submission does not compile";
             cases.push_back(c);
         }
-        scoreUnitTests(run, cases);
+        scoreUnitTests(run, cases, {});
         for (const char* g : {"sphere", "triangle"}) {
             DifferentialResult d;
             d.routine = std::string(g) == "sphere" ? "intersectSphere" : "intersectTriangle";

@@ -25,6 +25,8 @@ TestCaseResult describeCase(const Catch::TestCaseInfo& info)
         if (tag == "hit") r.hit = true;
         if (tag == "miss") r.miss = true;
     }
+    if (r.name.rfind("intersectSphere", 0) == 0 || r.group == "sphere") r.routine = "intersectSphere";
+    if (r.name.rfind("intersectTriangle", 0) == 0 || r.group == "triangle") r.routine = "intersectTriangle";
     // Stability outranks the routine: those tests score in the stability group.
     for (const std::string& tag : info.tags)
         if (tag == "stability") r.group = "stability";

@@ -12,6 +12,7 @@ struct TestCaseResult {
     std::string name;    // the Catch2 test case name, "intersectSphere: ..."
     std::string group;   // sphere, triangle or stability (from the tags)
     bool hidden = false; // from grader/hidden/tests
+    std::string routine; // intersectSphere or intersectTriangle (name or tags), "" for both
     bool hit = false;    // tagged [hit]: a stub fails it
     bool miss = false;   // tagged [miss]: a stub passes it
     bool passed = false;
