@@ -132,9 +132,13 @@ void Canvas::upload(Slot slot, const Image& image, int rowBegin, int rowEnd)
 
 void Canvas::draw(int width, int height, int framebufferHeight, Slot a, bool heat, Slot b)
 {
-    glClearColor(0.2f, 0.2f, 0.2f, 1.0f);
-    glViewport(0, 0, width, framebufferHeight);
-    glClear(GL_COLOR_BUFFER_BIT);
+    // Only a framebuffer taller than the image has a margin to clear: llvmpipe's clear of the
+    // whole image costs as much as the draw that covers it anyway.
+    if (framebufferHeight > height) {
+        glClearColor(0.2f, 0.2f, 0.2f, 1.0f);
+        glViewport(0, 0, width, framebufferHeight);
+        glClear(GL_COLOR_BUFFER_BIT);
+    }
     glViewport(0, framebufferHeight - height, width, height);
     glUseProgram(program_);
     glUniform1i(heatLocation_, heat ? 1 : 0);
