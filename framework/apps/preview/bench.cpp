@@ -4,6 +4,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <ctime>
+#include <fstream>
+#include <string>
 
 #include <glad/gl.h>
 
@@ -36,16 +39,35 @@ FrameTime frame(Session& session, Canvas& canvas, int scale)
     return {secondsSince(start), session.job().seconds()};
 }
 
+// CPU time of the whole process (workers, GL threads): on a shared machine the wall clock
+// measures the neighbours too, while CPU time per frame / cores says what an idle machine gives.
+double processCpuSeconds()
+{
+    timespec t{};
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+    return double(t.tv_sec) + double(t.tv_nsec) * 1e-9;
+}
+
+std::string loadAverage()
+{
+    std::ifstream in("/proc/loadavg");
+    std::string one;
+    in >> one;
+    return one.empty() ? "unknown" : one;
+}
+
 }  // namespace
 
 int runBench(Session& session, Canvas& canvas, const std::vector<std::filesystem::path>& scenes, int frames,
              const std::string& renderer)
 {
-    std::printf("rt-preview --bench: tree %s, %d hardware threads, GL %s\n", session.treeLabel().c_str(),
-                rt::hardwareThreads(), renderer.c_str());
-    std::printf("%-24s %9s %7s %8s %8s %8s %9s | %-26s %s\n", "scene", "size", "objects", "render", "frame", "max",
-                "frames/s", "moving: longest (scale)", "target");
-    std::printf("%-24s %9s %7s %8s %8s %8s %9s |\n", "", "", "", "(median)", "(median)", "", "");
+    const int cores = rt::hardwareThreads();
+    std::printf("rt-preview --bench: tree %s, %d hardware threads, load average %s, GL %s\n", session.treeLabel().c_str(),
+                cores, loadAverage().c_str(), renderer.c_str());
+    std::printf("(cpu: CPU time per full frame of all threads; idle: cores / cpu, the frames per second of an idle machine)\n");
+    std::printf("%-22s %7s %7s %8s %8s %8s %8s %6s %6s | %-24s %s\n", "scene", "size", "objects", "render", "frame", "max",
+                "cpu", "fps", "idle", "moving: longest (scale)", "target");
+    std::printf("%-22s %7s %7s %8s %8s %8s %8s %6s %6s |\n", "", "", "", "(median)", "(median)", "", "", "", "(est.)");
     bool allMet = true;
     for (const auto& path : scenes) {
         try {
@@ -59,12 +81,14 @@ int runBench(Session& session, Canvas& canvas, const std::vector<std::filesystem
         frame(session, canvas, 1);  // warm-up: first touch of the textures and the scene
         std::vector<double> times, renders;
         const auto start = std::chrono::steady_clock::now();
+        const double cpuStart = processCpuSeconds();
         for (int k = 0; k < frames; ++k) {
             const FrameTime t = frame(session, canvas, 1);
             times.push_back(t.total);
             renders.push_back(t.render);
         }
         const double total = secondsSince(start);
+        const double cpu = (processCpuSeconds() - cpuStart) / frames;
         std::sort(times.begin(), times.end());
         std::sort(renders.begin(), renders.end());
 
@@ -85,11 +109,12 @@ int runBench(Session& session, Canvas& canvas, const std::vector<std::filesystem
         allMet = allMet && met;
         char size[32], objects[32], moving[48];
         std::snprintf(size, sizeof size, "%dx%d", session.width(), session.height());
+        const double idle = double(cores) / cpu;
         std::snprintf(objects, sizeof objects, "%ld", session.info().spheres + session.info().triangles);
         std::snprintf(moving, sizeof moving, "%.1f ms (1/%d)", longest * 1e3, scale);
-        std::printf("%-24s %9s %7s %6.1fms %6.1fms %6.1fms %9.1f | %-26s >= %.0f fps, moving <= 100 ms: %s\n",
+        std::printf("%-22s %7s %7s %6.1fms %6.1fms %6.1fms %6.1fms %6.1f %6.1f | %-24s >= %.0f fps, moving <= 100 ms: %s\n",
                     session.sceneName().c_str(), size, objects, renders[renders.size() / 2] * 1e3,
-                    times[times.size() / 2] * 1e3, times.back() * 1e3, fps,
+                    times[times.size() / 2] * 1e3, times.back() * 1e3, cpu * 1e3, fps, idle,
                     moving, target, met ? "met" : "NOT MET");
         std::fflush(stdout);
     }

@@ -20,6 +20,9 @@
 #include <thread>
 #include <vector>
 
+#include <csignal>
+#include <unistd.h>
+
 #include <CLI/CLI.hpp>
 #include <glad/gl.h>
 #define GLFW_INCLUDE_NONE
@@ -360,6 +363,21 @@ int runHeadless(Session& session, const Options& options, const std::vector<fs::
     return save(options.screenshot, canvas.readBack(session.width(), session.height(), session.height())) ? 0 : 3;
 }
 
+// A tree's render() runs inside this process: when it crashes, say where the crash came from
+// before the process dies, rather than leave a student with a bare "Segmentation fault".
+// Only async-signal-safe calls here.
+void onCrash(int signal)
+{
+    static const char message[] =
+        "\nrt-preview: the process crashed while rendering (a fatal signal). The usual cause is the tree's own code:\n"
+        "  reading outside an array, or dividing an integer by zero, in intersect.cpp or trace.cpp.\n"
+        "  ./rt render SCENE --tree TREE renders the same scene outside the preview.\n";
+    const ssize_t ignored = ::write(STDERR_FILENO, message, sizeof message - 1);
+    static_cast<void>(ignored);
+    std::signal(signal, SIG_DFL);
+    std::raise(signal);
+}
+
 }  // namespace
 }  // namespace rt::preview
 
@@ -386,6 +404,7 @@ int main(int argc, char** argv)
     app.add_flag("--bench", options.bench, "print full and moving frame times of the scenes (OSMesa, no window needed)");
     app.add_option("--frames", options.frames, "full frames per scene in --bench")->check(CLI::Range(1, 10000));
     CLI11_PARSE(app, argc, argv);
+    for (int signal : {SIGSEGV, SIGBUS, SIGFPE, SIGILL}) std::signal(signal, onCrash);
 
     if (options.headless && options.screenshot.empty() && !options.bench) {
         std::cerr << "rt-preview: --headless has no window to show: give --screenshot FILE.png (or --bench)\n";
