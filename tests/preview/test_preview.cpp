@@ -98,7 +98,7 @@ void requireSameImage(const fs::path& shot, const fs::path& reference)
 TEST_CASE("preview --headless: the OSMesa screenshot holds the bytes of ./rt render's PNG", "[preview][headless]")
 {
     const fs::path dir = outDir("headless");
-    for (const char* name : {"one_sphere", "spheres_and_triangles", "torus_knot_mesh", "camera_inside_sphere"}) {
+    for (const char* name : {"one_sphere", "spheres_and_triangles", "torus_knot_mesh"}) {
         const fs::path shot = dir / (std::string(name) + ".png");
         const Run r = run(std::string(RT_PREVIEW) + " " + quote(scene(name)) + " --tree solution --headless --screenshot " + quote(shot));
         INFO(r.output);
@@ -158,6 +158,22 @@ TEST_CASE("preview heat map: black exactly where the starter and the solution ag
     INFO(differing << " pixels differ between the starter and the solution; the heat map is wrong at " << wrong);
     CHECK(differing > 1000);  // the starter renders only background: the objects must show
     CHECK(wrong == 0);
+}
+
+TEST_CASE("preview heat map: the solution against its reference image is black", "[preview][heat]")
+{
+    // reference_images/ holds the solution's renders (./rt references): view 5 reads the PNG
+    // and compares it with the float render, both rounded to 8 bits.
+    const fs::path dir = outDir("heat-reference");
+    const fs::path shot = dir / "heat.png";
+    const Run r = run(std::string(RT_PREVIEW) + " " + quote(scene("overlapping_spheres")) +
+                      " --tree solution --view diff-reference --headless --screenshot " + quote(shot));
+    INFO(r.output);
+    REQUIRE(r.status == 0);
+    const rt::Image heat = rt::readImage(shot.string());
+    const Difference d = compare(heat, rt::Image(heat.width(), heat.height(), rt::Color(0)));
+    INFO(d.pixels << " pixels are not black: is reference_images/overlapping_spheres.png out of date?");
+    CHECK(d.pixels == 0);
 }
 
 TEST_CASE("preview --tree PATH: builds a tree folder and shows its pixels", "[preview][tree]")

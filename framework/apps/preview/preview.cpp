@@ -107,14 +107,14 @@ bool save(const std::string& path, const Image& image)
 // The window: the session on screen, and the mouse and keys that steer it.
 class Window {
 public:
-    Window(Session& session, TreePlugin& tree, TreePlugin* solution, const Options& options) :
-        session_(session), tree_(tree), solution_(solution), options_(options),
+    Window(Session& session, TreePlugin& tree, const Options& options) :
+        session_(session), tree_(tree), options_(options),
         context_(session.width(), session.height(), "rt-preview"), canvas_()
     {
         GLFWwindow* w = context_.window();
         glfwSetWindowUserPointer(w, this);
-        glfwSetKeyCallback(w, [](GLFWwindow* win, int key, int, int action, int mods) {
-            if (action == GLFW_PRESS) self(win).onKey(key, mods);
+        glfwSetKeyCallback(w, [](GLFWwindow* win, int key, int, int action, int) {
+            if (action == GLFW_PRESS) self(win).onKey(key);
         });
         glfwSetMouseButtonCallback(w, [](GLFWwindow* win, int button, int action, int mods) {
             self(win).onButton(button, action, mods);
@@ -246,7 +246,7 @@ private:
         session_.startFrame(canvas_, 1);
     }
 
-    void onKey(int key, int mods)
+    void onKey(int key)
     {
         switch (key) {
         case GLFW_KEY_H: std::fputs(kHelp, stdout); std::fflush(stdout); break;
@@ -290,7 +290,6 @@ private:
         case GLFW_KEY_Q: case GLFW_KEY_ESCAPE: glfwSetWindowShouldClose(context_.window(), GLFW_TRUE); break;
         default: break;
         }
-        static_cast<void>(mods);
     }
 
     void onButton(int button, int action, int mods)
@@ -339,7 +338,6 @@ private:
 
     Session& session_;
     TreePlugin& tree_;
-    TreePlugin* solution_;
     const Options& options_;
     WindowContext context_;
     Canvas canvas_;
@@ -462,7 +460,7 @@ int main(int argc, char** argv)
 
     try {
         if (options.headless || options.bench) return runHeadless(session, options, scenes);
-        Window window(session, *tree, solution.get(), options);
+        Window window(session, *tree, options);
         return window.run();
     } catch (const DisplayError& e) {
         std::cerr << "rt-preview: " << e.what() << '\n';

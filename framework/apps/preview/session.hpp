@@ -3,7 +3,6 @@
 // each loaded it, the camera, the images being rendered, and which of them is on screen.
 #include <chrono>
 #include <filesystem>
-#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
