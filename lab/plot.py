@@ -146,24 +146,25 @@ def plot_speed(folder, embree):
     rows = [r for r in embree if r["scene"] == "torus_knot_mesh"] or embree
     if not rows:
         return
-    fig, ax = plt.subplots(figsize=(10, 5))
-    # Each renderer was timed in alternation with Embree: Embree's bar is its median over those runs.
-    def median(values):
-        values = sorted(values)
-        return values[len(values) // 2]
-    e1 = median([float(r["embree_mrays_1thread"]) for r in rows])
-    eall = median([float(r["embree_mrays_all_threads"]) for r in rows])
-    labels = ["Embree 3"] + [r["renderer"].replace(" + ", "\n+ ") for r in rows]
-    one = [e1] + [float(r["bvh_mrays_1thread"]) for r in rows]
-    alls = [eall] + [float(r["bvh_mrays_all_threads"]) for r in rows]
+    # Each renderer was timed in alternation with Embree on the same rays: the ratio is the number
+    # that holds on a busy machine, so that is what the bars show.
+    fig, ax = plt.subplots(figsize=(12, 5.5))
+    labels = [r["renderer"].replace(" + ", "\n+ ").replace(" ", "\n", 1) for r in rows]
+    one = [float(r["ratio_bvh_1thread"]) for r in rows]
+    alls = [float(r["ratio_bvh_all_threads"]) for r in rows]
     xs = range(len(labels))
     ax.bar([x - 0.2 for x in xs], one, 0.4, label="1 thread")
     ax.bar([x + 0.2 for x in xs], alls, 0.4, label="all threads")
-    ax.axhline(0.5 * e1, color="k", ls=":", lw=1, label="target: 0.5x Embree (1 thread)")
+    for x, v in zip(xs, one):
+        ax.text(x - 0.2, v, f"{v:.2f}", ha="center", va="bottom", fontsize=7)
+    ax.axhline(0.5, color="k", ls=":", lw=1, label="target: 0.5x Embree")
+    ax.axhline(1.0, color="grey", ls="-", lw=0.8)
     ax.set_xticks(list(xs))
-    ax.set_xticklabels(labels, fontsize=6.5)
-    ax.set_ylabel("Mrays/s, primary rays, closest hit")
-    ax.set_title(f'{rows[0]["scene"]} ({rows[0]["triangles"]} triangles): the framework BVH with each variant, and Embree')
+    ax.set_xticklabels(labels, fontsize=7)
+    ax.set_ylabel("Mrays/s relative to Embree 3 (rtcIntersect1)")
+    e1 = sorted(float(r["embree_mrays_1thread"]) for r in rows)[len(rows) // 2]
+    ax.set_title(f'{rows[0]["scene"]} ({rows[0]["triangles"]} triangles), primary rays, closest hit: '
+                 f"the framework BVH with each variant\n(Embree: {e1:.1f} Mrays/s on 1 thread in this run)")
     ax.legend()
     ax.grid(True, axis="y", alpha=0.3)
     fig.tight_layout()
