@@ -13,6 +13,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <future>
 #include <iostream>
 #include <memory>
 #include <optional>
@@ -135,6 +136,7 @@ public:
         while (!glfwWindowShouldClose(w)) {
             glfwWaitEventsTimeout(session_.job().running() || moving_ ? 0.005 : 0.1);
             const auto now = Clock::now();
+            finishRebuild();
 
             if (now - lastSceneCheck > std::chrono::milliseconds(400)) {
                 lastSceneCheck = now;
@@ -199,6 +201,7 @@ private:
             t += timing;
         }
         if (session_.scale() > 1) t += " (moving: 1/" + std::to_string(session_.scale()) + ")";
+        if (rebuilding_.valid()) t += " | rebuilding the tree...";
         glfwSetWindowTitle(context_.window(), t.c_str());
     }
 
@@ -228,21 +231,48 @@ private:
         openScene(all[std::size_t(i)], false);
     }
 
+    // R: the build runs on its own thread while the old tree keeps rendering and the window
+    // keeps answering; the new module is swapped in when the build is done (finishRebuild).
     void rebuild()
     {
+        if (rebuilding_.valid()) {
+            std::fprintf(stderr, "rt-preview: a rebuild is already running\n");
+            return;
+        }
         std::fprintf(stderr, "rt-preview: rebuilding %s ...\n", tree_.label().c_str());
-        glfwSetWindowTitle(context_.window(), ("rebuilding " + tree_.label() + " ...").c_str());
+        rebuilding_ = std::async(std::launch::async, [this]() -> std::string {
+            try {
+                tree_.build();
+                return {};
+            } catch (const std::exception& e) {
+                return e.what();
+            }
+        });
+        updateTitle();
+    }
+
+    void finishRebuild()
+    {
+        if (!rebuilding_.valid() || rebuilding_.wait_for(std::chrono::seconds(0)) != std::future_status::ready) return;
+        const std::string error = rebuilding_.get();
+        if (!error.empty()) {
+            std::fprintf(stderr, "rt-preview: %s\n(the tree that was loaded stays)\n", error.c_str());
+            updateTitle();
+            return;
+        }
         // The old module's scenes must go before the module does.
         const Orbit orbit = session_.orbit;
+        const View view = session_.view();
         session_.close();
         try {
-            tree_.rebuild();
+            tree_.load();
             std::fprintf(stderr, "rt-preview: %s rebuilt and loaded\n", tree_.label().c_str());
         } catch (const std::exception& e) {
             std::fprintf(stderr, "rt-preview: %s\n(the tree that was loaded stays)\n", e.what());
         }
-        openScene(session_.scenePath(), true);
+        openScene(session_.scenePath(), false);
         session_.orbit = orbit;
+        session_.select(view);
         session_.startFrame(canvas_, 1);
     }
 
@@ -342,6 +372,7 @@ private:
     WindowContext context_;
     Canvas canvas_;
     std::optional<fs::file_time_type> sceneTime_;
+    std::future<std::string> rebuilding_;
     bool dirty_ = true, cameraMoved_ = false, moving_ = false, coarseTimed_ = false, dragged_ = false;
     int coarseScale_ = nextCoarseScale(0, 0), dragButton_ = -1, shots_ = 0;
     double pressX_ = 0, pressY_ = 0, lastX_ = 0, lastY_ = 0;

@@ -148,6 +148,8 @@ void Session::startFrame(Canvas& canvas, int scale)
     const RtCameraState camera = orbit.state();
     active_ = layersFor(view_);
     std::vector<RenderTarget> targets;
+    // No scene (the reload after a rebuild failed): nothing to render until one loads.
+    active_.erase(std::remove_if(active_.begin(), active_.end(), [](Layer* l) { return !l->scene; }), active_.end());
     for (Layer* layer : active_) {
         layer->plugin->api().setView(layer->scene, &camera, w, h);
         if (layer->image.width() != w || layer->image.height() != h) {
@@ -245,7 +247,7 @@ std::string colorText(const RtPixelProbe& p)
 
 void Session::inspect(Canvas& canvas, int x, int y)
 {
-    if (x < 0 || y < 0 || x >= width_ || y >= height_) return;
+    if (x < 0 || y < 0 || x >= width_ || y >= height_ || !treeLayer_.scene) return;
     if (scale_ != 1) startFrame(canvas, 1);  // the probe needs the full-size view
     const RtCameraState camera = orbit.state();
     struct Column {

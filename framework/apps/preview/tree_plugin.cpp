@@ -104,10 +104,4 @@ void TreePlugin::load()
     api_ = api;
 }
 
-void TreePlugin::rebuild()
-{
-    build();
-    load();
-}
-
 }  // namespace rt::preview

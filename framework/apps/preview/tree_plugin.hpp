@@ -26,16 +26,17 @@ public:
     TreePlugin(const TreePlugin&) = delete;
     TreePlugin& operator=(const TreePlugin&) = delete;
 
-    // Rebuilds the module and loads it in place of the old one. The caller must have freed every
-    // scene of the old one. On failure the old module stays loaded and TreeError says why.
-    void rebuild();
+    // Rebuilding, in two steps so that the first can run on another thread while the old module
+    // keeps rendering: build() compiles the module (TreeError with the compiler's messages on
+    // failure); load() replaces the loaded module with the new file, and needs every scene of the
+    // old one freed first. On failure of either, the old module stays loaded.
+    void build();
+    void load();
 
     const RtTreeModuleApi& api() const { return *api_; }
     const std::string& label() const { return label_; }  // "starter", "solution" or the folder
 
 private:
-    void build();
-    void load();
 
     std::string tree_, label_;
     std::filesystem::path buildDir_, sourceDir_, treeBuildDir_, modulePath_;
