@@ -183,7 +183,8 @@ bool Session::pump(Canvas& canvas)
     if (finished && !reported_) {
         reported_ = true;
         changed = true;
-        frameDone_ = !job_.cancelled() && job_.error().empty();
+        // A view with nothing to render (the reference image) is done at once.
+        frameDone_ = active_.empty() || (!job_.cancelled() && job_.error().empty());
         lastFrameSeconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - frameStart_).count();
         if (!job_.error().empty()) std::fprintf(stderr, "rt-preview: rendering %s failed: %s\n", sceneName().c_str(), job_.error().c_str());
         if (frameDone_ && scale_ == 1 && !active_.empty()) {
