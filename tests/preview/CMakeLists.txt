@@ -5,8 +5,9 @@ if(NOT RT_HAVE_SOLUTION OR NOT TARGET rt-preview)
   return()
 endif()
 
-add_executable(rt-preview-tests test_preview.cpp)
-target_link_libraries(rt-preview-tests PRIVATE rt::imageio Catch2::Catch2WithMain)
+add_executable(rt-preview-tests test_preview.cpp test_orbit.cpp ${CMAKE_SOURCE_DIR}/framework/apps/preview/orbit.cpp)
+target_include_directories(rt-preview-tests PRIVATE ${CMAKE_SOURCE_DIR}/framework/apps/preview)
+target_link_libraries(rt-preview-tests PRIVATE rt::imageio glm::glm Catch2::Catch2WithMain)
 target_compile_definitions(rt-preview-tests PRIVATE
   RT_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
   RT_PREVIEW="$<TARGET_FILE:rt-preview>"
