@@ -44,3 +44,21 @@ rt_warnings(rt-grade)
 set_target_properties(rt-grade PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 add_dependencies(rt-grade rt_grade_worker_float rt_grade_worker_double rt_framework_double rt_imageio)
 
+
+# The grader's own tests (label "grader"): the image comparison, and rt-grade end to end on the
+# solution and the starter (full marks, zero, Gradescope's fields, a batch with grades.csv).
+if(RT_BUILD_TESTS)
+  include(Catch)
+  add_executable(rt-grade-selftest src/selftest/test_compare.cpp src/compare.cpp)
+  target_include_directories(rt-grade-selftest PRIVATE src)
+  target_link_libraries(rt-grade-selftest PRIVATE rt::framework_float Catch2::Catch2WithMain)
+  catch_discover_tests(rt-grade-selftest TEST_PREFIX "grader.core: " PROPERTIES LABELS grader)
+  if(RT_HAVE_SOLUTION)
+    find_package(Python3 REQUIRED COMPONENTS Interpreter)
+    add_test(NAME "grader.core: rt-grade solution scores full marks, starter zero, results.json has Gradescope's fields"
+             COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/src/selftest/check_grades.py
+                     --rt-grade $<TARGET_FILE:rt-grade> --root ${CMAKE_SOURCE_DIR} --work ${CMAKE_CURRENT_BINARY_DIR}/selftest)
+    set_tests_properties("grader.core: rt-grade solution scores full marks, starter zero, results.json has Gradescope's fields"
+                         PROPERTIES LABELS grader TIMEOUT 600 RUN_SERIAL ON)
+  endif()
+endif()

@@ -110,7 +110,7 @@ Image readWorkerImage(const std::string& path, int expectedWidth, int expectedHe
 {
     namespace proto = protocol;
     const int fd = ::open(path.c_str(), O_RDONLY | O_NOFOLLOW | O_CLOEXEC);
-    if (fd < 0) throw std::runtime_error("no image was written");
+    if (fd < 0) throw std::runtime_error("wrote no image (did it call exit()?)");
     std::unique_ptr<std::FILE, int (*)(std::FILE*)> f(::fdopen(fd, "rb"), std::fclose);
     if (!f) {
         ::close(fd);

@@ -105,7 +105,7 @@ struct Run {
                 try {
                     out.image = readWorkerImage(workDir + "/image.raw", job.width, job.height, trusted ? -1 : sub.uid);
                 } catch (const std::exception& e) {
-                    out.problem = e.what();
+                    out.problem = std::string("exited with status 0 but ") + e.what();
                     fs::remove_all(workDir);
                     return out;
                 }
@@ -445,13 +445,14 @@ GradeResult grade(const Options& opts)
         const Rendered sol1 = run.render(sol.worker, job, true, repeats, 600);
         if (!sol1.ok) throw std::runtime_error("the solution cannot render " + job.path + ": " + sol1.problem);
         Image truth = sol1.image;
+        Comparison floatVsTruth;
         if (stability) {
             const Rendered dbl = run.render(sol.workerDouble, job, true, 1, 600);
             if (!dbl.ok) throw std::runtime_error("the double solution cannot render " + job.path + ": " + dbl.problem);
             truth = dbl.image;
             e.truthName = "the solution in double";
-            const Comparison fd = compareImages(sol1.image, truth, rubric.pixelThreshold);
-            e.floatVsDouble = objectFraction(fd, sol1.image, truth, background, rubric.pixelThreshold);
+            floatVsTruth = compareImages(sol1.image, truth, rubric.pixelThreshold);
+            e.floatVsDouble = objectFraction(floatVsTruth, sol1.image, truth, background, rubric.pixelThreshold);
         }
         e.solSeconds = sol1.seconds;
         e.imageSol = "images/" + tag + "_solution.png";
@@ -492,7 +493,11 @@ GradeResult grade(const Options& opts)
                     run.event("nonfinite", job.kind + " " + job.name,
                               std::to_string(c.nonFinite) + " pixels are NaN or infinite (shown magenta): a t that is NaN "
                               "or infinite reached the shading");
-                const double excess = stability ? std::max(0.0, e.fraction - e.floatVsDouble) : e.fraction;
+                // At the extremes float itself is far from the truth (small_sphere_far_away: rings over
+                // a third of the sphere), and another float formula rounds elsewhere: a float tree is held
+                // to the float solution's own distance from the truth, with an allowance.
+                const double excess =
+                    stability ? std::max(0.0, e.fraction - rubric.stabilityAllowance * e.floatVsDouble) : e.fraction;
                 e.score = rubric.imageScore(excess, e.maxScore);
                 e.imageSub = "images/" + tag + "_yours.png";
                 e.imageDiff = "images/" + tag + "_difference.png";

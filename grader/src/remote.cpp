@@ -58,7 +58,12 @@ std::vector<protocol::Answer> RemoteTree::ask(std::uint32_t kind, const void* da
         // A query costs microseconds: the limit is for a loop that never ends, scaled for big batches.
         const double seconds = timeout_ + 1e-4 * double(n);
         if (!child_.exchange(request, reply, replySize, seconds)) {
-            failure_ = "your " + what + " " + child_.why();
+            const ChildResult& r = child_.result();
+            failure_ = "your " + what + " " +
+                       (r.started && !r.timedOut && r.signal == 0
+                            ? "ended its process (exit status " + std::to_string(r.exitCode) +
+                                  ") before answering: did it call exit()?"
+                            : child_.why());
             if (n == 1) failure_ += ", on the ray " + describeRay(reinterpret_cast<const double*>(bytes + begin * doubles * sizeof(double)));
             throw TreeFailure(failure_);
         }

@@ -43,7 +43,8 @@ std::string sceneLine(const SceneEntry& s)
         line = s.problem;
     } else {
         line = pct(s.fraction) + " of the object pixels differ from " + s.truthName;
-        if (s.floatVsDouble >= 0) line += " (the float solution: " + pct(s.floatVsDouble) + ")";
+        if (s.floatVsDouble >= 0)
+            line += " (the float solution itself: " + pct(s.floatVsDouble) + ")";
         if (s.solSeconds > 0) line += ", speed x" + fmt("%.2f", s.subSeconds / s.solSeconds) + " of the solution's time";
     }
     return line;
@@ -232,15 +233,7 @@ std::string reportHtml(const GradeResult& r)
             happened += "<li><b>" + html(e.where) + "</b>: " + html(clean(e.detail, 1500)) + "</li>\n";
     if (!happened.empty()) o << "<h2>What happened</h2><ul>" << happened << "</ul>\n";
 
-    o << "<h2>Tests</h2><table><tr><th>test</th><th>points</th><th>result</th></tr>\n";
-    for (const TestEntry& t : r.tests) {
-        o << "<tr><td>" << html(t.name) << (t.hidden ? " <i>(hidden)</i>" : "") << "</td><td class=\""
-          << (t.score >= t.maxScore - 1e-9 ? "full" : "lost") << "\">" << points(t.score, t.maxScore) << "</td><td>";
-        if (!t.passed || t.score < t.maxScore - 1e-9) o << "<pre>" << html(clean(t.output)) << "</pre>";
-        else o << "passed";
-        o << "</td></tr>\n";
-    }
-    o << "</table>\n<h2>Scenes</h2>\n<p>Left: yours; middle: the truth; right: the difference (grey: same; blue: off by a "
+    o << "<h2>Scenes</h2>\n<p>Left: yours; middle: the truth; right: the difference (grey: same; blue: off by a "
          "pixel's shift, forgiven; red to yellow: differs, by how much).</p>\n";
     for (const SceneEntry& s : r.scenes) {
         o << "<div class=\"scene\"><h3>" << html(sceneLabel(s)) << " <span class=\""
@@ -256,6 +249,15 @@ std::string reportHtml(const GradeResult& r)
                                     << fmt(", largest %.3f", s.maxDifference) << "</figcaption></figure>";
         o << "</div>\n";
     }
+    o << "<h2>Tests</h2><table><tr><th>test</th><th>points</th><th>result</th></tr>\n";
+    for (const TestEntry& t : r.tests) {
+        o << "<tr><td>" << html(t.name) << (t.hidden ? " <i>(hidden)</i>" : "") << "</td><td class=\""
+          << (t.score >= t.maxScore - 1e-9 ? "full" : "lost") << "\">" << points(t.score, t.maxScore) << "</td><td>";
+        if (!t.passed || t.score < t.maxScore - 1e-9) o << "<pre>" << html(clean(t.output)) << "</pre>";
+        else o << "passed";
+        o << "</td></tr>\n";
+    }
+    o << "</table>\n";
     o << "</body></html>\n";
     return o.str();
 }

@@ -64,6 +64,7 @@ Rubric loadRubric(const std::string& path)
     rubric.fullMarksAtMost = r.number(cmp, "comparison.", "full_marks_at_most", rubric.fullMarksAtMost, 0, 1);
     rubric.zeroMarksFrom = r.number(cmp, "comparison.", "zero_marks_from", rubric.zeroMarksFrom, 0, 1);
     rubric.referenceThreshold = float(r.number(cmp, "comparison.", "reference_threshold", rubric.referenceThreshold, 0, 1));
+    rubric.stabilityAllowance = r.number(cmp, "comparison.", "stability_allowance", rubric.stabilityAllowance, 1, 100);
     if (rubric.zeroMarksFrom <= rubric.fullMarksAtMost)
         throw std::runtime_error(path + ": comparison.zero_marks_from must be above full_marks_at_most");
 

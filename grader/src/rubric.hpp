@@ -11,6 +11,7 @@ struct Rubric {
     double fullMarksAtMost = 0.002;  // fraction of differing pixels that still earns full marks
     double zeroMarksFrom = 0.04;     // ... and the fraction from which a scene earns nothing
     float referenceThreshold = 0.004f;
+    double stabilityAllowance = 1.25;  // a stability scene may differ this many times the float solution's share
 
     std::map<std::string, std::string> groupTitles;
     double testPoints[3] = {2, 2, 2};        // sphere, triangle, stability

@@ -1,0 +1,129 @@
+#!/usr/bin/env python3
+"""The grader's own end-to-end check (ctest label "grader"): grades the solution and the starter
+in one batch, as an instructor would (rt-grade --batch), and checks the verdicts a user relies on:
+
+  - the solution scores full marks on every test and scene;
+  - the starter scores zero on every intersection test and every scene with geometry;
+  - results.json carries Gradescope's documented fields (score, execution_time, tests with name,
+    score, max_score, status, output, visibility, leaderboard) and the extra_data of the contract;
+  - report.html exists and every image it shows is beside it; grades.csv has a row per submission.
+"""
+import argparse
+import csv
+import json
+import pathlib
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+
+failures = []
+
+
+def check(ok, message):
+    if not ok:
+        failures.append(message)
+    return ok
+
+
+def check_gradescope_fields(name, r):
+    for key, kind in (("score", (int, float)), ("execution_time", (int, float)), ("tests", list),
+                      ("leaderboard", list), ("output", str), ("extra_data", dict)):
+        check(isinstance(r.get(key), kind), f"{name}: results.json '{key}' missing or not {kind}")
+    for t in r.get("tests", []):
+        for key in ("name", "score", "max_score", "status", "output", "visibility", "tags"):
+            check(key in t, f"{name}: test {t.get('name')!r} lacks '{key}'")
+        check(t.get("status") in ("passed", "failed"), f"{name}: {t.get('name')!r} status {t.get('status')!r}")
+        check(t.get("visibility") in ("hidden", "after_due_date", "after_published", "visible"),
+              f"{name}: {t.get('name')!r} visibility {t.get('visibility')!r}")
+        hidden = t["name"].startswith("hidden scene: ")
+        if hidden:
+            check(t["visibility"] == "after_published", f"{name}: hidden {t['name']!r} is {t['visibility']}")
+        check(re.match(r"^(sphere|triangle|stability|scene|hidden scene|variation|speed): ", t["name"]) is not None,
+              f"{name}: test name {t['name']!r} does not start with its kind")
+    for entry in r.get("leaderboard", []):
+        check({"name", "value"} <= set(entry), f"{name}: leaderboard entry {entry} lacks name/value")
+    extra = r.get("extra_data", {})
+    check(isinstance(extra.get("diagnosis"), list), f"{name}: extra_data.diagnosis is not a list")
+    check(isinstance(extra.get("build", {}).get("ok"), bool), f"{name}: extra_data.build.ok is not a bool")
+    check(isinstance(extra.get("events"), list), f"{name}: extra_data.events is not a list")
+    total = sum(t["score"] for t in r["tests"])
+    check(abs(total - r["score"]) < 0.01, f"{name}: the tests sum to {total}, the score says {r['score']}")
+
+
+def check_report(name, folder):
+    html = (folder / "report.html").read_text() if (folder / "report.html").exists() else ""
+    check(html.startswith("<!DOCTYPE html>"), f"{name}: report.html missing or not HTML")
+    images = re.findall(r'<img src="([^"]+)"', html)
+    check(len(images) >= 10, f"{name}: report.html shows only {len(images)} images")
+    for src in images:
+        check((folder / src).is_file(), f"{name}: report.html shows {src}, which is not beside it")
+    check((folder / "summary.txt").is_file(), f"{name}: no summary.txt")
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--rt-grade", required=True)
+    ap.add_argument("--root", required=True)
+    ap.add_argument("--work", required=True)
+    args = ap.parse_args()
+    root = pathlib.Path(args.root)
+    work = pathlib.Path(args.work)
+    shutil.rmtree(work, ignore_errors=True)
+    batch = work / "submissions"
+    for tree in ("solution", "starter"):
+        (batch / tree).mkdir(parents=True)
+        for f in ("intersect.cpp", "trace.cpp"):
+            shutil.copy(root / tree / f, batch / tree / f)
+    out = work / "grades"
+    start = time.monotonic()
+    run = subprocess.run([args.rt_grade, "--batch", str(batch), "--out", str(out), "--seed", "20261213"],
+                         capture_output=True, text=True)
+    seconds = time.monotonic() - start
+    check(run.returncode == 0, f"rt-grade --batch exited {run.returncode}: {run.stderr[-2000:]}")
+    print(f"graded 2 submissions in {seconds:.1f} s")
+
+    results = {}
+    for tree in ("solution", "starter"):
+        path = out / tree / "results.json"
+        if not check(path.is_file(), f"{tree}: no results.json"):
+            continue
+        results[tree] = json.loads(path.read_text())
+        check_gradescope_fields(tree, results[tree])
+        check_report(tree, out / tree)
+
+    sol = results.get("solution")
+    if sol:
+        max_score = sol["extra_data"]["max_score"]
+        check(max_score > 0 and abs(sol["score"] - max_score) < 1e-6, f"solution: {sol['score']} of {max_score}")
+        for t in sol["tests"]:
+            check(t["status"] == "passed" and abs(t["score"] - t["max_score"]) < 1e-6,
+                  f"solution: {t['name']} got {t['score']}/{t['max_score']}: {t['output'][:300]}")
+        check(sol["extra_data"]["build"]["ok"], "solution: build not ok")
+
+    st = results.get("starter")
+    if st:
+        for t in st["tests"]:
+            routine = t["name"].startswith(("sphere: ", "triangle: ", "stability: "))
+            geometry = t["name"].startswith(("scene: ", "hidden scene: ", "variation: ")) or (
+                t["name"].startswith("stability: ") and "extra_data" in t)
+            if routine or geometry:
+                check(t["score"] == 0, f"starter: {t['name']} got {t['score']}/{t['max_score']}")
+        check(st["score"] == 0, f"starter: total {st['score']}")
+
+    rows = list(csv.DictReader((out / "grades.csv").open())) if (out / "grades.csv").exists() else []
+    check(sorted(r["submission"] for r in rows) == ["solution", "starter"], f"grades.csv rows: {rows}")
+    for r in rows:
+        if r["submission"] in results:
+            check(abs(float(r["score"]) - results[r["submission"]]["score"]) < 1e-3, f"grades.csv disagrees: {r}")
+
+    for f in failures:
+        print("FAIL:", f)
+    print("ok" if not failures else f"{len(failures)} problems")
+    return 1 if failures else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
