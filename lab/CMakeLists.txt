@@ -9,7 +9,7 @@ target_include_directories(rt_lab INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(rt_lab INTERFACE rt::framework_float)
 
 add_executable(rt-bench bench.cpp scene_trace.cpp embree_scene.cpp ${RT_FRAMEWORK_SOURCE_DIR}/src/progress.cpp)
-target_link_libraries(rt-bench PRIVATE rt::lab embree CLI11::CLI11)
+target_link_libraries(rt-bench PRIVATE rt::lab rt::imageio embree CLI11::CLI11)
 target_compile_definitions(rt-bench PRIVATE
   RT_LAB_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
   RT_LAB_SCENES_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../scenes")

@@ -26,6 +26,7 @@
 #include <CLI/CLI.hpp>
 
 #include "embree_scene.hpp"
+#include "rt/image_io.hpp"
 #include "rt/progress.hpp"
 #include "rt/scene.hpp"
 #include "rt/schedule.hpp"
@@ -439,6 +440,18 @@ double mraysPerSecond(const FlatScene& f, const SceneT<T>& s, SphereFn sf, Trian
     return 1e-6 / s1;
 }
 
+// The render as a PNG, for looking at what the mismatched pixels are.
+void writeFrame(const FlatScene& f, const Frame& frame, const fs::path& path)
+{
+    Image image(f.scene->width, f.scene->height);
+    for (int y = 0; y < image.height(); ++y)
+        for (int x = 0; x < image.width(); ++x) image.setPixel(x, y, frame.colors[std::size_t(y) * image.width() + x]);
+    fs::create_directories(path.parent_path());
+    writeImage(path.string(), image);
+}
+
+std::string slug(const Renderer& r) { return r.precision + "-" + name(r.sphere) + "+" + name(r.triangle); }
+
 template <class T>
 SceneRow runRenderer(const std::string& sceneName, const FlatScene& f, const Renderer& r, const Frame& oracle,
                      const std::optional<std::vector<std::optional<EmbreeHit>>>& embreeHits,
@@ -455,6 +468,7 @@ SceneRow runRenderer(const std::string& sceneName, const FlatScene& f, const Ren
                 if (std::max({d.x, d.y, d.z}) > 2.0f / 255.0f) ++row.mismatched;
                 if (frame.objects[i] != oracle.objects[i]) ++row.differentObject;
             }
+            if (row.mismatched > 0) writeFrame(f, frame, fs::path(opt.out) / "renders" / (sceneName + "." + slug(r) + ".png"));
             if (embreeHits) {
                 // Agreement on hits: the same hit/miss and the same triangle, or a t within 1e-4
                 // (a ray through a shared edge may fairly take either triangle).
@@ -512,6 +526,7 @@ void scenes(const Options& opt, std::vector<SceneRow>& rows, std::vector<EmbreeR
         const Frame oracle = renderFrame(
             f, sLD, [](const RayT<LD>& r, const SphereT<LD>& s) { return sphereStable(r, s); },
             [](const RayT<LD>& r, const TriangleT<LD>& t) { return triangleWatertight(r, t); }, threads);
+        writeFrame(f, oracle, fs::path(opt.out) / "renders" / (scene.name + ".oracle.png"));
         progress.advance();
 
         // Embree, where the scene is triangles only (Embree would need user geometry for spheres).

@@ -172,6 +172,33 @@ def plot_speed(folder, embree):
     plt.close(fig)
 
 
+def plot_mismatch(folder):
+    renders = os.path.join(folder, "renders")
+    cases = [("small_sphere_far_away", "float-slides-quadratic+slides-area-sum",
+              "the slides' quadratic in float: the discriminant is noise"),
+             ("one_triangle", "float-slides-quadratic+slides-area-sum", "the slides' area sum: 1.001 widens the edges")]
+    cases = [c for c in cases if os.path.exists(os.path.join(renders, f"{c[0]}.{c[1]}.png"))]
+    if not cases:
+        return
+    import matplotlib.image as mpimg
+    import numpy as np
+
+    fig, axes = plt.subplots(len(cases), 3, figsize=(12, 4.2 * len(cases)), squeeze=False)
+    for row, (scene, renderer, caption) in enumerate(cases):
+        oracle = mpimg.imread(os.path.join(renders, f"{scene}.oracle.png"))[..., :3]
+        other = mpimg.imread(os.path.join(renders, f"{scene}.{renderer}.png"))[..., :3]
+        diff = np.abs(oracle - other).max(axis=2) > 2.5 / 255
+        mask = np.clip(np.dstack([diff, np.zeros_like(diff), np.zeros_like(diff)]).astype(float) * 0.9 + oracle * 0.25, 0, 1)
+        for ax, img, title in zip(axes[row], [oracle, other, mask],
+                                  [f"{scene}: the oracle (long double)", caption, "where they differ by more than 2/255 (red)"]):
+            ax.imshow(img, interpolation="nearest")
+            ax.set_title(title, fontsize=9)
+            ax.axis("off")
+    fig.tight_layout()
+    fig.savefig(os.path.join(folder, "mismatch.png"), dpi=100)
+    plt.close(fig)
+
+
 def main():
     if len(sys.argv) != 2:
         sys.exit("usage: plot.py OUTDIR (the folder rt-bench wrote its CSV files to)")
@@ -180,6 +207,7 @@ def main():
     plot_stability(folder, read(folder, "stability_summary.csv"))
     plot_cracks(folder, read(folder, "cracks.csv"))
     plot_speed(folder, read(folder, "embree.csv"))
+    plot_mismatch(folder)
 
 
 if __name__ == "__main__":
