@@ -182,7 +182,7 @@ void randomTriangles(int n, std::vector<RayT<float>>& rays, std::vector<Triangle
 
 template <class T, class Shape, class Fn>
 AccuracyRow measure(const char* shape, const char* variant, const std::vector<RayT<float>>& rays,
-                    const std::vector<Shape>& shapes, Fn fn, const Options& opt)
+                    const std::vector<Shape>& shapes, Fn fn, std::function<void()>& timing, double& timingWork)
 {
     using ShapeT = std::conditional_t<std::is_same_v<Shape, SphereT<float>>, SphereT<T>, TriangleT<T>>;
     std::vector<RayT<T>> raysT;
@@ -203,22 +203,43 @@ AccuracyRow measure(const char* shape, const char* variant, const std::vector<Ra
     }
     stats.finish(row);
 
-    // The timing loop: the same pairs, the answers summed so that the compiler keeps the work.
+    // The timing pass: the same pairs, the answers summed so that the compiler keeps the work.
     // 2048 pairs (about 120 KB), so that they stay in the cache and the timing is of the arithmetic.
     const std::size_t n = std::min<std::size_t>(raysT.size(), 2048);
-    volatile T sink = 0;
-    const double s = bestSecondsPerUnit(
-        [&] {
-            T acc = 0;
-            for (std::size_t i = 0; i < n; ++i) {
-                const std::optional<T> t = fn(raysT[i], shapesT[i]);
-                acc += t ? *t : T(1);
-            }
-            sink = sink + acc;
-        },
-        double(n), opt.timingSeconds);
-    row.nsPerTest = s * 1e9;
+    raysT.resize(n);
+    shapesT.resize(n);
+    auto pairs = std::make_shared<std::pair<std::vector<RayT<T>>, std::vector<ShapeT>>>(std::move(raysT), std::move(shapesT));
+    timing = [pairs, fn] {
+        static volatile T sink = 0;
+        T acc = 0;
+        for (std::size_t i = 0; i < pairs->first.size(); ++i) {
+            const std::optional<T> t = fn(pairs->first[i], pairs->second[i]);
+            acc += t ? *t : T(1);
+        }
+        sink = sink + acc;
+    };
+    timingWork = double(n);
     return row;
+}
+
+// Times every pass in turn, round after round, and keeps each one's fastest round: all of them
+// then meet the same load on a shared machine, and their ratios hold. Seconds per unit of work.
+std::vector<double> roundRobin(const std::vector<std::function<void()>>& passes, const std::vector<double>& work,
+                               double seconds)
+{
+    std::vector<double> best(passes.size(), 1e300);
+    for (const auto& p : passes) p();  // warm the caches
+    const auto t0 = Clock::now();
+    int rounds = 0;
+    do {
+        for (std::size_t i = 0; i < passes.size(); ++i) {
+            const auto t = Clock::now();
+            for (int k = 0; k < 16; ++k) passes[i]();
+            best[i] = std::min(best[i], secondsSince(t) / (16 * work[i]));
+        }
+        ++rounds;
+    } while (rounds < 5 || secondsSince(t0) < seconds);
+    return best;
 }
 
 std::vector<AccuracyRow> randomRays(const Options& opt)
@@ -230,19 +251,29 @@ std::vector<AccuracyRow> randomRays(const Options& opt)
     randomTriangles(opt.randomRays, triangleRays, triangles);
 
     std::vector<AccuracyRow> rows;
-    Progress progress("random rays", 12);
+    std::vector<std::function<void()>> passes;
+    std::vector<double> work;
+    Progress progress("random rays", 13);
+    // measure() hands back its timing pass through `pass` and `units`, timed all together below.
+    std::function<void()> pass;
+    double units = 0;
+    auto add = [&](AccuracyRow row) {
+        rows.push_back(std::move(row));
+        passes.push_back(pass);
+        work.push_back(units);
+        progress.advance();
+    };
     for (SphereVariant v : kSphereVariants) {
-        rows.push_back(withSphereFn<float>(v, [&](auto fn) { return measure<float>("sphere", name(v), sphereRays, spheres, fn, opt); }));
-        progress.advance();
-        rows.push_back(withSphereFn<double>(v, [&](auto fn) { return measure<double>("sphere", name(v), sphereRays, spheres, fn, opt); }));
-        progress.advance();
+        add(withSphereFn<float>(v, [&](auto fn) { return measure<float>("sphere", name(v), sphereRays, spheres, fn, pass, units); }));
+        add(withSphereFn<double>(v, [&](auto fn) { return measure<double>("sphere", name(v), sphereRays, spheres, fn, pass, units); }));
     }
     for (TriangleVariant v : kTriangleVariants) {
-        rows.push_back(withTriangleFn<float>(v, [&](auto fn) { return measure<float>("triangle", name(v), triangleRays, triangles, fn, opt); }));
-        progress.advance();
-        rows.push_back(withTriangleFn<double>(v, [&](auto fn) { return measure<double>("triangle", name(v), triangleRays, triangles, fn, opt); }));
-        progress.advance();
+        add(withTriangleFn<float>(v, [&](auto fn) { return measure<float>("triangle", name(v), triangleRays, triangles, fn, pass, units); }));
+        add(withTriangleFn<double>(v, [&](auto fn) { return measure<double>("triangle", name(v), triangleRays, triangles, fn, pass, units); }));
     }
+    const std::vector<double> seconds = roundRobin(passes, work, opt.timingSeconds * 12);
+    for (std::size_t i = 0; i < rows.size(); ++i) rows[i].nsPerTest = seconds[i] * 1e9;
+    progress.advance();
     progress.finish();
     return rows;
 }
@@ -505,20 +536,31 @@ SceneRow runRenderer(const std::string& sceneName, const FlatScene& f, const Ren
     });
 }
 
-void scenes(const Options& opt, std::vector<SceneRow>& rows, std::vector<EmbreeRow>& embreeRows)
+// Every scene file of the folder, loaded before anything is measured, so that a bad one stops the
+// run at once with the loader's message (file, line, field).
+std::vector<Scene> loadScenes(const Options& opt)
 {
     std::vector<fs::path> files;
     for (const auto& e : fs::directory_iterator(opt.scenes))
         if (e.path().extension() == ".json") files.push_back(e.path());
     std::sort(files.begin(), files.end());
     if (files.empty()) throw std::runtime_error(opt.scenes + ": no scene files (*.json) in this folder");
+    std::vector<Scene> out;
+    for (const fs::path& file : files) {
+        out.push_back(loadScene(file.string()));
+        if (opt.sceneSide > 0) out.back().width = out.back().height = opt.sceneSide;
+    }
+    return out;
+}
+
+void scenes(const Options& opt, std::vector<Scene>& sceneList, std::vector<SceneRow>& rows,
+            std::vector<EmbreeRow>& embreeRows)
+{
     const int threads = opt.threads > 0 ? opt.threads : hardwareThreads();
     const std::vector<Renderer> all = renderers();
 
-    Progress progress("scenes", long(files.size() * (all.size() + 1)));
-    for (const fs::path& file : files) {
-        Scene scene = loadScene(file.string());
-        if (opt.sceneSide > 0) scene.width = scene.height = opt.sceneSide;
+    Progress progress("scenes", long(sceneList.size() * (all.size() + 1)));
+    for (Scene& scene : sceneList) {
         const FlatScene f = flatten(scene);
 
         // The oracle: the stable quadratic and the watertight test in long double.
@@ -786,6 +828,7 @@ int main(int argc, char** argv)
     try {
         fs::create_directories(opt.out);
         const auto t0 = Clock::now();
+        std::vector<Scene> sceneList = loadScenes(opt);
         const std::vector<SweepSpec> specs = sweepSpecs();
         const std::vector<AccuracyRow> acc = randomRays(opt);
         const std::vector<StabilityRow> stab = stabilityMap(opt, specs);
@@ -793,7 +836,7 @@ int main(int argc, char** argv)
         const std::vector<CrackRow> crackRows = cracks(opt);
         std::vector<SceneRow> sceneRows;
         std::vector<EmbreeRow> embreeRows;
-        scenes(opt, sceneRows, embreeRows);
+        scenes(opt, sceneList, sceneRows, embreeRows);
         report(opt, acc, specs, stab, special, crackRows, sceneRows, embreeRows);
 
         // The plots: matplotlib from Debian's python3-matplotlib, when it is there.
