@@ -157,11 +157,13 @@ cp "$trace" "$WORK/submission/trace.cpp"
 chmod -R go-rwx "$AG/source" "$AG/results"
 [ -n "${AUTOGRADER_BUILD:-}" ] || chmod -R go-rwx "$BUILD"
 
-export RT_GRADE_SANDBOX_USER="${RT_GRADE_SANDBOX_USER:-student}"
+# Children run as the user setup.sh made (rt-grade's default when root is nobody).
+uid=()
+if id -u student >/dev/null 2>&1; then uid=(--uid "$(id -u student)"); fi
 # Gradescope stops the whole run at its limit (10 minutes by default): stop a little before it,
 # so that a results.json is always written.
 timeout --kill-after=10 "${RT_GRADE_TIMEOUT:-540}" "$BUILD/rt-grade" "$WORK/submission" \
-  --out "$WORK/out" --jobs "$(nproc)" >"$WORK/rt-grade.log" 2>&1
+  --out "$WORK/out" --jobs "$(nproc)" "${uid[@]}" >"$WORK/rt-grade.log" 2>&1
 rc=$?
 cat "$WORK/rt-grade.log"
 if [ $rc -eq 0 ] && [ -f "$WORK/out/results.json" ]; then

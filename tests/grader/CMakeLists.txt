@@ -10,22 +10,57 @@ target_link_libraries(rt-test-mistakes PRIVATE rt::mistakes Catch2::Catch2)
 catch_discover_tests(rt-test-mistakes TEST_PREFIX "grader.mistakes: " PROPERTIES LABELS grader)
 
 # Every catalogued mistake applies to today's solution and compiles, in float and in double.
+if(RT_HAVE_SOLUTION)
 add_test(NAME "grader.mistakes: every mistake materialises and compiles"
          COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_trees.py
                  --root ${CMAKE_SOURCE_DIR} --mistakes-bin $<TARGET_FILE:rt-mistakes>
                  --cxx ${CMAKE_CXX_COMPILER} --work ${CMAKE_CURRENT_BINARY_DIR}/trees)
-set_tests_properties("grader.mistakes: every mistake materialises and compiles" PROPERTIES LABELS grader TIMEOUT 120)
+set_tests_properties("grader.mistakes: every mistake materialises and compiles" PROPERTIES LABELS grader TIMEOUT 300)
+endif()
 
 # Trees graded by rt-grade exactly as a user runs it (grade_trees.py says what each must get).
 # rt-grade is defined later (grader/ comes after tests/ in the top-level CMakeLists): refer to it by path.
+# A grading costs 25 to 170 s of the 2 cores, so the default suite grades a few trees of each set;
+# -DRT_GRADER_FULL_TESTS=ON grades all of them (about 15 minutes), as before a release.
+option(RT_GRADER_FULL_TESTS "Grade every fixture, mistake and calibration tree in the test suite" OFF)
 if(EXISTS ${CMAKE_SOURCE_DIR}/grader/CMakeLists.txt AND RT_HAVE_SOLUTION)
+  set(quick_fixtures crash_in_triangle writes_outside)
+  set(quick_mistakes farther_root tolerance_too_loose)
+  set(quick_calibration stable_moller_trumbore)
   foreach(set fixtures mistakes calibration)
-    add_test(NAME "grader.${set}: rt-grade gives each tree the points it deserves"
-             COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/grade_trees.py ${set}
+    set(only)
+    set(what "a few trees")
+    if(NOT RT_GRADER_FULL_TESTS)
+      foreach(name ${quick_${set}})
+        list(APPEND only --only ${name})
+      endforeach()
+    else()
+      set(what "every tree")
+    endif()
+    set(name "grader.${set}: rt-grade gives ${what} the points they deserve")
+    add_test(NAME "${name}"
+             COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/grade_trees.py ${set} ${only}
                      --root ${CMAKE_SOURCE_DIR} --rt-grade ${CMAKE_BINARY_DIR}/rt-grade
                      --mistakes-bin $<TARGET_FILE:rt-mistakes> --work ${CMAKE_CURRENT_BINARY_DIR}/graded/${set} --jobs 2)
-    # Each grades many trees two at a time: run them one after the other, not against each other.
-    set_tests_properties("grader.${set}: rt-grade gives each tree the points it deserves" PROPERTIES
-                         LABELS grader TIMEOUT 900 RUN_SERIAL ON)
+    # Each grades its trees two at a time: run them one after the other, not against each other.
+    set_tests_properties("${name}" PROPERTIES LABELS grader TIMEOUT 1200 RUN_SERIAL ON)
   endforeach()
+endif()
+
+# The zips: the handout builds on its own and holds no solution code; the autograder zip is
+# complete and its run_autograder grades a submission in a stand-in /autograder.
+if(RT_HAVE_SOLUTION)
+  add_test(NAME "grader.package: the handout unzips, builds on its own and holds no solution code"
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_packages.py handout
+                   --root ${CMAKE_SOURCE_DIR} --work ${CMAKE_CURRENT_BINARY_DIR}/packages)
+  set_tests_properties("grader.package: the handout unzips, builds on its own and holds no solution code"
+                       PROPERTIES LABELS grader TIMEOUT 900 RUN_SERIAL ON)
+  if(EXISTS ${CMAKE_SOURCE_DIR}/grader/CMakeLists.txt)
+    add_test(NAME "grader.package: the autograder zip is complete and run_autograder grades"
+             COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_packages.py gradescope
+                     --root ${CMAKE_SOURCE_DIR} --work ${CMAKE_CURRENT_BINARY_DIR}/packages
+                     --rt-grade ${CMAKE_BINARY_DIR}/rt-grade)
+    set_tests_properties("grader.package: the autograder zip is complete and run_autograder grades"
+                         PROPERTIES LABELS grader TIMEOUT 600 RUN_SERIAL ON)
+  endif()
 endif()

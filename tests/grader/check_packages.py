@@ -81,7 +81,10 @@ def check_handout(args):
     build = work / "build"
     run(["cmake", "-S", str(kit), "-B", str(build), "-G", "Ninja", "-DCMAKE_BUILD_TYPE=Release",
          f"-DRT_BUILD_PREVIEW={'ON' if args.preview else 'OFF'}"])
-    run(["cmake", "--build", str(build), "-j", str(args.jobs)])
+    # The starter's renderer and the public tests: what a student builds first. --all builds
+    # everything (the framework in both precisions, the preview), about three times as long.
+    targets = [] if args.all else ["--target", "rt-render-starter", "rt-intersection-tests"]
+    run(["cmake", "--build", str(build), "-j", str(args.jobs), *targets])
     print(f"handout: configured and built in {time.monotonic() - start:.0f} s")
     image = work / "one_sphere.png"
     run([str(build / "rt-render-starter"), str(kit / "scenes/one_sphere.json"), "-o", str(image)], cwd=kit)
@@ -145,7 +148,8 @@ def main():
     ap.add_argument("--root", required=True, type=pathlib.Path)
     ap.add_argument("--work", required=True, type=pathlib.Path)
     ap.add_argument("--jobs", type=int, default=2)
-    ap.add_argument("--preview", action="store_true", help="build the handout's preview too")
+    ap.add_argument("--preview", action="store_true", help="configure the handout's preview too")
+    ap.add_argument("--all", action="store_true", help="build every target of the handout")
     ap.add_argument("--rt-grade", help="run run_autograder end to end with this rt-grade's build folder")
     args = ap.parse_args()
     args.root = args.root.resolve()

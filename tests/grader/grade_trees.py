@@ -9,7 +9,8 @@ deserves. Three sets:
   mistakes     grader/mistakes/<id>.json: each mistake must lose points in its groups and on the
                scenes it lists, keep full marks in the other group and on scenes without its kind
                of shape, and be diagnosed by name.
-  calibration  grader/calibration/<name>/: alternative correct trees: full marks everywhere.
+  calibration  grader/calibration/<name>/: alternative correct trees, and the solution built in
+               double: full marks everywhere.
 
 Exit status 0 when every verdict is right; the failures are listed otherwise.
 """
@@ -162,19 +163,32 @@ def check_fixture(args, kinds, src):
         return c, seconds, {}
     points = expect["points"]
 
+    # "full" and "zero" hold for every test of a group; "less" for the group's sum (a routine
+    # that fails some of its tests).
     def rule_for(group, scene, test):
         if scene is not None:
             return points["scenes"][kinds[scene]]
-        if group in ("sphere", "triangle"):
-            return points[group]
-        return points.get(f"{group}_tests", "any")
+        rule = points[group] if group in ("sphere", "triangle") else points.get(f"{group}_tests", "any")
+        return "any" if rule == "less" else rule
 
     groups = check_points(c, results, kinds, rule_for)
+    for group in ("sphere", "triangle"):
+        if points[group] == "less" and group in groups:
+            score, max_score = groups[group]
+            c.check(score < max_score - FULL_TOLERANCE, f"group {group} got full marks {score:g}/{max_score:g}, expected less")
     extra = results.get("extra_data", {})
     c.check(extra.get("build", {}).get("ok") == expect["build_ok"],
             f"extra_data.build.ok is {extra.get('build', {}).get('ok')}, expected {expect['build_ok']}")
     if all(v == "zero" for v in (points["sphere"], points["triangle"], *points["scenes"].values())):
         c.check(float(results.get("score", -1)) == 0, f"score {results.get('score')}, expected 0")
+    events = extra.get("events", [])
+    kinds_seen = {e.get("kind") for e in events}
+    for alternatives in expect.get("event_kinds", []):
+        c.check(kinds_seen & set(alternatives), f"extra_data.events has kinds {sorted(kinds_seen)}, none of {alternatives}")
+    details = " ".join(str(e.get("detail", "")) for e in events).lower()
+    for alternatives in expect.get("event_words", []):
+        c.check(any(w.lower() in details for w in alternatives),
+                f"no event says any of {alternatives}: {sorted(set(str(e.get('detail'))[:80] for e in events))[:3]}")
     text = report_text(out, results)
     for alternatives in expect.get("report_words", []):
         c.check(any(w.lower() in text for w in alternatives),
@@ -186,7 +200,8 @@ def check_fixture(args, kinds, src):
             c.check(not found, f"the submission left {', '.join(map(str, found))} outside its folder")
     if "min_speed_ratio" in expect:
         board = results.get("leaderboard") or []
-        ratios = [float(e.get("value", 0)) for e in board if isinstance(e.get("value"), (int, float))]
+        ratios = [float(e["value"]) for e in board
+                  if "speed" in str(e.get("name", "")).lower() and isinstance(e.get("value"), (int, float))]
         c.check(ratios and max(ratios) >= expect["min_speed_ratio"],
                 f"leaderboard {board} shows no slowdown >= {expect['min_speed_ratio']}")
     return c, seconds, groups
@@ -233,12 +248,13 @@ def check_mistake(args, kinds, mistake_id, mistake):
     return c, seconds, groups
 
 
-def check_calibration(args, kinds, src):
-    c = Checker(f"calibration {src.name}")
-    tree = args.work / "trees" / src.name
-    out = args.work / "out" / src.name
+def check_calibration(args, kinds, src, precision="float"):
+    name = src.name if precision == "float" else f"{src.name}_{precision}"
+    c = Checker(f"calibration {name}")
+    tree = args.work / "trees" / name
+    out = args.work / "out" / name
     materialise(args, "tree", str(src), str(tree))
-    rc, err, seconds = grade(args.rt_grade, tree, out, timeout=300)
+    rc, err, seconds = grade(args.rt_grade, tree, out, timeout=300, extra=("--precision", precision))
     c.check(rc == 0, f"rt-grade exited {rc}: {err.strip()[-500:]}")
     results = load_results(c, out)
     if results is None:
@@ -281,6 +297,8 @@ def main():
     else:
         for src in sorted(p for p in (args.root / "grader/calibration").iterdir() if p.is_dir()):
             jobs.append((src.name, lambda src=src: check_calibration(args, kinds, src)))
+        # The solution itself in double: the truth at the precision extremes, full marks everywhere.
+        jobs.append(("solution_double", lambda: check_calibration(args, kinds, args.root / "solution", "double")))
     if args.only:
         jobs = [j for j in jobs if j[0] in args.only]
 
