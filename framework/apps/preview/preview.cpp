@@ -200,7 +200,12 @@ private:
                           session_.lastFullFrameMrays());
             t += timing;
         }
-        if (session_.scale() > 1) t += " (moving: 1/" + std::to_string(session_.scale()) + ")";
+        if (session_.scale() > 1) {
+            char moving[64];
+            std::snprintf(moving, sizeof moving, " (moving: 1/%d, %.0f ms a frame)", session_.scale(),
+                          session_.lastFrameSeconds() * 1e3);
+            t += moving;
+        }
         if (rebuilding_.valid()) t += " | rebuilding the tree...";
         glfwSetWindowTitle(context_.window(), t.c_str());
     }
