@@ -7,8 +7,8 @@
                and public tests, cmake/, rt, README and docs. No solution, hidden scenes or tests,
                rubric, mistakes, calibration trees, fixtures or grader code.
 
-Files are taken from the git index when the kit is a git checkout (what is committed or staged,
-never a stray build folder), else from the folder as it is.
+Files are those git knows or would add when the kit is a git checkout (tracked, or untracked and
+not ignored: never a build folder), else every file of the folder.
 """
 import argparse
 import os
@@ -35,9 +35,10 @@ GRADESCOPE_NEVER = ["grader/calibration/", "grader/package/"]
 
 
 def kit_files(root):
-    """Paths relative to root: the git index when root is a checkout, else every file."""
+    """Paths relative to root: tracked or addable files when root is a checkout, else every file."""
     try:
-        out = subprocess.run(["git", "-C", str(root), "ls-files", "-z", "--cached"], capture_output=True, check=True)
+        out = subprocess.run(["git", "-C", str(root), "ls-files", "-z", "--cached", "--others", "--exclude-standard"],
+                             capture_output=True, check=True)
         files = [f for f in out.stdout.decode().split("\0") if f]
         return [f for f in files if (root / f).is_file()]
     except (subprocess.CalledProcessError, FileNotFoundError):

@@ -42,15 +42,17 @@ std::optional<real> intersectTriangle(const Ray& ray, const Triangle& triangle)
     const real denominator = glm::dot(N, ray.direction);
     if (denominator == real(0)) return std::nullopt;
     const real t = glm::dot(N, p0 - ray.origin) / denominator;
-    if (!(t >= real(0))) return std::nullopt;
+    // Behind the start of the ray, NaN, or infinite (an origin at infinity meets nothing).
+    if (!(t >= real(0)) || !std::isfinite(t)) return std::nullopt;
 
     // N . (e_i x (ip - p_i)) is |N| times twice the signed area opposite vertex i + 2; the three
     // sum to |N|^2. A share of -0.0005 per edge is the slack the area test's 1.001 allows.
+    // Written as !(x >= limit) so that a NaN (an infinite origin gives inf - inf) is a miss.
     const vec3 ip = ray.at(t);
     const real limit = real(-0.0005) * glm::dot(N, N);
-    if (glm::dot(N, glm::cross(p1 - p0, ip - p0)) < limit) return std::nullopt;
-    if (glm::dot(N, glm::cross(p2 - p1, ip - p1)) < limit) return std::nullopt;
-    if (glm::dot(N, glm::cross(p0 - p2, ip - p2)) < limit) return std::nullopt;
+    if (!(glm::dot(N, glm::cross(p1 - p0, ip - p0)) >= limit)) return std::nullopt;
+    if (!(glm::dot(N, glm::cross(p2 - p1, ip - p1)) >= limit)) return std::nullopt;
+    if (!(glm::dot(N, glm::cross(p0 - p2, ip - p2)) >= limit)) return std::nullopt;
     return t;
 }
 
