@@ -271,7 +271,7 @@ std::map<std::string, bool> stubOutcomes(Run& run, const std::string& root, cons
         req.repoRoot = root;
         req.frameworkBuild = fwBuild;
         req.seconds = 300;
-        const TreeBuild build = buildCachedTree(req, run.cacheDir + "/trees", run.binDir, "starter");
+        const TreeBuild build = buildCachedTree(req, run.cacheDir + "/trees", run.trustedDir + "/bin", "starter");
         if (!build.ok) return {};
         DiagnosisInput in;
         in.cacheDir = run.cacheDir;
@@ -347,8 +347,8 @@ GradeResult grade(const Options& opts)
                                    root + "/lab", root + "/scenes", result.outDir, run.cacheDir};
         if (fs::weakly_canonical(fwBuild) != fs::weakly_canonical(root + "/build")) run.compile.hiddenPaths.push_back(root + "/build");
         for (const char* other : {"/.git"}) run.compile.hiddenPaths.push_back(root + other);
-        if (::unshare(0) != 0 || ::access("/proc/self/ns/mnt", F_OK) != 0)
-            run.event("sandbox", "isolation", "no mount namespace: only file permissions hide the solution");
+        if (!mountNamespacesWork())
+            run.event("sandbox", "isolation", "no mount namespace here: only file permissions hide the kit from the submission");
     } else {
         run.event("sandbox", "isolation",
                   "the grader is not root: the submission runs as the same user, and only a time, memory and output "
@@ -375,7 +375,9 @@ GradeResult grade(const Options& opts)
     solReq.frameworkBuild = fwBuild;
     solReq.withDouble = true;
     solReq.seconds = rubric.compileSeconds * 3;
-    const TreeBuild sol = buildCachedTree(solReq, run.cacheDir + "/trees", run.binDir, "solution");
+    // The trusted workers live where the submission's user cannot read or run them (it could
+    // otherwise ask the solution for its answers).
+    const TreeBuild sol = buildCachedTree(solReq, run.cacheDir + "/trees", run.trustedDir + "/bin", "solution");
     if (!sol.ok) throw std::runtime_error("the solution does not build:\n" + sol.log);
     result.solutionBuildSeconds = since(t0);
 
@@ -440,6 +442,13 @@ GradeResult grade(const Options& opts)
         const Scene scene = loadScene(job.path);
         const Color background(scene.background);
 
+        if (!subBuild.ok) {  // nothing to compare with: the solution's renders would only cost time
+            e.problem = "not rendered: the submission does not compile";
+            result.scenes.push_back(e);
+            allWithin = false;
+            errorSum += 1.0;
+            continue;
+        }
         // The public scenes are timed as the median of a few renders; the rest render once.
         const int repeats = job.kind == "scene" ? rubric.rendersPerScene : 1;
         const Rendered sol1 = run.render(sol.worker, job, true, repeats, 600);
@@ -590,7 +599,7 @@ GradeResult grade(const Options& opts)
         DiagnosisInput in;
         in.root = root;
         in.cacheDir = run.cacheDir;
-        in.binDir = run.binDir;
+        in.binDir = run.trustedDir + "/bin";
         in.trustedDir = run.trustedDir;
         in.support = support;
         in.frameworkBuild = fwBuild;

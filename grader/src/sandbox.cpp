@@ -102,6 +102,7 @@ void setLimit(int resource, rlim_t soft, rlim_t hard)
 
     ::execve(argv[0], argv.data(), envp.data());
     fail("exec");
+    ::_exit(127);
 }
 
 struct Prepared {
@@ -227,6 +228,15 @@ Identity unprivilegedIdentity(int uidOverride)
         id.sweep = true;
     }
     return id;
+}
+
+bool mountNamespacesWork()
+{
+    const pid_t pid = ::fork();
+    if (pid == 0) ::_exit(::unshare(CLONE_NEWNS) == 0 ? 0 : 1);
+    int status = 0;
+    if (pid < 0 || ::waitpid(pid, &status, 0) != pid) return false;
+    return WIFEXITED(status) && WEXITSTATUS(status) == 0;
 }
 
 void sweepUid(int uid)

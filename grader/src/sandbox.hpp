@@ -61,6 +61,9 @@ ChildResult runChild(const ChildSpec& spec);
 // The uid and gid of `nobody`, or -1 when the grader is not root (then children run as the grader).
 Identity unprivilegedIdentity(int uidOverride);
 
+// Whether a child can make a mount namespace here (containers may forbid it).
+bool mountNamespacesWork();
+
 // Kills every process of uid (after a child, so that nothing it forked keeps running).
 void sweepUid(int uid);
 
