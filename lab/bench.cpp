@@ -844,7 +844,7 @@ int main(int argc, char** argv)
         const std::string cmd = python + " '" + std::string(RT_LAB_SOURCE_DIR) + "/plot.py' '" + opt.out + "'";
         if (std::system(cmd.c_str()) != 0)
             std::fprintf(stderr, "rt-bench: the plots were not drawn (needs python3-matplotlib: ./rt setup installs it)\n");
-        std::printf("\nrt-bench: wrote %s (CSV and PNG) in %.1f s\n", opt.out.c_str(), secondsSince(t0));
+        std::printf("\nrt-bench: wrote %s (CSV and PNG) in %.1f s\n", fs::path(opt.out).lexically_normal().c_str(), secondsSince(t0));
     } catch (const std::exception& e) {
         std::fprintf(stderr, "rt-bench: %s\n", e.what());
         return 1;

@@ -44,7 +44,7 @@ def plot_pareto(folder, rows):
             floor = 1e-19 if key == "p99_rel_error" else 0.3 / rays
             if key == "wrong_fraction":
                 ax.axhline(floor, color="grey", lw=0.8)
-                ax.text(0.01, floor, f" none of {rays}", transform=ax.get_yaxis_transform(), va="bottom", fontsize=8,
+                ax.text(0.01, floor * 0.85, f" none of {rays}", transform=ax.get_yaxis_transform(), va="top", fontsize=8,
                         color="grey")
             points = []
             for r in sub:
