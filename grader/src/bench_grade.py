@@ -11,6 +11,7 @@ since other work on the 2 cores slows every phase.
 import argparse
 import json
 import os
+import resource
 import pathlib
 import shutil
 import subprocess
@@ -18,12 +19,18 @@ import tempfile
 import time
 
 
+def cpu_seconds():
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
+
+
 def grade(rt_grade, tree, out, seed):
-    start = time.monotonic()
+    start, cpu = time.monotonic(), cpu_seconds()
     subprocess.run([rt_grade, str(tree), "--out", str(out), "--seed", str(seed), "--quiet"], check=True,
                    stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     wall = time.monotonic() - start
     timings = json.loads((out / "results.json").read_text())["extra_data"]["timings"]
+    timings["cpu"] = cpu_seconds() - cpu
     return wall, timings
 
 
@@ -38,11 +45,13 @@ def main():
     tree = pathlib.Path(args.tree) if args.tree else root / "solution"
     work = pathlib.Path(tempfile.mkdtemp(prefix="rt-grade-bench-"))
     print(f"load average before: {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
-    print(f"{'run':<8}{'wall s':>8}{'compile':>9}{'renders':>9}{'tests':>7}{'diagnosis':>11}{'solution build':>16}")
+    # cpu: user + system seconds of rt-grade and every child it ran (compiler, renders, queries): what
+    # the grading costs whatever else the machine does; on idle cores the wall time is about cpu / cores.
+    print(f"{'run':<8}{'wall s':>8}{'cpu s':>7}{'compile':>9}{'renders':>9}{'tests':>7}{'diagnosis':>11}{'solution build':>16}")
     for k in range(args.runs + 1):
         wall, t = grade(args.rt_grade, tree, work / f"one{k}", 1000 + k)
         label = "cold" if k == 0 else f"warm {k}"
-        print(f"{label:<8}{wall:8.1f}{t['compile']:9.1f}{t['renders']:9.1f}{t['tests']:7.1f}{t['diagnosis']:11.1f}"
+        print(f"{label:<8}{wall:8.1f}{t['cpu']:7.1f}{t['compile']:9.1f}{t['renders']:9.1f}{t['tests']:7.1f}{t['diagnosis']:11.1f}"
               f"{t['solution_build']:16.1f}")
     if args.batch > 0:
         subs = work / "batch"

@@ -173,7 +173,9 @@ std::string resultsJson(const GradeResult& r)
     for (const TestEntry& t : r.tests) add(t.name, t.group, t.score, t.maxScore, t.passed, t.output, t.hidden);
     j["tests"] = tests;
     j["leaderboard"] = json::array({
-        {{"name", "Speed (your time / solution's)"}, {"value", std::round(r.speedRatio * 1000) / 1000}, {"order", "asc"}},
+        // Nothing rendered (no build, every render crashed): last place, not first, on an ascending board.
+        {{"name", "Speed (your time / solution's)"}, {"value", r.speedRatio > 0 ? std::round(r.speedRatio * 1000) / 1000 : 99.0},
+         {"order", "asc"}},
         {{"name", "Image error (%)"}, {"value", std::round(r.meanImageError * 1e5) / 1e3}, {"order", "asc"}},
         {{"name", "Score"}, {"value", std::round(r.score * 1000) / 1000}, {"order", "desc"}},
     });
