@@ -112,6 +112,7 @@ def check_gradescope(args):
     if any(n.startswith(("kit/tests/", "kit/grader/calibration/", "kit/build")) for n in names):
         fail("the autograder zip carries the project's own tests or a build folder")
     source = work / "autograder/source"
+    source.parent.mkdir(parents=True)
     run(["unzip", "-q", str(zip_path), "-d", str(source)])
     for script in ("setup.sh", "run_autograder"):
         run(["bash", "-n", str(source / script)])
