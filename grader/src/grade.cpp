@@ -84,8 +84,13 @@ struct Run {
             fs::create_directories(workDir);
             if (!trusted && sub.uid >= 0) ::chown(workDir.c_str(), uid_t(sub.uid), gid_t(sub.gid));
             ::chmod(workDir.c_str(), 0700);
+            // Each render sees its own scene only (the hidden ones are not in reach of another render,
+            // which could print them into its report); the meshes are public.
+            fs::copy_file(job.path, workDir + "/scene.json", fs::copy_options::overwrite_existing);
+            ::chmod((workDir + "/scene.json").c_str(), 0644);
+            if (fs::exists(scenesDir + "/meshes")) fs::create_symlink(scenesDir + "/meshes", workDir + "/meshes");
             ChildSpec spec;
-            spec.argv = {worker, "render", job.path, "image.raw", "--threads", std::to_string(threads)};
+            spec.argv = {worker, "render", "scene.json", "image.raw", "--threads", std::to_string(threads)};
             spec.workDir = workDir;
             spec.logPath = logsDir + "/run" + std::to_string(counter) + ".log";
             spec.identity = trusted ? Identity{} : sub;
@@ -419,7 +424,14 @@ GradeResult grade(const Options& opts)
     // 3. Scenes: the solution (truth), the submission, compared in the grader.
     t0 = Clock::now();
     const std::vector<SceneJob> jobs = prepareScenes(root, run.scenesDir, result.seed, rubric.variationSize, rubric.stabilityScenes);
-    ::chmod(run.scenesDir.c_str(), 0755);
+    // The scene files are the grader's (0600, in a folder the submission may pass through but not
+    // list); only the meshes they share are the submission's to read.
+    ::chmod(run.scenesDir.c_str(), 0711);
+    for (const SceneJob& job : jobs) ::chmod(job.path.c_str(), 0600);
+    if (fs::exists(run.scenesDir + "/meshes")) {
+        ::chmod((run.scenesDir + "/meshes").c_str(), 0755);
+        for (const auto& mesh : fs::directory_iterator(run.scenesDir + "/meshes")) ::chmod(mesh.path().c_str(), 0644);
+    }
     std::map<std::string, Image> subImages, solImages;  // fixed scenes, for the diagnosis
     std::vector<double> ratios;
     double errorSum = 0;
