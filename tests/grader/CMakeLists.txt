@@ -20,12 +20,12 @@ endif()
 
 # Trees graded by rt-grade exactly as a user runs it (grade_trees.py says what each must get).
 # rt-grade is defined later (grader/ comes after tests/ in the top-level CMakeLists): refer to it by path.
-# A grading costs 25 to 170 s of the 2 cores, so the default suite grades a few trees of each set;
+# A grading costs 35 to 170 s of one core, so the default suite grades a few trees of each set;
 # -DRT_GRADER_FULL_TESTS=ON grades all of them (about 15 minutes), as before a release.
 option(RT_GRADER_FULL_TESTS "Grade every fixture, mistake and calibration tree in the test suite" OFF)
 if(EXISTS ${CMAKE_SOURCE_DIR}/grader/CMakeLists.txt AND RT_HAVE_SOLUTION)
-  set(quick_fixtures crash_in_triangle writes_outside)
-  set(quick_mistakes farther_root tolerance_too_loose)
+  set(quick_fixtures exit_in_test fake_output)
+  set(quick_mistakes farther_root d_wrong_sign)
   set(quick_calibration stable_moller_trumbore)
   foreach(set fixtures mistakes calibration)
     set(only)
@@ -42,8 +42,8 @@ if(EXISTS ${CMAKE_SOURCE_DIR}/grader/CMakeLists.txt AND RT_HAVE_SOLUTION)
              COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/grade_trees.py ${set} ${only}
                      --root ${CMAKE_SOURCE_DIR} --rt-grade ${CMAKE_BINARY_DIR}/rt-grade
                      --mistakes-bin $<TARGET_FILE:rt-mistakes> --work ${CMAKE_CURRENT_BINARY_DIR}/graded/${set} --jobs 2)
-    # Each grades its trees two at a time: run them one after the other, not against each other.
-    set_tests_properties("${name}" PROPERTIES LABELS grader TIMEOUT 1200 RUN_SERIAL ON)
+    # Each grades its trees two at a time: it takes both cores of a ctest -j2.
+    set_tests_properties("${name}" PROPERTIES LABELS grader TIMEOUT 1200 PROCESSORS 2)
   endforeach()
 endif()
 
@@ -54,13 +54,13 @@ if(RT_HAVE_SOLUTION)
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_packages.py handout
                    --root ${CMAKE_SOURCE_DIR} --work ${CMAKE_CURRENT_BINARY_DIR}/packages)
   set_tests_properties("grader.package: the handout unzips, builds on its own and holds no solution code"
-                       PROPERTIES LABELS grader TIMEOUT 900 RUN_SERIAL ON)
+                       PROPERTIES LABELS grader TIMEOUT 900 PROCESSORS 2)
   if(EXISTS ${CMAKE_SOURCE_DIR}/grader/CMakeLists.txt)
     add_test(NAME "grader.package: the autograder zip is complete and run_autograder grades"
              COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_packages.py gradescope
                      --root ${CMAKE_SOURCE_DIR} --work ${CMAKE_CURRENT_BINARY_DIR}/packages
                      --rt-grade ${CMAKE_BINARY_DIR}/rt-grade)
     set_tests_properties("grader.package: the autograder zip is complete and run_autograder grades"
-                         PROPERTIES LABELS grader TIMEOUT 600 RUN_SERIAL ON)
+                         PROPERTIES LABELS grader TIMEOUT 600 PROCESSORS 2)
   endif()
 endif()

@@ -31,6 +31,21 @@ def run(cmd, **kw):
     return r
 
 
+def unzip(zip_path, dest):
+    """With unzip where it is installed (what a student runs), else Python's zipfile, which does
+    not restore the executable bits by itself."""
+    dest.mkdir(parents=True, exist_ok=True)
+    if shutil.which("unzip"):
+        run(["unzip", "-q", str(zip_path), "-d", str(dest)])
+        return
+    with zipfile.ZipFile(zip_path) as z:
+        for info in z.infolist():
+            path = pathlib.Path(z.extract(info, dest))
+            mode = (info.external_attr >> 16) & 0o777
+            if mode:
+                path.chmod(mode)
+
+
 def solution_lines(root):
     lines = set()
     for f in sorted((root / "solution").glob("*.cpp")):
@@ -54,7 +69,7 @@ def check_handout(args):
     work.mkdir(parents=True)
     zip_path = work / "handout.zip"
     run([sys.executable, str(args.root / "grader/package/package.py"), "handout", "--out", str(zip_path)])
-    run(["unzip", "-q", str(zip_path), "-d", str(work / "unzipped")])
+    unzip(zip_path, work / "unzipped")
     kit = work / "unzipped/raytracing-kit"
     if not (kit / "starter/intersect.cpp").is_file():
         fail("the handout has no raytracing-kit/starter/intersect.cpp")
@@ -112,8 +127,7 @@ def check_gradescope(args):
     if any(n.startswith(("kit/tests/", "kit/grader/calibration/", "kit/build")) for n in names):
         fail("the autograder zip carries the project's own tests or a build folder")
     source = work / "autograder/source"
-    source.parent.mkdir(parents=True)
-    run(["unzip", "-q", str(zip_path), "-d", str(source)])
+    unzip(zip_path, source)
     for script in ("setup.sh", "run_autograder"):
         run(["bash", "-n", str(source / script)])
     print(f"gradescope: {len(names)} files, setup.sh and run_autograder at the root")
