@@ -73,7 +73,7 @@ std::string describeAnswer(const protocol::Answer& a)
 
 std::string vecLiteral(const double* v)
 {
-    return "{rt::real(" + hexfloat(v[0]) + "), rt::real(" + hexfloat(v[1]) + "), rt::real(" + hexfloat(v[2]) + ")}";
+    return "rt::vec3{rt::real(" + hexfloat(v[0]) + "), rt::real(" + hexfloat(v[1]) + "), rt::real(" + hexfloat(v[2]) + ")}";
 }
 
 std::string regression(const std::string& routine, const std::string& tag, const double* ray, const std::string& shape,
