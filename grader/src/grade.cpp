@@ -435,6 +435,7 @@ GradeResult grade(const Options& opts)
     std::map<std::string, Image> subImages, solImages;  // fixed scenes, for the diagnosis
     std::vector<double> ratios;
     double errorSum = 0;
+    int renderTimeouts = 0;
     bool allWithin = subBuild.ok;
     const std::string imagesDir = result.outDir + "/images";
     fs::create_directories(imagesDir);
@@ -497,11 +498,15 @@ GradeResult grade(const Options& opts)
         if (!subBuild.ok) {
             e.problem = "not rendered: the submission does not compile";
         } else {
-            const double limit = std::max(rubric.renderMinSeconds, rubric.renderFactor * sol1.seconds);
+            // After two renders ran into their limit the submission most likely loops: the rest get a
+            // shorter one, so that grading it does not take minutes.
+            const double limit = renderTimeouts >= 2 ? std::max(0.5, 2 * sol1.seconds)
+                                                     : std::max(rubric.renderMinSeconds, rubric.renderFactor * sol1.seconds);
             const Rendered mine = run.render(subWorker, job, false, repeats, limit);
             if (!mine.ok) {
                 e.problem = "your program " + mine.problem;
                 const bool hang = mine.problem.find("time limit") != std::string::npos;
+                if (hang) ++renderTimeouts;
                 run.event(hang ? "timeout" : mine.problem.find("crashed") != std::string::npos ? "crash" : "bad_image",
                           job.kind + " " + job.name, e.problem);
             } else {
@@ -607,7 +612,8 @@ GradeResult grade(const Options& opts)
 
     // 7. Diagnosis: which catalogued mistake the lost points look like.
     t0 = Clock::now();
-    if (subBuild.ok && result.score < result.maxScore - 1e-9) {
+    // Nothing rendered (it crashes at start, say): no image to compare, no diagnosis worth its time.
+    if (subBuild.ok && result.score < result.maxScore - 1e-9 && !subImages.empty()) {
         DiagnosisInput in;
         in.root = root;
         in.cacheDir = run.cacheDir;

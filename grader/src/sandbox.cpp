@@ -177,6 +177,7 @@ void finish(const ChildSpec& spec, int status, const rusage& usage, ChildResult&
                         1e-6 * double(usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
     if (result.signal == SIGXCPU) result.timedOut = true;
     result.output = readTail(spec.logPath, spec.limits.outputKept);
+    result.memoryLimit = spec.limits.addressSpace;
     if (spec.identity.sweep && spec.identity.uid >= 0) sweepUid(spec.identity.uid);
 }
 
@@ -211,6 +212,9 @@ std::string ChildResult::describe() const
         default: return std::string("was killed by signal ") + std::to_string(signal) + " (" + ::strsignal(signal) + ")";
         }
     }
+    // 5 is the worker's own "an allocation failed" (worker_protocol.hpp).
+    if (exitCode == 5 && memoryLimit > 0)
+        return "ran out of memory (an allocation failed under its limit of " + std::to_string(memoryLimit >> 20) + " MiB)";
     if (exitCode != 0) return "exited with status " + std::to_string(exitCode);
     return "finished normally";
 }

@@ -50,6 +50,7 @@ struct ChildResult {
     double cpuSeconds = 0;
     std::string output;  // the tail of its log (untrusted text)
     std::string error;   // why it could not be started
+    std::size_t memoryLimit = 0;  // the address-space limit it ran under
 
     bool ok() const { return started && !timedOut && signal == 0 && exitCode == 0; }
     // "crashed with SIGSEGV (a segmentation fault: a bad pointer or index)", "ran past its 4.0 s limit", ...

@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <cstring>
 #include <exception>
+#include <new>
 #include <string>
 #include <vector>
 #include <unistd.h>
@@ -127,6 +128,9 @@ int rtGradeWorkerMain(int argc, char** argv)
             if (args.size() == 5 && args[3] == "--threads") threads = std::stoi(args[4]);
             return renderScene(args[1], args[2], threads);
         }
+    } catch (const std::bad_alloc&) {
+        std::fprintf(stderr, "error: out of memory\n");
+        return rt::grading::protocol::kExitOutOfMemory;
     } catch (const std::exception& e) {
         std::fprintf(stderr, "error: %s\n", e.what());
         return 4;

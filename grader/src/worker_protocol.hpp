@@ -11,7 +11,8 @@ inline constexpr std::uint32_t kImageMagic = 0x49475452;    // "RTGI"
 inline constexpr std::uint32_t kSphere = 1;
 inline constexpr std::uint32_t kTriangle = 2;
 inline constexpr std::uint32_t kMaxBatch = 1u << 16;
-inline constexpr int kReplyFd = 3;  // answers go here, not to stdout, which the tree may print on
+inline constexpr int kReplyFd = 3;
+inline constexpr int kExitOutOfMemory = 5;  // the worker's exit status when an allocation failed  // answers go here, not to stdout, which the tree may print on
 
 // A request: header, then count records of doubles: the ray (origin, direction), then the sphere
 // (centre, radius) or the triangle (p0, p1, p2).
