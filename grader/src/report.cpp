@@ -108,6 +108,15 @@ std::string summaryText(const GradeResult& r)
     out << "rt-grade: " << r.treeDir << " (seed " << r.seed << "; rerun with --seed " << r.seed << ")\n";
     out << "build: " << (r.buildOk ? "ok" : "FAILED: the submission does not compile (the compiler's messages are in report.html)")
         << fmt(" (%.1f s)", r.compileSeconds) << "\n";
+    if (!r.buildOk) {
+        // The compiler's first error, where the student looks first.
+        std::istringstream log(r.buildLog);
+        for (std::string line; std::getline(log, line);)
+            if (line.find("error") != std::string::npos) {
+                out << "  " << clean(line, 300) << "\n";
+                break;
+            }
+    }
     for (const SceneEntry& s : r.scenes) {
         char buf[80];
         std::snprintf(buf, sizeof buf, "  %-42s %9s  ", sceneLabel(s).c_str(), points(s.score, s.maxScore).c_str());
