@@ -27,7 +27,8 @@ HANDOUT = ["CMakeLists.txt", "README.md", "rt", "cmake/", "framework/", "starter
            "reference_images/", "grader/tests/", "docs/"]
 # Never in a handout, whatever the list above grows to hold.
 HANDOUT_NEVER = ["solution/", "grader/hidden/", "grader/mistakes/", "grader/calibration/", "grader/src/",
-                 "grader/package/", "grader/rubric.json", "grader/CMakeLists.txt", "tests/", "lab/"]
+                 "grader/package/", "grader/rubric.json", "grader/CMakeLists.txt", "tests/", "lab/",
+                 "docs/instructor-guide.md"]
 # What the autograder needs to build rt-grade and grade: the kit less its own tests and the lab.
 GRADESCOPE = ["CMakeLists.txt", "rt", "cmake/", "framework/", "starter/", "solution/", "scenes/",
               "reference_images/", "grader/"]

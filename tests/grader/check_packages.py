@@ -75,7 +75,7 @@ def check_handout(args):
         fail("the handout has no raytracing-kit/starter/intersect.cpp")
     files = [p for p in kit.rglob("*") if p.is_file()]
     for forbidden in ("solution", "grader/hidden", "grader/mistakes", "grader/calibration", "grader/src",
-                      "grader/rubric.json", "tests/fixtures", "lab"):
+                      "grader/rubric.json", "tests/fixtures", "lab", "docs/instructor-guide.md"):
         if (kit / forbidden).exists():
             fail(f"the handout holds {forbidden}")
     hidden = {p.name for p in (args.root / "grader/hidden").rglob("*") if p.is_file()} \
