@@ -187,6 +187,7 @@ void scoreUnitTests(Run& run, const std::vector<TestCaseResult>& cases, const st
             e.score = e.maxScore * share;
             if (share < 1) {
                 e.passed = false;
+                e.gated = true;
                 const std::string who = c.routine.empty() ? std::string("the intersection routines") : c.routine;
                 e.output = "This test passes, but routines that never report a hit pass it too: it earns its points in "
                            "the proportion of " + who + "'s other tests that pass (" + std::to_string(h.first) + " of " +

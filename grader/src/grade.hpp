@@ -33,6 +33,7 @@ struct TestEntry {           // one line of results.json's tests[]
     double score = 0, maxScore = 0;
     bool passed = false;
     bool hidden = false;
+    bool gated = false;      // passes, but a do-nothing stub would too: scored by the routine's other tests
     std::string output;
 };
 

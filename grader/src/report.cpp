@@ -136,7 +136,10 @@ std::string summaryText(const GradeResult& r)
         out << "  " << g.title << "\n";
     }
     for (const TestEntry& t : r.tests)
-        if (!t.passed && !t.hidden) out << "  failed: " << t.name << "\n";
+        if (!t.passed && !t.hidden && !t.gated) out << "  failed: " << t.name << "\n";
+    for (const TestEntry& t : r.tests)
+        if (t.gated && !t.hidden)
+            out << "  passes, counted in part (a stub passes it too): " << t.name << " " << points(t.score, t.maxScore) << "\n";
     for (const DiagnosisEntry& d : r.diagnosis) out << "diagnosis: " << diagnosisLine(d) << "\n";
     for (const Event& e : r.events)
         if (e.kind != "note" && e.kind != "output") out << "note: " << e.where << ": " << clean(e.detail, 300) << "\n";
