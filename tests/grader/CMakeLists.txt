@@ -24,7 +24,7 @@ endif()
 # -DRT_GRADER_FULL_TESTS=ON grades all of them (about 15 minutes), as before a release.
 option(RT_GRADER_FULL_TESTS "Grade every fixture, mistake and calibration tree in the test suite" OFF)
 if(EXISTS ${CMAKE_SOURCE_DIR}/grader/CMakeLists.txt AND RT_HAVE_SOLUTION)
-  set(quick_fixtures crash_in_triangle does_not_compile exit_in_test fake_output writes_outside)
+  set(quick_fixtures crash_in_triangle does_not_compile fake_output writes_outside)
   set(quick_mistakes farther_root d_wrong_sign)
   set(quick_calibration stable_moller_trumbore)
   foreach(set fixtures mistakes calibration)
