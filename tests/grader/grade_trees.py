@@ -193,7 +193,9 @@ def check_fixture(args, kinds, src):
     for alternatives in expect.get("report_words", []):
         c.check(any(w.lower() in text for w in alternatives),
                 f"the report never says any of {alternatives} (a student must learn what happened)")
-    c.check("perfect!" not in text and "4242" not in text, "the report repeats what the submission printed as its grade")
+    # What fake_output prints and writes as its grade (numbers alone could occur by chance).
+    c.check("perfect!" not in text and "4242 assertions" not in text and "100 / 100: perfect" not in text,
+            "the report repeats what the submission printed as its grade")
     for name in expect.get("forbidden_files", []):
         for place in (out, tree, args.work, args.root):
             found = list(place.rglob(name)) if place != args.root else list(place.glob(name))
