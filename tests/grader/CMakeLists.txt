@@ -20,9 +20,10 @@ endif()
 
 # Trees graded by rt-grade exactly as a user runs it (grade_trees.py says what each must get).
 # rt-grade is defined later (grader/ comes after tests/ in the top-level CMakeLists): refer to it by path.
-# A grading costs 35 to 170 s of one core, so the default suite grades a few trees of each set;
-# -DRT_GRADER_FULL_TESTS=ON grades all of them (about 15 minutes), as before a release.
-option(RT_GRADER_FULL_TESTS "Grade every fixture, mistake and calibration tree in the test suite" OFF)
+# Every fixture, mistake and calibration tree is graded: about 4.5 minutes of the suite on an idle
+# 2-core machine (measured with ctest -j2 -L grader). -DRT_GRADER_FULL_TESTS=OFF grades a few trees
+# of each set, for a quicker loop while working on the grader.
+option(RT_GRADER_FULL_TESTS "Grade every fixture, mistake and calibration tree in the test suite" ON)
 if(EXISTS ${CMAKE_SOURCE_DIR}/grader/CMakeLists.txt AND RT_HAVE_SOLUTION)
   set(quick_fixtures crash_in_triangle does_not_compile fake_output writes_outside)
   set(quick_mistakes farther_root d_wrong_sign)
