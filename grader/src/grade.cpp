@@ -353,6 +353,7 @@ GradeResult grade(const Options& opts)
                                    root + "/lab", root + "/scenes", result.outDir, run.cacheDir};
         if (fs::weakly_canonical(fwBuild) != fs::weakly_canonical(root + "/build")) run.compile.hiddenPaths.push_back(root + "/build");
         for (const char* other : {"/.git"}) run.compile.hiddenPaths.push_back(root + other);
+        run.compile.keptThroughTmp = {root, fwBuild};
         if (!mountNamespacesWork())
             run.event("sandbox", "isolation", "no mount namespace here: only file permissions hide the kit from the submission");
     } else {

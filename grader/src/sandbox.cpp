@@ -70,21 +70,33 @@ void setLimit(int resource, rlim_t soft, rlim_t hard)
         // (some containers), the folders' permissions are all that protects them.
         if (!id.hiddenPaths.empty() && ::unshare(CLONE_NEWNS) == 0) {
             ::mount("none", "/", nullptr, MS_REC | MS_PRIVATE, nullptr);
-            for (const std::string& path : id.hiddenPaths)
-                ::mount("tmpfs", path.c_str(), "tmpfs", MS_RDONLY | MS_NOSUID | MS_NODEV | MS_NOEXEC, "size=4k,mode=000");
             const std::string& keep = id.privateTmpKeeping;
             if (!keep.empty() && keep.rfind("/tmp/", 0) == 0 && keep.find('/', 5) == std::string::npos) {
-                const int keepFd = ::open(keep.c_str(), O_PATH | O_DIRECTORY);
-                if (keepFd >= 0 && ::mount("tmpfs", "/tmp", "tmpfs", MS_NOSUID | MS_NODEV, "size=64m,mode=1777") == 0) {
-                    ::mkdir(keep.c_str(), 0711);
-                    char from[64];
-                    std::snprintf(from, sizeof from, "/proc/self/fd/%d", keepFd);
-                    if (::mount(from, keep.c_str(), nullptr, MS_BIND | MS_REC, nullptr) != 0) fail("keeping the run folder");
+                // Open what must stay visible before the empty /tmp hides it.
+                std::vector<std::pair<std::string, int>> kept;
+                kept.emplace_back(keep, ::open(keep.c_str(), O_PATH | O_DIRECTORY));
+                for (const std::string& path : id.keptThroughTmp)
+                    if (path.rfind("/tmp/", 0) == 0) kept.emplace_back(path, ::open(path.c_str(), O_PATH | O_DIRECTORY));
+                if (kept[0].second >= 0 && ::mount("tmpfs", "/tmp", "tmpfs", MS_NOSUID | MS_NODEV, "size=64m,mode=1777") == 0) {
+                    for (const auto& [path, fd] : kept) {
+                        if (fd < 0) continue;
+                        // The folders above it, in the new /tmp, then the folder itself bound back.
+                        for (std::size_t slash = path.find('/', 5); slash != std::string::npos; slash = path.find('/', slash + 1))
+                            ::mkdir(path.substr(0, slash).c_str(), 0755);
+                        ::mkdir(path.c_str(), 0711);
+                        char from[64];
+                        std::snprintf(from, sizeof from, "/proc/self/fd/%d", fd);
+                        if (::mount(from, path.c_str(), nullptr, MS_BIND | MS_REC, nullptr) != 0) fail("keeping a folder visible");
+                    }
                 }
-                if (keepFd >= 0) ::close(keepFd);
+                for (const auto& entry : kept)
+                    if (entry.second >= 0) ::close(entry.second);
                 ::mount("tmpfs", "/var/tmp", "tmpfs", MS_NOSUID | MS_NODEV, "size=16m,mode=1777");
                 ::mount("tmpfs", "/dev/shm", "tmpfs", MS_NOSUID | MS_NODEV, "size=16m,mode=1777");
             }
+            // Covered after /tmp is replaced, so that a kit kept visible in /tmp is covered too.
+            for (const std::string& path : id.hiddenPaths)
+                ::mount("tmpfs", path.c_str(), "tmpfs", MS_RDONLY | MS_NOSUID | MS_NODEV | MS_NOEXEC, "size=4k,mode=000");
         }
         if (::setgroups(0, nullptr) != 0) fail("setgroups");
         if (::setgid(gid_t(id.gid)) != 0) fail("setgid");

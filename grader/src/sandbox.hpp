@@ -30,6 +30,10 @@ struct Identity {
     // A private, empty /tmp (and /var/tmp, /dev/shm) in the child, with this folder (which lies in
     // /tmp) kept visible through it: what the child writes there vanishes with it.
     std::string privateTmpKeeping;
+    // Folders that lie in /tmp and must stay visible through the private /tmp all the same: the
+    // kit and the framework build when the kit itself was cloned into /tmp (the compiler needs
+    // them; hiddenPaths still covers their secret parts).
+    std::vector<std::string> keptThroughTmp;
 };
 
 struct ChildSpec {
