@@ -37,10 +37,9 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/solution/intersect.cpp)
 endif()
 
 if(RT_BUILD_TESTS)
-  # The grader's CMakeLists adds grader/tests itself; a handout without the grader adds it here.
-  if(NOT RT_BUILD_GRADER OR NOT EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/grader/CMakeLists.txt)
-    add_subdirectory(grader/tests)
-  endif()
+  # The public intersection tests, against this checkout's test tree (the grader compiles the same
+  # files into rt-grade for submissions; here they run as plain Catch2 cases under ctest).
+  add_subdirectory(grader/tests)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/tests/CMakeLists.txt)
     add_subdirectory(tests)
   endif()
