@@ -85,27 +85,43 @@ vec3 traceRay(const Scene& scene, const Ray& ray)
     return shadePixel(hit->color, scene.light.position, hit->ip, hit->N);
 }
 
-// Slide "Rays": the ray from the eye through screen point (x, y) of the square screen at d.
-Ray primaryRay(const Scene& scene, int pixx, int pixy)
+namespace {
+
+// Slide "Rays": the screen's constants. The slides compute them once, before the pixel loop.
+struct Screen {
+    real d, dx, dy;
+};
+
+Screen screenOf(const Scene& scene)
 {
-    const Camera& cam = scene.camera;
-    const real d = real(1) / std::tan(cam.halfAngle);
+    const real d = real(1) / std::tan(scene.camera.halfAngle);
     const real dy = real(2) / real(scene.height - 1);
     const real dx = real(2) / real(scene.width - 1);
+    return {d, dx, dy};
+}
+
+// The ray from the eye through screen point (x, y) of the square screen at distance d.
+Ray rayThrough(const Camera& cam, const Screen& screen, int pixx, int pixy)
+{
     // y = 1 - pixy dy rather than the slides' running y -= dy: a band of rows that starts halfway
     // down the image must get the same y as a render that started at the top.
-    const real y = real(1) - real(pixy) * dy;
-    const real x = real(-1) + real(pixx) * dx;
-    const vec3 rayDir = x * cam.right + y * cam.up - d * cam.look;
+    const real y = real(1) - real(pixy) * screen.dy;
+    const real x = real(-1) + real(pixx) * screen.dx;
+    const vec3 rayDir = x * cam.right + y * cam.up - screen.d * cam.look;
     return Ray{cam.eye, rayDir};
 }
+
+}  // namespace
+
+Ray primaryRay(const Scene& scene, int pixx, int pixy) { return rayThrough(scene.camera, screenOf(scene), pixx, pixy); }
 
 // Slide "Rays": for every pixel, generate the ray from the eye through it and trace it.
 void render(const Scene& scene, Image& image, int rowBegin, int rowEnd)
 {
+    const Screen screen = screenOf(scene);
     for (int pixy = rowBegin; pixy < rowEnd; ++pixy) {
         for (int pixx = 0; pixx < image.width(); ++pixx) {
-            const vec3 color = traceRay(scene, primaryRay(scene, pixx, pixy));
+            const vec3 color = traceRay(scene, rayThrough(scene.camera, screen, pixx, pixy));
             image.setPixel(pixx, pixy, Color(color));
         }
     }
