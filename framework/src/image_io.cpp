@@ -34,6 +34,10 @@ void writeImage(const std::string& path, const Image& image)
     if (image.width() <= 0 || image.height() <= 0) throw ImageError(path + ": the image is empty");
 
     const fs::path target(path);
+    std::error_code dirError;
+    const fs::path folder = target.parent_path().empty() ? fs::path(".") : target.parent_path();
+    if (!fs::is_directory(folder, dirError))
+        throw ImageError(path + ": cannot write the image: the folder " + folder.string() + " does not exist");
     const fs::path temp = target.parent_path() / ("." + target.stem().string() + ".tmp" + std::to_string(::getpid()) + ext);
 
     using OIIO::TypeDesc;
