@@ -2,6 +2,12 @@
 // The diagnosis: build each catalogued mistake (grader/mistakes, through its API), render the
 // fixed scenes and run the unit tests with it (cached), and name the mistake whose images and
 // test results agree best with the submission's, per group that lost points.
+//
+// Each routine is judged on its own evidence: a sphere mistake on the pixels where the
+// solution, the submission or the mistake shows a sphere, and on the intersectSphere tests; a
+// triangle mistake on the pixels that show a triangle (free or of a mesh) and on the
+// intersectTriangle tests. Two bugs in two routines then give two diagnoses.
+#include <cstdint>
 #include <map>
 #include <string>
 #include <vector>
@@ -13,6 +19,13 @@
 
 namespace rt::grading {
 
+// Per pixel, the kind of object its primary ray meets first (worker_protocol.hpp: kNothing,
+// kSphereKind, kTriangleKind, kMeshKind); empty when the worker wrote none.
+using ObjectKinds = std::vector<std::uint8_t>;
+
+// OUT.ids as the worker writes it; empty (never an error) when it is missing or of another size.
+ObjectKinds readObjectKinds(const std::string& path, int width, int height);
+
 struct DiagnosisInput {
     std::string root, cacheDir, binDir, trustedDir, support, frameworkBuild, logsDir;
     float threshold = 0.02f;
@@ -22,6 +35,8 @@ struct DiagnosisInput {
     std::vector<SceneJob> scenes;                   // the fixed scenes (public and hidden)
     const std::map<std::string, Image>* subImages;  // by scene tag, the submission's
     const std::map<std::string, Image>* solImages;
+    const std::map<std::string, ObjectKinds>* subKinds = nullptr;  // by scene tag
+    const std::map<std::string, ObjectKinds>* solKinds = nullptr;
     const std::vector<TestCaseResult>* subTests;
     std::vector<std::string> groupsLost;            // sphere and/or triangle
 };

@@ -251,6 +251,25 @@ TriangleQuery triangleRay(Rng& rng, int kind)
         b1 = uniform(rng, -1e-3, 1e-3);
         b2 = uniform(rng, -1e-3, 1e-3);
         break;
+    case 6: {  // just outside an edge (the fixed set): 0.0032 to 0.012 of the altitude beyond it
+        const double delta = uniform(rng, 0.0032, 0.012);
+        const double u = uniform(rng, 0.1, 0.9);
+        switch (int(uniform(rng, 0, 3))) {
+        case 0:  // beyond the edge p1 p2: b0 = -delta
+            b1 = u * (1 + delta);
+            b2 = (1 - u) * (1 + delta);
+            break;
+        case 1:  // beyond p0 p2: b1 = -delta
+            b1 = -delta;
+            b2 = u * (1 + delta);
+            break;
+        default:  // beyond p0 p1: b2 = -delta
+            b1 = u * (1 + delta);
+            b2 = -delta;
+            break;
+        }
+        break;
+    }
     default:
         b1 = uniform(rng, -0.3, 1.1);
         b2 = uniform(rng, -0.3, 1.1);
@@ -279,15 +298,19 @@ TriangleQuery triangleRay(Rng& rng, int kind)
 
 template <typename Query, typename Make, typename TruthOf, typename Ask, typename Describe>
 DifferentialResult differential(const std::string& routine, const std::string& tag, RemoteTree& submission,
-                                RemoteTree& solution, std::uint64_t seed, int count, int kinds, Make make,
-                                TruthOf truthOf, Ask ask, Describe describe)
+                                RemoteTree& solution, std::uint64_t seed, int count, int kinds, int edgeCount,
+                                Make make, TruthOf truthOf, Ask ask, Describe describe)
 {
     DifferentialResult result;
     result.routine = routine;
     Rng rng(seed);
     std::vector<Query> queries;
+    // The fixed rays first: a seed of their own, so that every run asks the same.
+    Rng fixed(0x0ed9e5);
+    for (int i = 0; i < edgeCount; ++i) queries.push_back(make(fixed, kinds));
     for (int i = 0; i < count; ++i) queries.push_back(make(rng, i % kinds));
     result.rays = long(queries.size());
+    result.edgeRays = edgeCount;
     std::vector<protocol::Answer> expected, got;
     try {
         solution.restart();
@@ -314,6 +337,7 @@ DifferentialResult differential(const std::string& routine, const std::string& t
         }
         ++result.counted;
         if (agrees(truth, got[i])) continue;
+        if (long(i) < result.edgeRays) ++result.edgeDisagreements;
         if (result.disagreements++ == 0) {
             const auto [shape, what] = describe(queries[i]);
             result.firstDisagreement = "on the ray " + describeRay(queries[i].ray) + " and " + what + ", the solution gives " +
@@ -326,10 +350,11 @@ DifferentialResult differential(const std::string& routine, const std::string& t
 
 }  // namespace
 
-DifferentialResult differentialSpheres(RemoteTree& submission, RemoteTree& solution, std::uint64_t seed, int count)
+DifferentialResult differentialSpheres(RemoteTree& submission, RemoteTree& solution, std::uint64_t seed,
+                                       const Rubric& rubric)
 {
     return differential<SphereQuery>(
-        "intersectSphere", "sphere", submission, solution, seed, count, 5, sphereRay, sphereTruth,
+        "intersectSphere", "sphere", submission, solution, seed, rubric.differentialRays, 5, 0, sphereRay, sphereTruth,
         [](RemoteTree& t, const std::vector<SphereQuery>& q) { return t.spheres(q); },
         [](const SphereQuery& q) {
             std::ostringstream what;
@@ -340,10 +365,12 @@ DifferentialResult differentialSpheres(RemoteTree& submission, RemoteTree& solut
         });
 }
 
-DifferentialResult differentialTriangles(RemoteTree& submission, RemoteTree& solution, std::uint64_t seed, int count)
+DifferentialResult differentialTriangles(RemoteTree& submission, RemoteTree& solution, std::uint64_t seed,
+                                         const Rubric& rubric)
 {
     return differential<TriangleQuery>(
-        "intersectTriangle", "triangle", submission, solution, seed, count, 6, triangleRay, triangleTruth,
+        "intersectTriangle", "triangle", submission, solution, seed, rubric.differentialRays, 6, rubric.edgeRays,
+        triangleRay, triangleTruth,
         [](RemoteTree& t, const std::vector<TriangleQuery>& q) { return t.triangles(q); },
         [](const TriangleQuery& q) {
             std::ostringstream what;
@@ -354,6 +381,34 @@ DifferentialResult differentialTriangles(RemoteTree& submission, RemoteTree& sol
                                                            ", " + vecLiteral(q.p + 6) + "}}",
                                                        what.str());
         });
+}
+
+TestEntry differentialEntry(const DifferentialResult& d, const std::string& group, const Rubric& rubric)
+{
+    TestEntry e;
+    e.group = group;
+    e.name = group + ": " + d.routine + ": differential test against the solution on " + std::to_string(d.rays) + " rays";
+    e.maxScore = rubric.differentialPoints.count(group) ? rubric.differentialPoints.at(group) : 0;
+    e.score = d.failure.empty() && d.counted > 0 ? rubric.differential.score(d.share(), e.maxScore) : 0;
+    e.passed = e.score >= e.maxScore - 1e-9;
+    if (!d.failure.empty()) {
+        e.output = d.failure;
+        return e;
+    }
+    char share[64];
+    std::snprintf(share, sizeof share, "%.2f%%", 100 * d.share());
+    char band[160];
+    std::snprintf(band, sizeof band, "up to %.2g%% earns every point, %.2g%% or more none, linear between",
+                  100 * rubric.differential.fullAt, 100 * rubric.differential.zeroFrom);
+    e.output = std::to_string(d.counted) + " of the rays are clear-cut (grazing, edge and vertex rays where rounding "
+               "decides are left out); " + std::to_string(d.disagreements) + " disagree with the solution (" + share +
+               "; " + band + ").";
+    if (d.edgeRays > 0)
+        e.output += " Of the " + std::to_string(d.edgeRays) + " rays that pass just outside an edge (0.3% to 1.2% of "
+                    "the altitude beyond it, where the slides' 1.001 says miss), " + std::to_string(d.edgeDisagreements) +
+                    " hit.";
+    if (d.disagreements > 0) e.output += "\nThe first: " + d.firstDisagreement + "\nAs a test case to paste into a test file:\n" + d.regressionTest;
+    return e;
 }
 
 }  // namespace rt::grading

@@ -53,6 +53,7 @@ double median(std::vector<double> v)
 struct Rendered {
     bool ok = false;
     Image image;
+    ObjectKinds kinds;  // what each pixel shows, by the tree's own closestHit (for the diagnosis)
     std::string problem;
     double seconds = 0;
 };
@@ -109,6 +110,7 @@ struct Run {
             if (k == 0) {
                 try {
                     out.image = readWorkerImage(workDir + "/image.raw", job.width, job.height, trusted ? -1 : sub.uid);
+                    out.kinds = readObjectKinds(workDir + "/image.raw.ids", job.width, job.height);
                 } catch (const std::exception& e) {
                     out.problem = std::string("exited with status 0 but ") + e.what();
                     fs::remove_all(workDir);
@@ -125,6 +127,37 @@ struct Run {
         out.ok = true;
         out.seconds = median(times);
         return out;
+    }
+
+    // Times the render call inside the worker (worker.cpp's `time`), on one thread, in CPU time.
+    SpeedTiming timeRender(const std::string& worker, const SceneJob& job, bool trusted, double limit)
+    {
+        const std::string workDir = (trusted ? trustedDir : subDir) + "/time" + std::to_string(++counter);
+        fs::create_directories(workDir);
+        if (!trusted && sub.uid >= 0) ::chown(workDir.c_str(), uid_t(sub.uid), gid_t(sub.gid));
+        ::chmod(workDir.c_str(), 0700);
+        fs::copy_file(job.path, workDir + "/scene.json", fs::copy_options::overwrite_existing);
+        ::chmod((workDir + "/scene.json").c_str(), 0644);
+        if (fs::exists(scenesDir + "/meshes")) fs::create_symlink(scenesDir + "/meshes", workDir + "/meshes");
+        ChildSpec spec;
+        spec.argv = {worker, "time", "scene.json", "timing.txt", std::to_string(rubric.speedMinSeconds),
+                     std::to_string(rubric.speedSamples)};
+        spec.workDir = workDir;
+        spec.logPath = logsDir + "/time" + std::to_string(counter) + ".log";
+        spec.identity = trusted ? Identity{} : sub;
+        // The limit is on CPU time, which is what is measured; the wall clock only catches a
+        // child that sleeps, with room for a busy machine.
+        spec.limits.cpuSeconds = limit;
+        spec.limits.wallSeconds = 4 * limit + 10;
+        spec.limits.addressSpace = rubric.memoryBytes;
+        spec.limits.fileSize = std::size_t(1) << 20;
+        spec.limits.processes = trusted ? 0 : 256;
+        const ChildResult r = runChild(spec);
+        SpeedTiming t;
+        if (!r.ok()) t.problem = r.describe();
+        else t = readSpeedTiming(workDir + "/timing.txt");
+        fs::remove_all(workDir);
+        return t;
     }
 
     ChildSpec serverSpec(const std::string& worker, bool trusted, const std::string& label)
@@ -144,8 +177,6 @@ struct Run {
         return spec;
     }
 };
-
-int groupIndex(const std::string& group) { return group == "sphere" ? 0 : group == "triangle" ? 1 : 2; }
 
 // A stub passes the tests where a miss is right (tagged [miss], or passed by the starter's
 // do-nothing routines): those earn their points only in the proportion of the same routine's
@@ -174,10 +205,7 @@ void scoreUnitTests(Run& run, const std::vector<TestCaseResult>& cases, const st
         // "stability: ..." test cases keep their name as it is rather than "stability: stability: ...".
         e.name = c.name.rfind(group + ": ", 0) == 0 ? c.name : group + ": " + c.name;
         e.hidden = c.hidden;
-        const int gi = groupIndex(group);
-        e.maxScore = run.rubric.testOverrides.count(c.name) ? run.rubric.testOverrides.at(c.name)
-                     : c.hidden                             ? run.rubric.hiddenTestPoints[gi]
-                                                            : run.rubric.testPoints[gi];
+        e.maxScore = run.rubric.testCasePoints(c.name, group, c.hidden);
         e.passed = c.passed;
         e.output = c.output;
         e.score = c.passed ? e.maxScore : 0;
@@ -206,23 +234,10 @@ void scoreUnitTests(Run& run, const std::vector<TestCaseResult>& cases, const st
 
 void addDifferential(Run& run, const DifferentialResult& d, const std::string& group)
 {
-    TestEntry e;
-    e.group = group;
-    e.name = group + ": " + d.routine + ": differential test against the solution on " + std::to_string(d.rays) + " rays";
-    e.maxScore = run.rubric.differentialPoints[groupIndex(group)];
-    e.passed = d.passed();
-    e.score = e.passed ? e.maxScore : 0;
-    std::string& out = e.output;
-    out = std::to_string(d.counted) + " of the rays are clear-cut (grazing, edge and vertex rays where rounding decides are "
-          "left out); " + std::to_string(d.disagreements) + " disagree with the solution.";
-    if (!d.failure.empty()) {
-        out = d.failure;
+    const TestEntry e = differentialEntry(d, group, run.rubric);
+    if (!d.failure.empty())
         run.event(d.failure.find("time limit") != std::string::npos ? "timeout" : "crash", e.name, d.failure);
-    }
-    if (d.disagreements > 0) {
-        out += "\nThe first: " + d.firstDisagreement + "\nAs a test case to paste into a test file:\n" + d.regressionTest;
-        run.result.regressionTests.push_back(d.regressionTest);
-    }
+    if (d.disagreements > 0) run.result.regressionTests.push_back(d.regressionTest);
     if (d.solutionOff > 0)
         run.event("note", e.name, std::to_string(d.solutionOff) + " clear-cut rays where the solution itself is off were left out");
     run.result.tests.push_back(e);
@@ -435,7 +450,7 @@ GradeResult grade(const Options& opts)
         for (const auto& mesh : fs::directory_iterator(run.scenesDir + "/meshes")) ::chmod(mesh.path().c_str(), 0644);
     }
     std::map<std::string, Image> subImages, solImages;  // fixed scenes, for the diagnosis
-    std::vector<double> ratios;
+    std::map<std::string, ObjectKinds> subKinds, solKinds;
     double errorSum = 0;
     int renderTimeouts = 0;
     bool allWithin = subBuild.ok;
@@ -465,7 +480,7 @@ GradeResult grade(const Options& opts)
             continue;
         }
         // The public scenes are timed as the median of a few renders; the rest render once.
-        const int repeats = job.kind == "scene" ? rubric.rendersPerScene : 1;
+        const int repeats = 1;
         const Rendered sol1 = run.render(sol.worker, job, true, repeats, 600);
         if (!sol1.ok) throw std::runtime_error("the solution cannot render " + job.path + ": " + sol1.problem);
         Image truth = sol1.image;
@@ -531,10 +546,11 @@ GradeResult grade(const Options& opts)
                 e.imageDiff = "images/" + tag + "_difference.png";
                 writePng(result.outDir + "/" + e.imageSub, mine.image);
                 writePng(result.outDir + "/" + e.imageDiff, heatMap(truth, c, mine.image));
-                if (e.solSeconds > 0 && e.subSeconds > 0) ratios.push_back(e.subSeconds / e.solSeconds);
                 if (job.kind != "variation" && !stability) {
                     subImages[tag] = mine.image;
                     solImages[tag] = sol1.image;
+                    subKinds[tag] = mine.kinds;
+                    solKinds[tag] = sol1.kinds;
                 }
             }
         }
@@ -543,10 +559,18 @@ GradeResult grade(const Options& opts)
         result.scenes.push_back(e);
     }
     result.meanImageError = jobs.empty() ? 0 : errorSum / double(jobs.size());
-    if (!ratios.empty()) {
-        double logSum = 0;
-        for (double r : ratios) logSum += std::log(r);
-        result.speedRatio = std::exp(logSum / double(ratios.size()));
+    // The speed: the render call alone, in the worker, against the solution timed the same way now.
+    if (subBuild.ok) {
+        const SceneJob speedJob = prepareSpeedScene(root, run.scenesDir, rubric.speedScene);
+        ::chmod(speedJob.path.c_str(), 0600);
+        const SpeedTiming solTime = run.timeRender(sol.worker, speedJob, true, 600);
+        if (!solTime.ok) throw std::runtime_error("the solution cannot be timed on " + speedJob.path + ": " + solTime.problem);
+        const double limit = std::max(rubric.renderMinSeconds, rubric.renderFactor * (rubric.speedSamples + 1) *
+                                                                   std::max(rubric.speedMinSeconds, solTime.seconds));
+        const SpeedTiming subTime = run.timeRender(subWorker, speedJob, false, limit);
+        if (subTime.ok) result.speedRatio = subTime.seconds / solTime.seconds;
+        else run.event(subTime.problem.find("time limit") != std::string::npos ? "timeout" : "note",
+                       "speed scene " + speedJob.name, "your program could not be timed: " + subTime.problem);
     }
     result.renderSeconds = since(t0);
 
@@ -558,8 +582,8 @@ GradeResult grade(const Options& opts)
         RemoteTree subTree("your submission", run.serverSpec(subWorker, false, "submission"), rubric.querySeconds);
         cases = runUnitTests(subTree);
         scoreUnitTests(run, cases, stubOutcomes(run, root, fwBuild, support, cases));
-        addDifferential(run, differentialSpheres(subTree, solutionTree, result.seed, rubric.differentialRays), "sphere");
-        addDifferential(run, differentialTriangles(subTree, solutionTree, result.seed + 1, rubric.differentialRays), "triangle");
+        addDifferential(run, differentialSpheres(subTree, solutionTree, result.seed, rubric), "sphere");
+        addDifferential(run, differentialTriangles(subTree, solutionTree, result.seed + 1, rubric), "triangle");
     } else {
         for (TestCaseResult c : listUnitTests()) {
             c.passed = false;
@@ -570,7 +594,7 @@ GradeResult grade(const Options& opts)
         for (const char* g : {"sphere", "triangle"}) {
             DifferentialResult d;
             d.routine = std::string(g) == "sphere" ? "intersectSphere" : "intersectTriangle";
-            d.rays = rubric.differentialRays;
+            d.rays = rubric.differentialRays + (std::string(g) == "triangle" ? rubric.edgeRays : 0);
             d.failure = "not run: the submission does not compile";
             TestEntry e;
             addDifferential(run, d, g);
@@ -595,8 +619,9 @@ GradeResult grade(const Options& opts)
 
     // 6. Totals per group.
     std::map<std::string, GroupTotal> totals;
-    for (const char* g : {"sphere", "triangle", "scenes", "stability"}) totals[g] = GroupTotal{g, rubric.groupTitles.count(g) ? rubric.groupTitles.at(g) : g};
-    if (rubric.speedPoints > 0) totals["speed"] = GroupTotal{"speed", rubric.groupTitles.count("speed") ? rubric.groupTitles.at("speed") : "speed"};
+    std::vector<std::string> order = {"sphere", "triangle", "robustness", "scenes", "stability"};
+    if (rubric.speedPoints > 0) order.push_back("speed");
+    for (const std::string& g : order) totals[g] = GroupTotal{g, rubric.groupTitles.at(g)};
     for (const TestEntry& t : result.tests) {
         totals[t.group].score += t.score;
         totals[t.group].maxScore += t.maxScore;
@@ -605,8 +630,7 @@ GradeResult grade(const Options& opts)
         totals[s.group].score += s.score;
         totals[s.group].maxScore += s.maxScore;
     }
-    for (const char* g : {"sphere", "triangle", "scenes", "stability", "speed"})
-        if (totals.count(g)) result.groups.push_back(totals[g]);
+    for (const std::string& g : order) result.groups.push_back(totals[g]);
     for (const GroupTotal& g : result.groups) {
         result.score += g.score;
         result.maxScore += g.maxScore;
@@ -633,6 +657,8 @@ GradeResult grade(const Options& opts)
             if (job.kind != "variation" && job.group == "scenes") in.scenes.push_back(job);
         in.subImages = &subImages;
         in.solImages = &solImages;
+        in.subKinds = &subKinds;
+        in.solKinds = &solKinds;
         in.subTests = &cases;
         for (const GroupTotal& g : result.groups)
             if ((g.name == "sphere" || g.name == "triangle") && g.score < g.maxScore - 1e-9) in.groupsLost.push_back(g.name);

@@ -3,47 +3,151 @@
 #include <algorithm>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <stdexcept>
 
 namespace rt::grading {
 
 using nlohmann::json;
 
-double Rubric::imageScore(double fraction, double points) const
+double Band::score(double share, double points) const
 {
-    if (fraction <= fullMarksAtMost) return points;
-    if (fraction >= zeroMarksFrom) return 0;
-    return points * (zeroMarksFrom - fraction) / (zeroMarksFrom - fullMarksAtMost);
+    if (share <= fullAt) return points;
+    if (share >= zeroFrom) return 0;
+    return points * (zeroFrom - share) / (zeroFrom - fullAt);
 }
 
-double Rubric::isStabilityScene(const std::string& name) const
+bool Rubric::isStabilityScene(const std::string& name) const
 {
     return std::find(stabilityScenes.begin(), stabilityScenes.end(), name) != stabilityScenes.end();
 }
 
+double Rubric::testCasePoints(const std::string& name, const std::string& group, bool hidden) const
+{
+    if (const auto it = testOverrides.find(name); it != testOverrides.end()) return it->second;
+    const auto& table = hidden ? hiddenTestPoints : testPoints;
+    const auto it = table.find(group);
+    return it != table.end() ? it->second : 0;
+}
+
+const std::vector<std::string>& testGroups()
+{
+    static const std::vector<std::string> groups = {"sphere", "triangle", "robustness", "stability"};
+    return groups;
+}
+
 namespace {
 
-struct Reader {
-    const std::string& path;
-    double number(const json& j, const std::string& where, const char* key, double fallback, double lo, double hi)
+std::string number(double x)
+{
+    std::string s = std::to_string(x);
+    s.erase(s.find_last_not_of('0') + 1);
+    if (!s.empty() && s.back() == '.') s.pop_back();
+    return s;
+}
+
+// One JSON object of the rubric: every field read is required, and finish() refuses the fields
+// that were not read.
+class Object {
+public:
+    Object(const std::string& file, const std::string& where, const json& j) : file_(file), where_(where), j_(j)
     {
-        if (!j.contains(key)) return fallback;
-        const json& v = j.at(key);
-        if (!v.is_number()) throw std::runtime_error(path + ": " + where + key + ": expected a number");
+        if (!j_.is_object()) fail("", "expected an object");
+    }
+
+    [[noreturn]] void fail(const std::string& key, const std::string& what) const
+    {
+        std::string field = where_;
+        if (!key.empty()) field += (field.empty() ? "" : ".") + key;
+        throw std::runtime_error(file_ + ": " + (field.empty() ? "" : field + ": ") + what);
+    }
+
+    const json& field(const std::string& key, const std::string& expected)
+    {
+        read_.insert(key);
+        if (!j_.contains(key)) fail(key, "missing (expected " + expected + ")");
+        return j_.at(key);
+    }
+
+    double number(const std::string& key, double lo, double hi)
+    {
+        const std::string expected = "a number in [" + grading::number(lo) + ", " + grading::number(hi) + "]";
+        const json& v = field(key, expected);
+        if (!v.is_number()) fail(key, "expected " + expected + ", got " + v.dump());
         const double x = v.get<double>();
-        if (!(x >= lo && x <= hi))
-            throw std::runtime_error(path + ": " + where + key + ": expected a number in [" + std::to_string(lo) + ", " +
-                                     std::to_string(hi) + "], got " + v.dump());
+        if (!(x >= lo && x <= hi)) fail(key, "expected " + expected + ", got " + v.dump());
         return x;
     }
-    const json& object(const json& j, const char* key, const std::string& where)
+
+    int integer(const std::string& key, int lo, int hi)
     {
-        static const json empty = json::object();
-        if (!j.contains(key)) return empty;
-        if (!j.at(key).is_object()) throw std::runtime_error(path + ": " + where + key + ": expected an object");
-        return j.at(key);
+        const double x = number(key, lo, hi);
+        if (x != double(int(x))) fail(key, "expected a whole number, got " + grading::number(x));
+        return int(x);
     }
+
+    std::string text(const std::string& key)
+    {
+        const json& v = field(key, "a string");
+        if (!v.is_string() || v.get<std::string>().empty()) fail(key, "expected a non-empty string, got " + v.dump());
+        return v.get<std::string>();
+    }
+
+    std::vector<std::string> texts(const std::string& key)
+    {
+        const json& v = field(key, "a list of strings");
+        if (!v.is_array()) fail(key, "expected a list of strings, got " + v.dump());
+        std::vector<std::string> out;
+        for (const json& s : v) {
+            if (!s.is_string()) fail(key, "expected a list of strings, got " + s.dump() + " in it");
+            out.push_back(s.get<std::string>());
+        }
+        return out;
+    }
+
+    Object object(const std::string& key)
+    {
+        const json& v = field(key, "an object");
+        if (!v.is_object()) fail(key, "expected an object, got " + v.dump());
+        return Object(file_, where_.empty() ? key : where_ + "." + key, v);
+    }
+
+    // A table name -> points (test or scene names): every entry is a number.
+    std::map<std::string, double> table(const std::string& key)
+    {
+        Object o = object(key);
+        std::map<std::string, double> out;
+        for (auto it = o.j_.begin(); it != o.j_.end(); ++it) out[it.key()] = o.number(it.key(), 0, 1000);
+        o.finish();
+        return out;
+    }
+
+    void finish() const
+    {
+        std::vector<std::string> known(read_.begin(), read_.end());
+        for (auto it = j_.begin(); it != j_.end(); ++it) {
+            if (read_.count(it.key())) continue;
+            std::string list;
+            for (const std::string& k : known) list += (list.empty() ? "" : ", ") + k;
+            fail(it.key(), "unknown field (the fields here are: " + list + ")");
+        }
+    }
+
+private:
+    std::string file_, where_;
+    const json& j_;
+    std::set<std::string> read_;
 };
+
+Band band(Object& o, const std::string& what)
+{
+    Band b;
+    b.fullAt = o.number("full_marks_at_most", 0, 1);
+    b.zeroFrom = o.number("zero_marks_from", 0, 1);
+    if (b.zeroFrom <= b.fullAt)
+        o.fail("zero_marks_from", "must be above full_marks_at_most (" + what + ")");
+    return b;
+}
 
 }  // namespace
 
@@ -57,58 +161,70 @@ Rubric loadRubric(const std::string& path)
     } catch (const json::parse_error& e) {
         throw std::runtime_error(path + ": not valid JSON: " + e.what());
     }
-    Reader r{path};
     Rubric rubric;
-    const json& cmp = r.object(j, "comparison", "");
-    rubric.pixelThreshold = float(r.number(cmp, "comparison.", "pixel_threshold", rubric.pixelThreshold, 0, 1));
-    rubric.fullMarksAtMost = r.number(cmp, "comparison.", "full_marks_at_most", rubric.fullMarksAtMost, 0, 1);
-    rubric.zeroMarksFrom = r.number(cmp, "comparison.", "zero_marks_from", rubric.zeroMarksFrom, 0, 1);
-    rubric.referenceThreshold = float(r.number(cmp, "comparison.", "reference_threshold", rubric.referenceThreshold, 0, 1));
-    rubric.stabilityAllowance = r.number(cmp, "comparison.", "stability_allowance", rubric.stabilityAllowance, 1, 100);
-    if (rubric.zeroMarksFrom <= rubric.fullMarksAtMost)
-        throw std::runtime_error(path + ": comparison.zero_marks_from must be above full_marks_at_most");
+    rubric.path = path;
+    Object top(path, "", j);
+    top.text("about");
 
-    const json& groups = r.object(j, "groups", "");
-    const char* names[3] = {"sphere", "triangle", "stability"};
-    for (int i = 0; i < 3; ++i) {
-        const json& g = r.object(groups, names[i], "groups.");
-        const std::string where = std::string("groups.") + names[i] + ".";
-        rubric.testPoints[i] = r.number(g, where, "test", rubric.testPoints[i], 0, 1000);
-        rubric.hiddenTestPoints[i] = r.number(g, where, "hidden_test", rubric.testPoints[i], 0, 1000);
-        if (i < 2) rubric.differentialPoints[i] = r.number(g, where, "differential", rubric.differentialPoints[i], 0, 1000);
-        if (g.contains("title")) rubric.groupTitles[names[i]] = g.at("title").get<std::string>();
-    }
-    const json& scenes = r.object(groups, "scenes", "groups.");
-    rubric.scenePoints = r.number(scenes, "groups.scenes.", "scene", rubric.scenePoints, 0, 1000);
-    rubric.hiddenScenePoints = r.number(scenes, "groups.scenes.", "hidden_scene", rubric.hiddenScenePoints, 0, 1000);
-    rubric.variationPoints = r.number(scenes, "groups.scenes.", "variation", rubric.variationPoints, 0, 1000);
-    if (scenes.contains("title")) rubric.groupTitles["scenes"] = scenes.at("title").get<std::string>();
-    const json& stability = r.object(groups, "stability", "groups.");
-    rubric.stabilityScenePoints = r.number(stability, "groups.stability.", "scene", rubric.stabilityScenePoints, 0, 1000);
-    if (stability.contains("scenes")) {
-        for (const json& s : stability.at("scenes")) {
-            if (!s.is_string()) throw std::runtime_error(path + ": groups.stability.scenes: expected scene names");
-            rubric.stabilityScenes.push_back(s.get<std::string>());
+    Object cmp = top.object("comparison");
+    rubric.pixelThreshold = float(cmp.number("pixel_threshold", 0, 1));
+    rubric.image = band(cmp, "the share of an image's differing pixels");
+    rubric.referenceThreshold = float(cmp.number("reference_threshold", 0, 1));
+    rubric.stabilityAllowance = cmp.number("stability_allowance", 1, 100);
+    cmp.finish();
+
+    Object groups = top.object("groups");
+    for (const std::string& name : testGroups()) {
+        Object g = groups.object(name);
+        rubric.groupTitles[name] = g.text("title");
+        rubric.testPoints[name] = g.number("test", 0, 1000);
+        rubric.hiddenTestPoints[name] = g.number("hidden_test", 0, 1000);
+        if (name == "sphere" || name == "triangle") rubric.differentialPoints[name] = g.number("differential", 0, 1000);
+        if (name == "stability") {
+            rubric.stabilityScenePoints = g.number("scene", 0, 1000);
+            rubric.stabilityScenes = g.texts("scenes");
         }
+        g.finish();
     }
-    for (const auto& [key, table] : {std::pair{"tests", &rubric.testOverrides}, std::pair{"scenes", &rubric.sceneOverrides}}) {
-        const json& o = r.object(j, key, "");
-        for (auto it = o.begin(); it != o.end(); ++it) (*table)[it.key()] = r.number(o, std::string(key) + ".", it.key().c_str(), 0, 0, 1000);
-    }
-    rubric.variationSize = int(r.number(j, "", "variation_size", rubric.variationSize, 16, 4096));
-    rubric.differentialRays = int(r.number(j, "", "differential_rays", rubric.differentialRays, 10, 1e6));
-    rubric.rendersPerScene = int(r.number(j, "", "renders_per_scene", rubric.rendersPerScene, 1, 15));
-    const json& speed = r.object(j, "speed", "");
-    rubric.speedPoints = r.number(speed, "speed.", "points", rubric.speedPoints, 0, 1000);
-    rubric.speedMaxRatio = r.number(speed, "speed.", "max_ratio", rubric.speedMaxRatio, 0.01, 1000);
-    if (speed.contains("title")) rubric.groupTitles["speed"] = speed.at("title").get<std::string>();
-    rubric.minAgreement = r.number(r.object(j, "diagnosis", ""), "diagnosis.", "min_agreement", rubric.minAgreement, 0, 1);
-    const json& limits = r.object(j, "limits", "");
-    rubric.compileSeconds = r.number(limits, "limits.", "compile_seconds", rubric.compileSeconds, 1, 3600);
-    rubric.renderFactor = r.number(limits, "limits.", "render_factor", rubric.renderFactor, 1, 1000);
-    rubric.renderMinSeconds = r.number(limits, "limits.", "render_min_seconds", rubric.renderMinSeconds, 0.1, 3600);
-    rubric.querySeconds = r.number(limits, "limits.", "query_seconds", rubric.querySeconds, 0.1, 600);
-    rubric.memoryBytes = std::size_t(r.number(limits, "limits.", "memory_mib", 2048, 64, 1 << 20)) << 20;
+    Object scenes = groups.object("scenes");
+    rubric.groupTitles["scenes"] = scenes.text("title");
+    rubric.scenePoints = scenes.number("scene", 0, 1000);
+    rubric.hiddenScenePoints = scenes.number("hidden_scene", 0, 1000);
+    rubric.variationPoints = scenes.number("variation", 0, 1000);
+    scenes.finish();
+    groups.finish();
+
+    rubric.testOverrides = top.table("tests");
+    rubric.sceneOverrides = top.table("scenes");
+    rubric.variationSize = top.integer("variation_size", 16, 4096);
+
+    Object diff = top.object("differential");
+    rubric.differentialRays = diff.integer("rays", 10, 1000000);
+    rubric.edgeRays = diff.integer("edge_rays", 0, 100000);
+    rubric.differential = band(diff, "the share of disagreeing rays");
+    diff.finish();
+
+    Object speed = top.object("speed");
+    rubric.groupTitles["speed"] = speed.text("title");
+    rubric.speedPoints = speed.number("points", 0, 1000);
+    rubric.speedMaxRatio = speed.number("max_ratio", 0.01, 1000);
+    rubric.speedScene = speed.text("scene");
+    rubric.speedMinSeconds = speed.number("min_seconds", 0.01, 60);
+    rubric.speedSamples = speed.integer("samples", 1, 50);
+    speed.finish();
+
+    Object diagnosis = top.object("diagnosis");
+    rubric.minAgreement = diagnosis.number("min_agreement", 0, 1);
+    diagnosis.finish();
+
+    Object limits = top.object("limits");
+    rubric.compileSeconds = limits.number("compile_seconds", 1, 3600);
+    rubric.renderFactor = limits.number("render_factor", 1, 1000);
+    rubric.renderMinSeconds = limits.number("render_min_seconds", 0.1, 3600);
+    rubric.querySeconds = limits.number("query_seconds", 0.1, 600);
+    rubric.memoryBytes = std::size_t(limits.integer("memory_mib", 64, 1 << 20)) << 20;
+    limits.finish();
+    top.finish();
     return rubric;
 }
 

@@ -1,41 +1,61 @@
 #pragma once
 // grader/rubric.json: what each test and scene is worth, the image thresholds, the limits.
+//
+// The file is the only source of these numbers: every field must be present, and a field the
+// grader does not know (a misspelt one) is refused, so that no value silently falls back.
+#include <cstddef>
 #include <map>
 #include <string>
 #include <vector>
 
 namespace rt::grading {
 
-struct Rubric {
-    float pixelThreshold = 0.02f;
-    double fullMarksAtMost = 0.002;  // fraction of differing pixels that still earns full marks
-    double zeroMarksFrom = 0.04;     // ... and the fraction from which a scene earns nothing
-    float referenceThreshold = 0.004f;
-    double stabilityAllowance = 1.25;  // a stability scene may differ this many times the float solution's share
+// A share of failures scored linearly: full points up to fullAt, none from zeroFrom.
+struct Band {
+    double fullAt = 0, zeroFrom = 0;
+    double score(double share, double points) const;
+};
 
-    std::map<std::string, std::string> groupTitles;
-    double testPoints[3] = {2, 2, 2};        // sphere, triangle, stability
-    double hiddenTestPoints[3] = {2, 2, 2};
-    double differentialPoints[2] = {6, 6};   // sphere, triangle
-    double scenePoints = 3, hiddenScenePoints = 3, variationPoints = 2, stabilityScenePoints = 3;
+struct Rubric {
+    std::string path;  // the file it was read from
+
+    float pixelThreshold = 0;
+    Band image;                      // by the share of an image's object pixels that differ
+    float referenceThreshold = 0;
+    double stabilityAllowance = 0;   // a precision scene may differ this many times the float solution's share
+
+    // Per group ("sphere", "triangle", "robustness", "stability"): points of a public and of a
+    // hidden test case, and of the differential test (sphere and triangle).
+    std::map<std::string, std::string> groupTitles;  // every group, "scenes" and "speed" included
+    std::map<std::string, double> testPoints, hiddenTestPoints, differentialPoints;
+    double scenePoints = 0, hiddenScenePoints = 0, variationPoints = 0, stabilityScenePoints = 0;
     std::vector<std::string> stabilityScenes;
     std::map<std::string, double> testOverrides, sceneOverrides;
 
-    int variationSize = 256;
-    int differentialRays = 6000;
-    int rendersPerScene = 3;
-    double speedPoints = 0, speedMaxRatio = 1.5;
-    double minAgreement = 0.9;
-    double compileSeconds = 120, renderFactor = 10, renderMinSeconds = 5, querySeconds = 2;
-    std::size_t memoryBytes = std::size_t(2048) << 20;
+    int variationSize = 0;
+    int differentialRays = 0;   // random rays per routine, drawn from the run's seed
+    int edgeRays = 0;           // rays just outside a triangle's edges, the same in every run
+    Band differential;          // by the share of the clear-cut rays that disagree
 
-    // Score of an image from its fraction of differing pixels: full up to fullMarksAtMost, none
-    // from zeroMarksFrom, linear between.
-    double imageScore(double fraction, double points) const;
-    double isStabilityScene(const std::string& name) const;
+    double speedPoints = 0, speedMaxRatio = 0;
+    std::string speedScene;     // a scene of grader/speed/ (or scenes/), timed in the worker
+    double speedMinSeconds = 0; // each timed sample repeats the render until it takes this long
+    int speedSamples = 0;       // the fastest sample counts
+
+    double minAgreement = 0;
+    double compileSeconds = 0, renderFactor = 0, renderMinSeconds = 0, querySeconds = 0;
+    std::size_t memoryBytes = 0;
+
+    double imageScore(double fraction, double points) const { return image.score(fraction, points); }
+    bool isStabilityScene(const std::string& name) const;
+    // The group's points for one test case (an entry of "tests" wins).
+    double testCasePoints(const std::string& name, const std::string& group, bool hidden) const;
 };
 
-// Throws std::runtime_error naming the file and the field.
+// The groups whose test cases the rubric scores, in the order reports list them.
+const std::vector<std::string>& testGroups();
+
+// Throws std::runtime_error "FILE: FIELD: what was expected".
 Rubric loadRubric(const std::string& path);
 
 }  // namespace rt::grading

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <random>
+#include <cstdlib>
 #include <stdexcept>
 
 #include "build.hpp"
@@ -159,6 +160,41 @@ std::vector<SceneJob> prepareScenes(const std::string& repoRoot, const std::stri
     }
     jobs.insert(jobs.end(), variations.begin(), variations.end());
     return jobs;
+}
+
+SceneJob prepareSpeedScene(const std::string& repoRoot, const std::string& dir, const std::string& name)
+{
+    const fs::path file = fs::path(repoRoot) / "grader" / "speed" / (name + ".json");
+    if (!fs::exists(file))
+        throw std::runtime_error(file.string() + ": the speed scene named by the rubric's speed.scene does not exist");
+    json scene = readScene(file);
+    relocateMeshes(scene, file, dir);
+    fs::create_directories(dir);
+    SceneJob job = writeJob(scene, name, "speed", dir, "speed_" + name + ".json");
+    job.group = "speed";
+    return job;
+}
+
+SpeedTiming readSpeedTiming(const std::string& path)
+{
+    SpeedTiming t;
+    std::string text;
+    try {
+        text = readFile(path);
+    } catch (const std::exception&) {
+        t.problem = "wrote no timing";
+        return t;
+    }
+    char* end = nullptr;
+    t.seconds = std::strtod(text.c_str(), &end);
+    const long renders = end ? std::strtol(end, nullptr, 10) : 0;
+    t.renders = renders;
+    if (!(t.seconds > 0 && std::isfinite(t.seconds)) || renders <= 0) {
+        t.problem = "wrote an unreadable timing";
+        return t;
+    }
+    t.ok = true;
+    return t;
 }
 
 }  // namespace rt::grading

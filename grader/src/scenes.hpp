@@ -26,4 +26,16 @@ struct SceneJob {
 std::vector<SceneJob> prepareScenes(const std::string& repoRoot, const std::string& dir, std::uint64_t seed,
                                     int variationSize, const std::vector<std::string>& stabilityScenes);
 
+// The speed scene grader/speed/<name>.json, written into dir as speed_<name>.json (kind "speed").
+SceneJob prepareSpeedScene(const std::string& repoRoot, const std::string& dir, const std::string& name);
+
+// What a worker's `time` command wrote: the fastest render in CPU seconds, and the renders timed.
+struct SpeedTiming {
+    bool ok = false;
+    double seconds = 0;
+    long renders = 0;
+    std::string problem;
+};
+SpeedTiming readSpeedTiming(const std::string& path);
+
 }  // namespace rt::grading

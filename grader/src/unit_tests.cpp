@@ -27,9 +27,9 @@ TestCaseResult describeCase(const Catch::TestCaseInfo& info)
     }
     if (r.name.rfind("intersectSphere", 0) == 0 || r.group == "sphere") r.routine = "intersectSphere";
     if (r.name.rfind("intersectTriangle", 0) == 0 || r.group == "triangle") r.routine = "intersectTriangle";
-    // Stability outranks the routine: those tests score in the stability group.
+    // Stability and robustness outrank the routine: those tests score in their own groups.
     for (const std::string& tag : info.tags)
-        if (tag == "stability") r.group = "stability";
+        if (tag == "stability" || tag == "robustness") r.group = tag;
     return r;
 }
 

@@ -2,11 +2,16 @@
 // tree (submission, solution, a mistake) and nothing of the grader, and runs in a sandboxed child.
 //
 //   rt-grade-worker render SCENE OUT [--threads N]   render SCENE, write OUT as a raw float image
+//                                                    and OUT.ids, the kind of object each pixel shows
+//   rt-grade-worker time SCENE OUT SECONDS SAMPLES   time render() alone in CPU time, on one thread:
+//                                                    SAMPLES samples, each repeating the render until
+//                                                    it took SECONDS; OUT gets the fastest per render
 //   rt-grade-worker serve                            answer intersection queries: fd 0 in, fd 3 out
 //
 // It links no OpenImageIO, so that a child starts in milliseconds. The grader trusts only the
 // image file it asked for and the answers on fd 3; whatever the tree prints goes to a capped log.
 #include <cerrno>
+#include <ctime>
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
@@ -86,19 +91,87 @@ int serve()
     }
 }
 
+bool load(const std::string& scenePath, Scene& scene)
+{
+    try {
+        scene = loadScene(scenePath);
+        return true;
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "error: %s\n", e.what());
+        return false;
+    }
+}
+
+// What each pixel's primary ray meets first, by the tree's own closestHit: the grader tells by it
+// which routine a differing pixel is the work of.
+std::vector<std::uint8_t> objectKinds(const Scene& scene, int threads)
+{
+    std::vector<std::uint8_t> kinds(std::size_t(scene.width) * std::size_t(scene.height), proto::kNothing);
+    BandOptions options;
+    options.threads = threads;
+    forEachBand(scene.height, options, [&](int begin, int end) {
+        for (int y = begin; y < end; ++y)
+            for (int x = 0; x < scene.width; ++x) {
+                const std::optional<Hit> hit = closestHit(scene, primaryRay(scene, x, y));
+                if (!hit) continue;
+                kinds[std::size_t(y) * std::size_t(scene.width) + std::size_t(x)] =
+                    hit->object.kind == ObjectId::Kind::Sphere     ? proto::kSphereKind
+                    : hit->object.kind == ObjectId::Kind::Triangle ? proto::kTriangleKind
+                                                                   : proto::kMeshKind;
+            }
+    });
+    return kinds;
+}
+
+double cpuSeconds()
+{
+    timespec ts{};
+    ::clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
+}
+
+// The render call alone (the scene is loaded and its BVH built before the clock starts), on the
+// calling thread, in CPU time: what the machine's other work and the process's start cost is left out.
+int timeScene(const std::string& scenePath, const std::string& outPath, double minSeconds, int samples)
+{
+    Scene scene;
+    if (!load(scenePath, scene)) return 2;
+    Image image(scene.width, scene.height, Color(scene.background));
+    render(scene, image, 0, scene.height);  // warm the caches once, untimed
+    double best = 0;
+    long total = 0;
+    for (int k = 0; k < samples; ++k) {
+        long reps = 0;
+        const double start = cpuSeconds();
+        double elapsed = 0;
+        do {
+            render(scene, image, 0, scene.height);
+            ++reps;
+            elapsed = cpuSeconds() - start;
+        } while (elapsed < minSeconds);
+        total += reps;
+        const double per = elapsed / double(reps);
+        if (k == 0 || per < best) best = per;
+    }
+    std::FILE* f = std::fopen(outPath.c_str(), "w");
+    if (!f) {
+        std::fprintf(stderr, "error: cannot write %s: %s\n", outPath.c_str(), std::strerror(errno));
+        return 3;
+    }
+    const bool ok = std::fprintf(f, "%.9g %ld\n", best, total) > 0;
+    if (std::fclose(f) != 0 || !ok) return 3;
+    return 0;
+}
+
 int renderScene(const std::string& scenePath, const std::string& outPath, int threads)
 {
     Scene scene;
-    try {
-        scene = loadScene(scenePath);
-    } catch (const std::exception& e) {
-        std::fprintf(stderr, "error: %s\n", e.what());
-        return 2;
-    }
+    if (!load(scenePath, scene)) return 2;
     Image image(scene.width, scene.height, Color(scene.background));
     BandOptions options;
     options.threads = threads;
     forEachBand(scene.height, options, [&](int begin, int end) { render(scene, image, begin, end); });
+    const std::vector<std::uint8_t> kinds = objectKinds(scene, threads);
 
     std::FILE* f = std::fopen(outPath.c_str(), "wb");
     if (!f) {
@@ -109,6 +182,11 @@ int renderScene(const std::string& scenePath, const std::string& outPath, int th
     bool ok = std::fwrite(&header, sizeof header, 1, f) == 1;
     ok = ok && std::fwrite(image.pixels().data(), sizeof(Color), image.pixels().size(), f) == image.pixels().size();
     ok = (std::fclose(f) == 0) && ok;
+    if (ok) {
+        std::FILE* ids = std::fopen((outPath + ".ids").c_str(), "wb");
+        ok = ids && std::fwrite(kinds.data(), 1, kinds.size(), ids) == kinds.size();
+        ok = ids && (std::fclose(ids) == 0) && ok;
+    }
     if (!ok) {
         std::fprintf(stderr, "error: writing %s failed\n", outPath.c_str());
         return 3;
@@ -128,6 +206,7 @@ int rtGradeWorkerMain(int argc, char** argv)
             if (args.size() == 5 && args[3] == "--threads") threads = std::stoi(args[4]);
             return renderScene(args[1], args[2], threads);
         }
+        if (args.size() == 5 && args[0] == "time") return timeScene(args[1], args[2], std::stod(args[3]), std::stoi(args[4]));
     } catch (const std::bad_alloc&) {
         std::fprintf(stderr, "error: out of memory\n");
         return rt::grading::protocol::kExitOutOfMemory;
@@ -135,6 +214,6 @@ int rtGradeWorkerMain(int argc, char** argv)
         std::fprintf(stderr, "error: %s\n", e.what());
         return 4;
     }
-    std::fprintf(stderr, "usage: rt-grade-worker render SCENE OUT [--threads N] | serve\n");
+    std::fprintf(stderr, "usage: rt-grade-worker render SCENE OUT [--threads N] | time SCENE OUT SECONDS SAMPLES | serve\n");
     return 1;
 }

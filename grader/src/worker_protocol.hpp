@@ -11,8 +11,8 @@ inline constexpr std::uint32_t kImageMagic = 0x49475452;    // "RTGI"
 inline constexpr std::uint32_t kSphere = 1;
 inline constexpr std::uint32_t kTriangle = 2;
 inline constexpr std::uint32_t kMaxBatch = 1u << 16;
-inline constexpr int kReplyFd = 3;
-inline constexpr int kExitOutOfMemory = 5;  // the worker's exit status when an allocation failed  // answers go here, not to stdout, which the tree may print on
+inline constexpr int kReplyFd = 3;  // answers go here, not to stdout, which the tree may print on
+inline constexpr int kExitOutOfMemory = 5;  // the worker's exit status when an allocation failed
 
 // A request: header, then count records of doubles: the ray (origin, direction), then the sphere
 // (centre, radius) or the triangle (p0, p1, p2).
@@ -34,6 +34,13 @@ struct Answer {
     std::uint64_t hit;  // 0 or 1; 64 bits so that the struct has no padding
     double t;
 };
+
+// Beside a rendered image, OUT.ids: width * height bytes, row 0 at the top, the kind of object
+// each pixel's primary ray meets first.
+inline constexpr std::uint8_t kNothing = 0;
+inline constexpr std::uint8_t kSphereKind = 1;
+inline constexpr std::uint8_t kTriangleKind = 2;  // a free triangle
+inline constexpr std::uint8_t kMeshKind = 3;      // a mesh's triangle
 
 // A rendered image: header, then width * height RGB floats, row 0 at the top.
 struct ImageHeader {

@@ -1,6 +1,6 @@
 // Stability at the extremes: inputs a real renderer meets (a far sphere, a thin triangle, a grazing
-// ray, a camera inside a sphere) and inputs it must survive (NaN, infinity, a zero direction,
-// parallel rays, degenerate triangles). Every threshold here is one that the slides' formulas meet
+// ray, a camera inside a sphere, a ray parallel to the plane). The inputs the slides do not cover
+// (NaN, infinity, a zero direction, degenerate triangles) are in test_robustness.cpp. Every threshold here is one that the slides' formulas meet
 // in float; where the slides' formulas stop meeting them is measured by ./rt bench (the lab).
 #include <cmath>
 #include <limits>
@@ -35,9 +35,6 @@ Roots sphereRoots(const Ray& ray, const Sphere& s)
     return {(-b - std::sqrt(D)) / A, (-b + std::sqrt(D)) / A, true};
 }
 
-const real kNaN = std::numeric_limits<real>::quiet_NaN();
-const real kInf = std::numeric_limits<real>::infinity();
-
 const Triangle kTriangle{{vec3{-1, -1, -5}, vec3{1, -1, -5}, vec3{0, 1, -5}}};
 const Sphere kSphere{{0, 0, -5}, 1};
 const Ray kDown{{0, 0, 0}, {0, 0, -1}};
@@ -45,45 +42,7 @@ const Ray kDown{{0, 0, 0}, {0, 0, -1}};
 }  // namespace
 
 // ---------------------------------------------------------------------------------------------
-// Inputs to survive
-
-TEST_CASE("stability: a NaN anywhere in a sphere query is no hit", "[stability][sphere][nan]")
-{
-    const Ray nanOrigin{{kNaN, 0, 0}, kDown.direction};
-    const Ray nanDirection{kDown.origin, {0, kNaN, -1}};
-    INFO("a NaN compares false with everything: a test written as `t >= 0` rejects it, one written as "
-         "`!(t < 0)` lets it through as a hit");
-    CHECK_FALSE(intersectSphere(nanOrigin, kSphere));
-    CHECK_FALSE(intersectSphere(nanDirection, kSphere));
-    CHECK_FALSE(intersectSphere(kDown, Sphere{{0, 0, kNaN}, 1}));
-    CHECK_FALSE(intersectSphere(kDown, Sphere{kSphere.center, kNaN}));
-}
-
-TEST_CASE("stability: a NaN anywhere in a triangle query is no hit", "[stability][triangle][nan]")
-{
-    const Ray nanOrigin{{kNaN, 0, 0}, kDown.direction};
-    const Ray nanDirection{kDown.origin, {kNaN, 0, -1}};
-    const Triangle nanVertex{{vec3{kNaN, -1, -5}, kTriangle.p[1], kTriangle.p[2]}};
-    CHECK_FALSE(intersectTriangle(nanOrigin, kTriangle));
-    CHECK_FALSE(intersectTriangle(nanDirection, kTriangle));
-    CHECK_FALSE(intersectTriangle(kDown, nanVertex));
-}
-
-TEST_CASE("stability: an infinite ray origin is no hit", "[stability][inf]")
-{
-    const Ray farAway{{0, 0, kInf}, {0, 0, -1}};
-    INFO("inf - inf is NaN: the computed t must not pass as a hit");
-    CHECK_FALSE(intersectSphere(farAway, kSphere));
-    CHECK_FALSE(intersectTriangle(farAway, kTriangle));
-}
-
-TEST_CASE("stability: a zero direction is no hit", "[stability][degenerate]")
-{
-    const Ray still{{0, 0, 0}, {0, 0, 0}};
-    INFO("A = v.v = 0: the quadratic's roots are 0/0; the plane's denominator N.v is 0");
-    CHECK_FALSE(intersectSphere(still, kSphere));
-    CHECK_FALSE(intersectTriangle(still, kTriangle));
-}
+// The slides' "If denominator is zero: no intersection", at the extremes
 
 TEST_CASE("stability: a ray parallel to the triangle's plane is no hit", "[stability][triangle][degenerate]")
 {
@@ -93,18 +52,6 @@ TEST_CASE("stability: a ray parallel to the triangle's plane is no hit", "[stabi
     const Ray inPlane{{-3, 0, -5}, {1, 0, 0}};
     INFO(describe(inPlane) << " lies in the plane: N.v = 0 again, and no single t exists");
     CHECK_FALSE(intersectTriangle(inPlane, kTriangle));
-}
-
-TEST_CASE("stability: degenerate triangles are no hit", "[stability][triangle][degenerate]")
-{
-    const Triangle collinear{{vec3{-1, 0, -5}, vec3{0, 0, -5}, vec3{1, 0, -5}}};
-    const Triangle twoEqual{{vec3{-1, -1, -5}, vec3{-1, -1, -5}, vec3{0, 1, -5}}};
-    const Triangle point{{vec3{0, 0, -5}, vec3{0, 0, -5}, vec3{0, 0, -5}}};
-    INFO("N = (p1 - p0) x (p2 - p0) = 0: the plane is undefined (and alpha = 1 / |N| is infinite), "
-         "even for a ray straight through the points");
-    CHECK_FALSE(intersectTriangle(kDown, collinear));
-    CHECK_FALSE(intersectTriangle(kDown, twoEqual));
-    CHECK_FALSE(intersectTriangle(kDown, point));
 }
 
 // ---------------------------------------------------------------------------------------------

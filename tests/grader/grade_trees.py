@@ -10,7 +10,9 @@ deserves. Three sets:
                scenes it lists, keep full marks in the other group and on scenes without its kind
                of shape, and be diagnosed by name.
   calibration  grader/calibration/<name>/: alternative correct trees, and the solution built in
-               double: full marks everywhere.
+               double: full marks everywhere, except in the groups an expect.json beside the tree
+               lists under "less" (slides_literal: robustness, which the slides do not teach),
+               which must lose points.
 
 Exit status 0 when every verdict is right; the failures are listed otherwise.
 """
@@ -55,7 +57,7 @@ def scene_kinds(root):
 
 def entry_group(test):
     tags = test.get("tags") or []
-    for g in ("sphere", "triangle", "scenes", "stability", "speed"):
+    for g in ("sphere", "triangle", "robustness", "scenes", "stability", "speed"):
         if g in tags:
             return g
     return tags[0] if tags else "?"
@@ -206,6 +208,14 @@ def check_fixture(args, kinds, src):
                   if "speed" in str(e.get("name", "")).lower() and isinstance(e.get("value"), (int, float))]
         c.check(ratios and max(ratios) >= expect["min_speed_ratio"],
                 f"leaderboard {board} shows no slowdown >= {expect['min_speed_ratio']}")
+    if "max_speed_ratio" in expect:
+        ratio = results.get("extra_data", {}).get("speed_ratio", 0)
+        c.check(0 < ratio <= expect["max_speed_ratio"],
+                f"the speed ratio is {ratio}, expected above 0 and at most {expect['max_speed_ratio']}")
+    diagnosis = results.get("extra_data", {}).get("diagnosis", [])
+    for group, mistake in expect.get("diagnosis", {}).items():
+        named = [d.get("mistake") for d in diagnosis if d.get("group") == group]
+        c.check(mistake in named, f"the diagnosis for {group} names {named or 'nothing'}, not {mistake}")
     return c, seconds, groups
 
 
@@ -236,7 +246,8 @@ def check_mistake(args, kinds, mistake_id, mistake):
         c.check(score < max_score - FULL_TOLERANCE, f"loses no points in its group {g} ({score:g}/{max_score:g})")
     by_name = {t["name"]: t for t in results.get("tests", [])}
     for scene in mistake.get("scenes", []):
-        t = by_name.get(f"scene: {scene}") or by_name.get(f"stability: {scene}")
+        t = (by_name.get(f"scene: {scene}") or by_name.get(f"stability: {scene}")
+             or by_name.get(f"hidden scene: {scene}"))
         if c.check(t is not None, f"no entry for the scene {scene} it should spoil"):
             c.check(float(t["score"]) < float(t["max_score"]) - FULL_TOLERANCE,
                     f"keeps full marks on the scene {scene} ({t['score']}/{t['max_score']})")
@@ -252,6 +263,8 @@ def check_mistake(args, kinds, mistake_id, mistake):
 
 def check_calibration(args, kinds, src, precision="float"):
     name = src.name if precision == "float" else f"{src.name}_{precision}"
+    expect_file = src / "expect.json"
+    less = set(json.loads(expect_file.read_text()).get("less", [])) if expect_file.is_file() else set()
     c = Checker(f"calibration {name}")
     tree = args.work / "trees" / name
     out = args.work / "out" / name
@@ -261,7 +274,10 @@ def check_calibration(args, kinds, src, precision="float"):
     results = load_results(c, out)
     if results is None:
         return c, seconds, {}
-    groups = check_points(c, results, kinds, lambda g, s, t: "any" if g == "speed" else "full")
+    groups = check_points(c, results, kinds, lambda g, s, t: "any" if g == "speed" or g in less else "full")
+    for g in less:
+        score, max_score = groups.get(g, (0, 0))
+        c.check(score < max_score - FULL_TOLERANCE, f"keeps full marks in the group {g} ({score:g}/{max_score:g})")
     return c, seconds, groups
 
 
