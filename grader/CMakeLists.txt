@@ -49,9 +49,11 @@ add_dependencies(rt-grade rt_grade_worker_float rt_grade_worker_double rt_framew
 # solution and the starter (full marks, zero, Gradescope's fields, a batch with grades.csv).
 if(RT_BUILD_TESTS)
   include(Catch)
-  add_executable(rt-grade-selftest src/selftest/test_compare.cpp src/compare.cpp)
+  add_executable(rt-grade-selftest src/selftest/test_compare.cpp src/selftest/test_rubric.cpp src/compare.cpp src/rubric.cpp)
   target_include_directories(rt-grade-selftest PRIVATE src)
-  target_link_libraries(rt-grade-selftest PRIVATE rt::framework_float Catch2::Catch2WithMain)
+  target_link_libraries(rt-grade-selftest PRIVATE rt::framework_float Catch2::Catch2WithMain nlohmann_json::nlohmann_json)
+  target_compile_definitions(rt-grade-selftest PRIVATE RT_GRADE_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+                                                       RT_GRADE_TEST_DIR="${CMAKE_CURRENT_BINARY_DIR}")
   catch_discover_tests(rt-grade-selftest TEST_PREFIX "grader.core: " PROPERTIES LABELS grader)
   if(RT_HAVE_SOLUTION)
     find_package(Python3 REQUIRED COMPONENTS Interpreter)

@@ -243,31 +243,6 @@ void addDifferential(Run& run, const DifferentialResult& d, const std::string& g
     run.result.tests.push_back(e);
 }
 
-// Foreground: the pixels where either image shows something other than the background.
-long foreground(const Image& a, const Image& b, Color background, float threshold)
-{
-    long n = 0;
-    for (std::size_t i = 0; i < a.pixels().size() && i < b.pixels().size(); ++i) {
-        const Color x = a.pixels()[i], y = b.pixels()[i];
-        const auto off = [&](Color c) {
-            return !(std::fabs(c.r - background.r) <= threshold && std::fabs(c.g - background.g) <= threshold &&
-                     std::fabs(c.b - background.b) <= threshold);
-        };
-        if (off(x) || off(y)) ++n;
-    }
-    return n;
-}
-
-// The share of the scene's object pixels that differ: a small object missing costs as much as a
-// large one (a floor of 1% of the image keeps a few stray pixels from counting for everything).
-double objectFraction(const Comparison& c, const Image& image, const Image& truth, Color background, float threshold)
-{
-    if (!c.sizesMatch) return 1;
-    const long fg = foreground(image, truth, background, threshold);
-    const double denominator = std::max(double(fg), 0.01 * double(c.total));
-    return std::min(1.0, double(c.differing) / denominator);
-}
-
 void writePng(const std::string& path, const Image& image)
 {
     Image clamped = image;
@@ -275,6 +250,47 @@ void writePng(const std::string& path, const Image& image)
         for (int k = 0; k < 3; ++k)
             if (!std::isfinite(c[k])) c[k] = k == 1 ? 0.0f : 1.0f;  // NaN and infinity show magenta
     writeImage(path, clamped);
+}
+
+// Options::seeds: for each seed, only what the seed changes (the variations and the differential
+// tests' random rays), scored as a full grading scores them, so that their spread shows.
+void gradeSeeds(Run& run, const TreeBuild& sol, const std::string& subWorker, const std::string& root)
+{
+    const Rubric& rubric = run.rubric;
+    int timeouts = 0;
+    for (int k = 0; k < run.opts.seeds; ++k) {
+        const std::uint64_t seed = run.result.seed + std::uint64_t(k);
+        const std::vector<SceneJob> jobs = prepareScenes(root, run.scenesDir, seed, rubric.variationSize, rubric.stabilityScenes);
+        for (const SceneJob& job : jobs) ::chmod(job.path.c_str(), 0600);
+        double points = 0, maxPoints = 0;
+        for (const SceneJob& job : jobs) {
+            if (job.kind != "variation") continue;
+            maxPoints += rubric.variationPoints;
+            if (subWorker.empty()) continue;
+            const Rendered truth = run.render(sol.worker, job, true, 1, 600);
+            if (!truth.ok) throw std::runtime_error("the solution cannot render " + job.path + ": " + truth.problem);
+            const double limit = timeouts >= 2 ? std::max(0.5, 2 * truth.seconds)
+                                               : std::max(rubric.renderMinSeconds, rubric.renderFactor * truth.seconds);
+            const Rendered mine = run.render(subWorker, job, false, 1, limit);
+            if (!mine.ok) {
+                if (mine.problem.find("time limit") != std::string::npos) ++timeouts;
+                continue;
+            }
+            const Color background(loadScene(job.path).background);
+            const Comparison c = compareImages(mine.image, truth.image, rubric.pixelThreshold);
+            points += rubric.imageScore(objectFraction(c, mine.image, truth.image, background, rubric.pixelThreshold),
+                                        rubric.variationPoints);
+        }
+        maxPoints += rubric.differentialPoints.at("sphere") + rubric.differentialPoints.at("triangle");
+        if (!subWorker.empty()) {
+            RemoteTree solutionTree("the solution", run.serverSpec(sol.worker, true, "solution"), rubric.querySeconds);
+            RemoteTree subTree("your submission", run.serverSpec(subWorker, false, "submission"), rubric.querySeconds);
+            points += differentialEntry(differentialSpheres(subTree, solutionTree, seed, rubric), "sphere", rubric).score;
+            points += differentialEntry(differentialTriangles(subTree, solutionTree, seed + 1, rubric), "triangle", rubric).score;
+        }
+        run.result.seedScores.push_back({seed, points});
+        run.result.seededMaxScore = maxPoints;
+    }
 }
 
 // Which tests the starter's stubs pass (cached): those are the tests a do-nothing routine passes.
@@ -438,6 +454,13 @@ GradeResult grade(const Options& opts)
         ::chmod(subWorker.c_str(), 0755);
     }
 
+    if (opts.seeds > 0) {
+        gradeSeeds(run, sol, subWorker, root);
+        fs::remove_all(run.sandbox);
+        result.seconds = since(start);
+        return result;
+    }
+
     // 3. Scenes: the solution (truth), the submission, compared in the grader.
     t0 = Clock::now();
     const std::vector<SceneJob> jobs = prepareScenes(root, run.scenesDir, result.seed, rubric.variationSize, rubric.stabilityScenes);
@@ -537,11 +560,18 @@ GradeResult grade(const Options& opts)
                               std::to_string(c.nonFinite) + " pixels are NaN or infinite (shown magenta): a t that is NaN "
                               "or infinite reached the shading");
                 // At the extremes float itself is far from the truth (small_sphere_far_away: rings over
-                // a third of the sphere), and another float formula rounds elsewhere: a float tree is held
-                // to the float solution's own distance from the truth, with an allowance.
-                const double excess =
-                    stability ? std::max(0.0, e.fraction - rubric.stabilityAllowance * e.floatVsDouble) : e.fraction;
-                e.score = rubric.imageScore(excess, e.maxScore);
+                // a third of the sphere): a tree is scored where the float solution is right, and earns
+                // a bonus for what it gets right where float is not (precisionScore, scenes.hpp).
+                if (stability) {
+                    const PrecisionScore p = precisionScore(c, floatVsTruth, mine.image, sol1.image, truth, background,
+                                                            rubric, e.maxScore);
+                    e.score = p.score + p.bonus;
+                    e.bonus = p.bonus;
+                    e.whereFloatRight = p.fractionWhereFloatRight;
+                    e.rightWhereFloatWrong = p.floatWrong > 0 ? p.rightWhereFloatWrong : -1;
+                } else {
+                    e.score = rubric.imageScore(e.fraction, e.maxScore);
+                }
                 e.imageSub = "images/" + tag + "_yours.png";
                 e.imageDiff = "images/" + tag + "_difference.png";
                 writePng(result.outDir + "/" + e.imageSub, mine.image);

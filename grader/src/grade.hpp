@@ -19,6 +19,7 @@ struct Options {
     std::string precision = "float";
     int uid = 0;                    // batch: a uid of the submission's own
     bool quiet = false;
+    int seeds = 0;                  // > 0: grade only what the seed changes, for seeds seed, seed + 1, ...
 };
 
 struct Event {
@@ -43,6 +44,8 @@ struct SceneEntry {
     double fraction = 1;        // of differing pixels against the truth
     double maxDifference = 0;
     double floatVsDouble = -1;  // stability: the float solution's own fraction against the double one
+    double bonus = 0;           // stability: extra points (in score, not in maxScore) for pixels float gets wrong
+    double whereFloatRight = -1, rightWhereFloatWrong = -1;  // stability: precisionScore()'s shares
     double subSeconds = 0, solSeconds = 0;
     bool rendered = false;
     std::string problem;        // why it has no image, in words
@@ -74,6 +77,9 @@ struct GradeResult {
     std::vector<GroupTotal> groups;
     std::vector<std::string> regressionTests;  // from the differential tests
     double score = 0, maxScore = 0;
+    // With Options::seeds: per seed, the points of what the seed changes (variations, differential tests).
+    std::vector<std::pair<std::uint64_t, double>> seedScores;
+    double seededMaxScore = 0;
     double speedRatio = 0;      // submission / solution render time, geometric mean over scenes
     double meanImageError = 0;  // mean differing fraction over the scenes
     double seconds = 0, compileSeconds = 0, solutionBuildSeconds = 0, renderSeconds = 0, testSeconds = 0,

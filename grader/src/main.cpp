@@ -3,6 +3,9 @@
 //   rt-grade [TREE] [--out DIR] [--seed N] [--jobs N] [--solution DIR] [--precision float|double]
 //   rt-grade --batch FOLDER --out DIR [--seed N] [--jobs N]
 //   rt-grade gradescope [--out FILE]     rt-grade handout [--out FILE]
+//   rt-grade seeds TREE [--seeds N] [--seed FIRST] [--max-spread P]
+//       only what a run's seed changes (variations, differential tests), for N seeds; prints the
+//       points per seed and their spread; exit status 3 when the spread exceeds P
 //
 // Exit status: 0 when grading completed, whatever the score; 1 on a bad command line; 2 when the
 // grader itself cannot run (the reason on stderr).
@@ -33,7 +36,8 @@ int usage(const std::string& problem)
     if (!problem.empty()) std::cerr << "rt-grade: " << problem << "\n";
     std::cerr << "usage: rt-grade [TREE] [--out DIR] [--seed N] [--jobs N] [--solution DIR] [--precision float|double]\n"
                  "       rt-grade --batch FOLDER --out DIR [--seed N] [--jobs N]\n"
-                 "       rt-grade gradescope [--out FILE] | rt-grade handout [--out FILE]\n";
+                 "       rt-grade gradescope [--out FILE] | rt-grade handout [--out FILE]\n"
+                 "       rt-grade seeds TREE [--seeds N] [--seed FIRST] [--max-spread P]\n";
     return 1;
 }
 
@@ -165,8 +169,11 @@ int main(int argc, char** argv)
     Options opts;
     std::string batchFolder;
     bool treeGiven = false;
+    const bool seedsMode = argc >= 2 && std::strcmp(argv[1], "seeds") == 0;
+    double maxSpread = -1;
+    if (seedsMode) opts.seeds = 10;
     try {
-        for (int i = 1; i < argc; ++i) {
+        for (int i = seedsMode ? 2 : 1; i < argc; ++i) {
             const std::string a = argv[i];
             auto value = [&]() -> std::string {
                 if (i + 1 >= argc) throw std::invalid_argument(a + " needs a value");
@@ -184,6 +191,8 @@ int main(int argc, char** argv)
                     throw std::invalid_argument("--precision: expected float or double, got " + opts.precision);
             } else if (a == "--uid") opts.uid = std::stoi(value());
             else if (a == "--batch") batchFolder = value();
+            else if (seedsMode && a == "--seeds") opts.seeds = std::max(1, std::stoi(value()));
+            else if (seedsMode && a == "--max-spread") maxSpread = std::stod(value());
             else if (a == "--quiet" || a == "-q") opts.quiet = true;
             else if (a == "--help" || a == "-h") return usage(""), 0;
             else if (!a.empty() && a[0] == '-') throw std::invalid_argument("unknown option " + a);
@@ -205,6 +214,24 @@ int main(int argc, char** argv)
         if (!batchFolder.empty()) {
             if (opts.out.empty()) return usage("--batch needs --out DIR");
             return batch(batchFolder, opts.out, opts);
+        }
+        if (seedsMode) {
+            if (!opts.seedGiven) {
+                opts.seed = 1;
+                opts.seedGiven = true;
+            }
+            opts.quiet = true;
+            const GradeResult result = grade(opts);
+            double lo = 1e300, hi = -1e300;
+            for (const auto& [seed, points] : result.seedScores) {
+                std::printf("seed %llu: %.2f of %.0f points\n", static_cast<unsigned long long>(seed), points,
+                            result.seededMaxScore);
+                lo = std::min(lo, points);
+                hi = std::max(hi, points);
+            }
+            std::printf("%s: spread %.2f points over %d seeds (%.2f to %.2f)\n", result.treeName.c_str(), hi - lo,
+                        opts.seeds, lo, hi);
+            return maxSpread >= 0 && hi - lo > maxSpread ? 3 : 0;
         }
         const GradeResult result = grade(opts);
         writeReports(result);

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <vector>
 
 #include "build.hpp"
 
@@ -43,11 +44,34 @@ std::string sceneLine(const SceneEntry& s)
         line = s.problem;
     } else {
         line = pct(s.fraction) + " of the object pixels differ from " + s.truthName;
-        if (s.floatVsDouble >= 0)
+        if (s.floatVsDouble >= 0) {
             line += " (the float solution itself: " + pct(s.floatVsDouble) + ")";
-        if (s.solSeconds > 0) line += ", speed x" + fmt("%.2f", s.subSeconds / s.solSeconds) + " of the solution's time";
+            if (s.whereFloatRight >= 0)
+                line += "; where the float solution is right: " + pct(s.whereFloatRight) + " differ";
+            if (s.rightWhereFloatWrong >= 0)
+                line += "; where it is wrong you are right on " + pct(s.rightWhereFloatWrong) +
+                        fmt(" (bonus %.2f)", s.bonus);
+        }
     }
     return line;
+}
+
+// The leaderboard's image error: the mean share of differing object pixels, where a precision
+// scene counts only what differs beyond the float solution's own share (the solution scores 0).
+double imageError(const GradeResult& r)
+{
+    if (r.scenes.empty()) return 0;
+    double sum = 0;
+    for (const SceneEntry& s : r.scenes)
+        sum += !s.rendered ? 1.0 : s.floatVsDouble >= 0 ? std::max(0.0, s.fraction - s.floatVsDouble) : s.fraction;
+    return sum / double(r.scenes.size());
+}
+
+std::string speedLine(const GradeResult& r)
+{
+    if (!(r.speedRatio > 0)) return "not timed";
+    return "your render call takes " + fmt("%.2f", r.speedRatio) +
+           " times the solution's CPU time on the speed scene (timed inside the process, the fastest of several runs)";
 }
 
 std::string html(const std::string& text)
@@ -143,8 +167,8 @@ std::string summaryText(const GradeResult& r)
     for (const DiagnosisEntry& d : r.diagnosis) out << "diagnosis: " << diagnosisLine(d) << "\n";
     for (const Event& e : r.events)
         if (e.kind != "note" && e.kind != "output") out << "note: " << e.where << ": " << clean(e.detail, 300) << "\n";
-    out << "total: " << points(r.score, r.maxScore) << fmt("  (graded in %.1f s", r.seconds)
-        << fmt("; speed x%.2f of the solution)", r.speedRatio) << "\n";
+    out << "speed: " << speedLine(r) << "\n";
+    out << "total: " << points(r.score, r.maxScore) << fmt("  (graded in %.1f s)", r.seconds) << "\n";
     out << "report: " << r.outDir << "/report.html\n";
     return out.str();
 }
@@ -180,7 +204,9 @@ std::string resultsJson(const GradeResult& r)
         json extra;
         add(sceneLabel(s), s.group, s.score, s.maxScore, s.score >= s.maxScore - 1e-9, output, s.kind == "hidden scene");
         tests.back()["extra_data"] = {{"fraction", s.fraction}, {"seconds", s.subSeconds}, {"solution_seconds", s.solSeconds},
-                                      {"float_vs_double", s.floatVsDouble}, {"rendered", s.rendered}};
+                                      {"float_vs_double", s.floatVsDouble}, {"rendered", s.rendered}, {"bonus", s.bonus},
+                                      {"where_float_right", s.whereFloatRight},
+                                      {"right_where_float_wrong", s.rightWhereFloatWrong}};
     }
     for (const TestEntry& t : r.tests) add(t.name, t.group, t.score, t.maxScore, t.passed, t.output, t.hidden);
     j["tests"] = tests;
@@ -188,7 +214,7 @@ std::string resultsJson(const GradeResult& r)
         // Nothing rendered (no build, every render crashed): last place, not first, on an ascending board.
         {{"name", "Speed (your time / solution's)"}, {"value", r.speedRatio > 0 ? std::round(r.speedRatio * 1000) / 1000 : 99.0},
          {"order", "asc"}},
-        {{"name", "Image error (%)"}, {"value", std::round(r.meanImageError * 1e5) / 1e3}, {"order", "asc"}},
+        {{"name", "Image error (%)"}, {"value", std::round(imageError(r) * 1e5) / 1e3}, {"order", "asc"}},
         {{"name", "Score"}, {"value", std::round(r.score * 1000) / 1000}, {"order", "desc"}},
     });
     json diagnosis = json::array();
@@ -207,6 +233,7 @@ std::string resultsJson(const GradeResult& r)
         {"seed", r.seed},
         {"max_score", r.maxScore},
         {"speed_ratio", r.speedRatio},
+        {"image_error", imageError(r)},
         {"timings", {{"total", r.seconds}, {"solution_build", r.solutionBuildSeconds}, {"compile", r.compileSeconds},
                      {"renders", r.renderSeconds}, {"tests", r.testSeconds}, {"diagnosis", r.diagnosisSeconds}}},
     };
@@ -224,8 +251,10 @@ std::string reportHtml(const GradeResult& r)
          ".diag{background:#fff4d6;padding:10px;border-radius:6px}figure{display:inline-block;margin:0}figcaption{font-size:90%;color:#555}</style>\n"
       << "</head><body>\n<h1>Grade of " << html(r.treeName) << ": " << points(r.score, r.maxScore) << "</h1>\n"
       << "<p>" << html(r.treeDir) << " &middot; seed " << r.seed << " (rerun with <code>--seed " << r.seed << "</code>) &middot; graded in "
-      << fmt("%.1f", r.seconds) << " s &middot; your renders take " << fmt("%.2f", r.speedRatio) << " times the solution's time</p>\n";
+      << fmt("%.1f", r.seconds) << " s &middot; speed: " << html(speedLine(r)) << "</p>\n";
 
+    // A student's order: the score, what the lost points look like, the tests to fix (with the
+    // test cases to paste), what went wrong on the way, and only then the images.
     o << "<h2>Groups</h2><table><tr><th>group</th><th>points</th><th></th></tr>\n";
     for (const GroupTotal& g : r.groups)
         o << "<tr><td>" << html(g.name) << "</td><td class=\"" << (g.score >= g.maxScore - 1e-9 ? "full" : "lost") << "\">"
@@ -241,37 +270,58 @@ std::string reportHtml(const GradeResult& r)
         o << "<h2>Your code does not compile</h2><p>Every test and scene scores zero until it does. The compiler said:</p><pre>"
           << html(clean(r.buildLog, 20000)) << "</pre>\n";
     }
+
+    std::ostringstream failing, passing;
+    int failed = 0;
+    for (const TestEntry& t : r.tests) {
+        const bool lost = !t.passed || t.score < t.maxScore - 1e-9;
+        std::ostringstream& row = lost ? failing : passing;
+        row << "<tr><td>" << html(t.name) << (t.hidden ? " <i>(hidden)</i>" : "") << "</td><td class=\""
+            << (lost ? "lost" : "full") << "\">" << points(t.score, t.maxScore) << "</td><td>";
+        if (lost) row << "<pre>" << html(clean(t.output)) << "</pre>";
+        else row << "passed";
+        row << "</td></tr>\n";
+        failed += lost ? 1 : 0;
+    }
+    if (failed > 0) {
+        o << "<h2>Failing tests</h2><p>Each with what was expected; a differential test ends with a test case to paste "
+             "into a test file of your own (see docs/student-guide.md).</p>"
+             "<table><tr><th>test</th><th>points</th><th>result</th></tr>\n"
+          << failing.str() << "</table>\n";
+    }
+    if (!r.regressionTests.empty()) {
+        o << "<h2>Test cases to paste</h2>\n";
+        for (const std::string& t : r.regressionTests) o << "<pre>" << html(t) << "</pre>\n";
+    }
     std::string happened;
     for (const Event& e : r.events)
         if (e.kind != "note" || e.where.rfind("reference", 0) == 0)
             happened += "<li><b>" + html(e.where) + "</b>: " + html(clean(e.detail, 1500)) + "</li>\n";
     if (!happened.empty()) o << "<h2>What happened</h2><ul>" << happened << "</ul>\n";
 
+    // The scenes that lost points first.
+    std::vector<const SceneEntry*> scenes;
+    for (const SceneEntry& s : r.scenes)
+        if (s.score < s.maxScore - 1e-9) scenes.push_back(&s);
+    for (const SceneEntry& s : r.scenes)
+        if (!(s.score < s.maxScore - 1e-9)) scenes.push_back(&s);
     o << "<h2>Scenes</h2>\n<p>Left: yours; middle: the truth; right: the difference (grey: same; blue: off by a "
-         "pixel's shift, forgiven; red to yellow: differs, by how much).</p>\n";
-    for (const SceneEntry& s : r.scenes) {
+         "pixel's shift, forgiven; red to yellow: differs, by how much). The scenes that lost points come first.</p>\n";
+    for (const SceneEntry* sp : scenes) {
+        const SceneEntry& s = *sp;
         o << "<div class=\"scene\"><h3>" << html(sceneLabel(s)) << " <span class=\""
           << (s.score >= s.maxScore - 1e-9 ? "full" : "lost") << "\">" << points(s.score, s.maxScore) << "</span></h3>\n"
           << "<p>" << html(s.description) << "</p><p>" << html(sceneLine(s)) << "</p>\n";
         if (!s.referenceNote.empty()) o << "<p><i>" << html(s.referenceNote) << "</i></p>\n";
-        if (!s.imageSub.empty()) o << "<figure><img src=\"" << html(s.imageSub) << "\" alt=\"yours\"><figcaption>yours"
-                                   << fmt(" (%.3f s)", s.subSeconds) << "</figcaption></figure>";
+        if (!s.imageSub.empty()) o << "<figure><img src=\"" << html(s.imageSub) << "\" alt=\"yours\"><figcaption>yours</figcaption></figure>";
         else o << "<figure><div style=\"width:300px;height:300px;background:#eee;display:inline-block\"></div><figcaption>no image</figcaption></figure>";
         o << "<figure><img src=\"" << html(s.imageSol) << "\" alt=\"truth\"><figcaption>" << html(s.truthName)
-          << fmt(" (%.3f s)", s.solSeconds) << "</figcaption></figure>";
+          << "</figcaption></figure>";
         if (!s.imageDiff.empty()) o << "<figure><img src=\"" << html(s.imageDiff) << "\" alt=\"difference\"><figcaption>difference"
                                     << fmt(", largest %.3f", s.maxDifference) << "</figcaption></figure>";
         o << "</div>\n";
     }
-    o << "<h2>Tests</h2><table><tr><th>test</th><th>points</th><th>result</th></tr>\n";
-    for (const TestEntry& t : r.tests) {
-        o << "<tr><td>" << html(t.name) << (t.hidden ? " <i>(hidden)</i>" : "") << "</td><td class=\""
-          << (t.score >= t.maxScore - 1e-9 ? "full" : "lost") << "\">" << points(t.score, t.maxScore) << "</td><td>";
-        if (!t.passed || t.score < t.maxScore - 1e-9) o << "<pre>" << html(clean(t.output)) << "</pre>";
-        else o << "passed";
-        o << "</td></tr>\n";
-    }
-    o << "</table>\n";
+    o << "<h2>Passing tests</h2><table><tr><th>test</th><th>points</th><th>result</th></tr>\n" << passing.str() << "</table>\n";
     o << "</body></html>\n";
     return o.str();
 }

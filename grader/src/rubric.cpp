@@ -170,7 +170,6 @@ Rubric loadRubric(const std::string& path)
     rubric.pixelThreshold = float(cmp.number("pixel_threshold", 0, 1));
     rubric.image = band(cmp, "the share of an image's differing pixels");
     rubric.referenceThreshold = float(cmp.number("reference_threshold", 0, 1));
-    rubric.stabilityAllowance = cmp.number("stability_allowance", 1, 100);
     cmp.finish();
 
     Object groups = top.object("groups");
@@ -182,6 +181,7 @@ Rubric loadRubric(const std::string& path)
         if (name == "sphere" || name == "triangle") rubric.differentialPoints[name] = g.number("differential", 0, 1000);
         if (name == "stability") {
             rubric.stabilityScenePoints = g.number("scene", 0, 1000);
+            rubric.stabilityBonus = g.number("bonus", 0, 1000);
             rubric.stabilityScenes = g.texts("scenes");
         }
         g.finish();

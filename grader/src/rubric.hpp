@@ -22,13 +22,13 @@ struct Rubric {
     float pixelThreshold = 0;
     Band image;                      // by the share of an image's object pixels that differ
     float referenceThreshold = 0;
-    double stabilityAllowance = 0;   // a precision scene may differ this many times the float solution's share
 
     // Per group ("sphere", "triangle", "robustness", "stability"): points of a public and of a
     // hidden test case, and of the differential test (sphere and triangle).
     std::map<std::string, std::string> groupTitles;  // every group, "scenes" and "speed" included
     std::map<std::string, double> testPoints, hiddenTestPoints, differentialPoints;
     double scenePoints = 0, hiddenScenePoints = 0, variationPoints = 0, stabilityScenePoints = 0;
+    double stabilityBonus = 0;  // extra points per precision scene, by the share of float's wrong pixels made right
     std::vector<std::string> stabilityScenes;
     std::map<std::string, double> testOverrides, sceneOverrides;
 

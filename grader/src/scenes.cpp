@@ -162,6 +162,59 @@ std::vector<SceneJob> prepareScenes(const std::string& repoRoot, const std::stri
     return jobs;
 }
 
+namespace {
+
+bool offBackground(Color c, Color background, float threshold)
+{
+    return !(std::fabs(c.r - background.r) <= threshold && std::fabs(c.g - background.g) <= threshold &&
+             std::fabs(c.b - background.b) <= threshold);
+}
+
+}  // namespace
+
+double objectFraction(const Comparison& c, const Image& image, const Image& truth, Color background, float threshold)
+{
+    if (!c.sizesMatch) return 1;
+    long fg = 0;
+    for (std::size_t i = 0; i < image.pixels().size() && i < truth.pixels().size(); ++i)
+        if (offBackground(image.pixels()[i], background, threshold) || offBackground(truth.pixels()[i], background, threshold))
+            ++fg;
+    const double denominator = std::max(double(fg), 0.01 * double(c.total));
+    return std::min(1.0, double(c.differing) / denominator);
+}
+
+PrecisionScore precisionScore(const Comparison& imageVsTruth, const Comparison& floatVsTruth, const Image& image,
+                              const Image& floatSolution, const Image& truth, Color background, const Rubric& rubric,
+                              double points)
+{
+    PrecisionScore p;
+    if (!imageVsTruth.sizesMatch || !floatVsTruth.sizesMatch) return p;
+    long right = 0, differ = 0, wrong = 0, mended = 0;
+    for (std::size_t i = 0; i < truth.pixels().size(); ++i) {
+        const float t = rubric.pixelThreshold;
+        if (!offBackground(image.pixels()[i], background, t) && !offBackground(floatSolution.pixels()[i], background, t) &&
+            !offBackground(truth.pixels()[i], background, t))
+            continue;
+        if (floatVsTruth.mask[i] == 2) {
+            ++wrong;
+            if (imageVsTruth.mask[i] != 2) ++mended;
+        } else {
+            ++right;
+            if (imageVsTruth.mask[i] == 2) ++differ;
+        }
+    }
+    const double denominator = std::max(double(right), 0.01 * double(imageVsTruth.total));
+    p.fractionWhereFloatRight = std::min(1.0, double(differ) / denominator);
+    p.score = rubric.imageScore(p.fractionWhereFloatRight, points);
+    p.floatWrong = wrong;
+    // Fewer than a thousandth of the pixels wrong in float: nothing to mend, no bonus to earn.
+    if (double(wrong) >= 0.001 * double(imageVsTruth.total)) {
+        p.rightWhereFloatWrong = double(mended) / double(wrong);
+        p.bonus = rubric.stabilityBonus * p.rightWhereFloatWrong;
+    }
+    return p;
+}
+
 SceneJob prepareSpeedScene(const std::string& repoRoot, const std::string& dir, const std::string& name)
 {
     const fs::path file = fs::path(repoRoot) / "grader" / "speed" / (name + ".json");

@@ -6,6 +6,10 @@
 #include <string>
 #include <vector>
 
+#include "compare.hpp"
+#include "rt/image.hpp"
+#include "rubric.hpp"
+
 namespace rt::grading {
 
 struct SceneJob {
@@ -25,6 +29,25 @@ struct SceneJob {
 // naming the scene file when one cannot be used.
 std::vector<SceneJob> prepareScenes(const std::string& repoRoot, const std::string& dir, std::uint64_t seed,
                                     int variationSize, const std::vector<std::string>& stabilityScenes);
+
+// The share of the scene's object pixels (where either image shows something other than the
+// background) that differ: a small object missing costs as much as a large one (a floor of 1% of
+// the image keeps a few stray pixels from counting for everything).
+double objectFraction(const Comparison& c, const Image& image, const Image& truth, Color background, float threshold);
+
+// A precision scene (small_sphere_far_away, far_from_origin), against the solution in double.
+// The points: only where the float solution is right (there the slides' formula in float is
+// exact enough, and a mistake is a mistake); the bonus: the share of the pixels where the float
+// solution is wrong that this image gets right (a numerically stable routine earns it).
+struct PrecisionScore {
+    double score = 0, bonus = 0;
+    double fractionWhereFloatRight = 0;  // of those object pixels, the share that differ
+    double rightWhereFloatWrong = 0;     // of the object pixels float gets wrong, the share this gets right
+    long floatWrong = 0;                 // how many pixels that is
+};
+PrecisionScore precisionScore(const Comparison& imageVsTruth, const Comparison& floatVsTruth, const Image& image,
+                              const Image& floatSolution, const Image& truth, Color background, const Rubric& rubric,
+                              double points);
 
 // The speed scene grader/speed/<name>.json, written into dir as speed_<name>.json (kind "speed").
 SceneJob prepareSpeedScene(const std::string& repoRoot, const std::string& dir, const std::string& name);

@@ -25,9 +25,9 @@ endif()
 # of each set, for a quicker loop while working on the grader.
 option(RT_GRADER_FULL_TESTS "Grade every fixture, mistake and calibration tree in the test suite" ON)
 if(EXISTS ${CMAKE_SOURCE_DIR}/grader/CMakeLists.txt AND RT_HAVE_SOLUTION)
-  set(quick_fixtures crash_in_triangle does_not_compile fake_output writes_outside)
+  set(quick_fixtures crash_in_triangle does_not_compile fake_output writes_outside two_bugs does_nothing)
   set(quick_mistakes farther_root d_wrong_sign)
-  set(quick_calibration stable_moller_trumbore)
+  set(quick_calibration stable_moller_trumbore slides_literal)
   foreach(set fixtures mistakes calibration)
     set(only)
     set(what "a few trees")
@@ -45,6 +45,14 @@ if(EXISTS ${CMAKE_SOURCE_DIR}/grader/CMakeLists.txt AND RT_HAVE_SOLUTION)
                      --mistakes-bin $<TARGET_FILE:rt-mistakes> --work ${CMAKE_CURRENT_BINARY_DIR}/graded/${set} --jobs 2)
     # Each grades its trees two at a time: it takes both cores of a ctest -j2.
     set_tests_properties("${name}" PROPERTIES LABELS grader TIMEOUT 1200 PROCESSORS 2)
+    # The same trees, each graded for ten seeds on what a seed changes alone (variations and
+    # random rays): their points may spread by half a point at most.
+    set(name "grader.seeds: ${what} of the ${set} score within 0.5 point over 10 seeds")
+    add_test(NAME "${name}"
+             COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/grade_trees.py ${set} ${only} --seeds 10
+                     --root ${CMAKE_SOURCE_DIR} --rt-grade ${CMAKE_BINARY_DIR}/rt-grade
+                     --mistakes-bin $<TARGET_FILE:rt-mistakes> --work ${CMAKE_CURRENT_BINARY_DIR}/seeds/${set} --jobs 2)
+    set_tests_properties("${name}" PROPERTIES LABELS grader TIMEOUT 1800 PROCESSORS 2)
   endforeach()
 endif()
 

@@ -14,6 +14,10 @@ deserves. Three sets:
                lists under "less" (slides_literal: robustness, which the slides do not teach),
                which must lose points.
 
+With --seeds N, each tree of the set is graded instead by `rt-grade seeds TREE --seeds N`: only
+what a run's seed changes (the variations and the differential tests' random rays), for N seeds,
+and the points must not spread by more than --max-spread (0.5) between them.
+
 Exit status 0 when every verdict is right; the failures are listed otherwise.
 """
 import argparse
@@ -281,6 +285,29 @@ def check_calibration(args, kinds, src, precision="float"):
     return c, seconds, groups
 
 
+def check_seeds(args, name, tree_of, precision="float"):
+    c = Checker(f"seeds {name}")
+    tree = tree_of()
+    start = time.monotonic()
+    try:
+        r = subprocess.run([args.rt_grade, "seeds", str(tree), "--seeds", str(args.seeds), "--seed", "1",
+                            "--jobs", "1", "--precision", precision], capture_output=True, text=True, timeout=1200)
+        rc, out, err = r.returncode, r.stdout, r.stderr
+    except subprocess.TimeoutExpired:
+        rc, out, err = None, "", "rt-grade seeds did not finish within 1200 s"
+    seconds = time.monotonic() - start
+    c.check(rc == 0, f"rt-grade seeds exited {rc}: {err.strip()[-500:]}")
+    points = [float(line.split(": ")[1].split()[0]) for line in out.splitlines() if line.startswith("seed ")]
+    spread = max(points) - min(points) if points else float("nan")
+    if c.check(len(points) == args.seeds, f"{len(points)} seeds graded, expected {args.seeds}: {out[-300:]}"):
+        c.check(spread <= args.max_spread,
+                f"the points spread by {spread:.2f} over {args.seeds} seeds (at most {args.max_spread}): {points}")
+    summary = {"seeded": (min(points) if points else 0, max(points) if points else 0)}
+    print(f"     {name:26s} spread {spread:.2f} over {len(points)} seeds ({' '.join(f'{x:.2f}' for x in points)})",
+          flush=True)
+    return c, seconds, summary
+
+
 def materialise(args, *command):
     r = subprocess.run([args.mistakes_bin, "--mistakes", str(args.root / "grader/mistakes"),
                         "--solution", str(args.root / "solution"), *command], capture_output=True, text=True)
@@ -297,6 +324,8 @@ def main():
     ap.add_argument("--work", required=True, type=pathlib.Path)
     ap.add_argument("--jobs", type=int, default=2, help="trees graded at once")
     ap.add_argument("--only", action="append", help="grade only these names")
+    ap.add_argument("--seeds", type=int, default=0, help="grade only what the seed changes, for this many seeds")
+    ap.add_argument("--max-spread", type=float, default=0.5, help="points the seeds may spread by (with --seeds)")
     args = ap.parse_args()
     args.root = args.root.resolve()
     args.work = args.work.resolve()
@@ -305,7 +334,29 @@ def main():
     kinds = scene_kinds(args.root)
 
     jobs = []
-    if args.set == "fixtures":
+    if args.seeds:
+        def tree(kind, source):
+            def make():
+                if kind == "write":
+                    materialise(args, "write", source, str(args.work / "trees"))
+                    return args.work / "trees" / source
+                out = args.work / "trees" / pathlib.Path(source).name
+                materialise(args, "tree", source, str(out))
+                return out
+            return make
+        if args.set == "fixtures":
+            for src in sorted(p for p in (args.root / "tests/fixtures").iterdir() if (p / "expect.json").is_file()):
+                jobs.append((src.name, lambda src=src: check_seeds(args, src.name, tree("tree", str(src)))))
+        elif args.set == "mistakes":
+            for f in sorted((args.root / "grader/mistakes").glob("*.json")):
+                jobs.append((f.stem, lambda f=f: check_seeds(args, f.stem, tree("write", f.stem))))
+        else:
+            for src in sorted(p for p in (args.root / "grader/calibration").iterdir() if p.is_dir()):
+                jobs.append((src.name, lambda src=src: check_seeds(args, src.name, tree("tree", str(src)))))
+            jobs.append(("solution", lambda: check_seeds(args, "solution", lambda: args.root / "solution")))
+            jobs.append(("solution_double",
+                         lambda: check_seeds(args, "solution_double", lambda: args.root / "solution", "double")))
+    elif args.set == "fixtures":
         for src in sorted(p for p in (args.root / "tests/fixtures").iterdir() if (p / "expect.json").is_file()):
             jobs.append((src.name, lambda src=src: check_fixture(args, kinds, src)))
     elif args.set == "mistakes":
