@@ -37,12 +37,22 @@ target_link_libraries(rt_imageio PUBLIC glm::glm PRIVATE PkgConfig::OpenImageIO)
 rt_warnings(rt_imageio)
 set_property(GLOBAL APPEND PROPERTY RT_EXPORTED_TARGETS rt_imageio)
 
+# A student's handout (no solution/) builds only what a student uses: the float framework (double
+# with RT_DOUBLE), no starter generator.
+set(RT_INSTRUCTOR_KIT OFF)
+if(EXISTS ${CMAKE_SOURCE_DIR}/solution/intersect.cpp)
+  set(RT_INSTRUCTOR_KIT ON)
+endif()
 rt_add_framework(float)
-rt_add_framework(double)
+if(RT_INSTRUCTOR_KIT OR RT_DOUBLE)
+  rt_add_framework(double)
+endif()
 
-# Generates starter/ from solution/ (./rt starter) and checks that they agree.
-add_executable(rt-make-starter apps/make_starter.cpp)
-rt_warnings(rt-make-starter)
+if(RT_INSTRUCTOR_KIT)
+  # Generates starter/ from solution/ (./rt starter) and checks that they agree.
+  add_executable(rt-make-starter apps/make_starter.cpp)
+  rt_warnings(rt-make-starter)
+endif()
 
 if(RT_BUILD_PREVIEW AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/apps/preview/CMakeLists.txt)
   add_subdirectory(apps/preview)

@@ -27,8 +27,10 @@ HANDOUT = ["CMakeLists.txt", "README.md", "rt", "cmake/", "framework/", "starter
            "reference_images/", "grader/tests/", "docs/"]
 # Never in a handout, whatever the list above grows to hold.
 HANDOUT_NEVER = ["solution/", "grader/hidden/", "grader/mistakes/", "grader/calibration/", "grader/src/",
-                 "grader/package/", "grader/rubric.json", "grader/CMakeLists.txt", "tests/", "lab/",
-                 "docs/instructor-guide.md"]
+                 "grader/package/", "grader/rubric.json", "grader/CMakeLists.txt", "grader/speed/", "tests/", "lab/",
+                 "docs/instructor-guide.md", "docs/speed-vs-accuracy.md"]
+# The kit's README is the instructor's: the handout's README.md is written for the student.
+HANDOUT_README = HERE / "handout-README.md"
 # What the autograder needs to build rt-grade and grade: the kit less its own tests and the lab.
 GRADESCOPE = ["CMakeLists.txt", "rt", "cmake/", "framework/", "starter/", "solution/", "scenes/",
               "reference_images/", "grader/"]
@@ -96,7 +98,8 @@ def handout(root, out):
     files = selected(kit_files(root), HANDOUT, HANDOUT_NEVER)
     if "starter/intersect.cpp" not in files:
         sys.exit(f"handout: {root}/starter/intersect.cpp is not part of the kit (is starter/ committed?)")
-    entries = list(file_entries(root, files, "raytracing-kit/"))
+    entries = [e for e in file_entries(root, files, "raytracing-kit/") if e[0] != "raytracing-kit/README.md"]
+    entries.append(("raytracing-kit/README.md", HANDOUT_README.read_bytes(), False))
     # A last guard against the list above letting solution code through (e.g. a scene comment or
     # a doc that quotes it): a handout that would carry a line of a solution region is not written.
     secret = solution_lines(root) if (root / "solution").is_dir() else set()

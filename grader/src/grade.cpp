@@ -567,7 +567,8 @@ GradeResult grade(const Options& opts)
                                                             rubric, e.maxScore);
                     e.score = p.score + p.bonus;
                     e.bonus = p.bonus;
-                    e.whereFloatRight = p.fractionWhereFloatRight;
+                    e.outline = p.outline;
+                    e.floatOutline = p.floatOutline;
                     e.rightWhereFloatWrong = p.floatWrong > 0 ? p.rightWhereFloatWrong : -1;
                 } else {
                     e.score = rubric.imageScore(e.fraction, e.maxScore);

@@ -45,7 +45,7 @@ struct SceneEntry {
     double maxDifference = 0;
     double floatVsDouble = -1;  // stability: the float solution's own fraction against the double one
     double bonus = 0;           // stability: extra points (in score, not in maxScore) for pixels float gets wrong
-    double whereFloatRight = -1, rightWhereFloatWrong = -1;  // stability: precisionScore()'s shares
+    double outline = -1, floatOutline = -1, rightWhereFloatWrong = -1;  // stability: precisionScore()'s shares
     double subSeconds = 0, solSeconds = 0;
     bool rendered = false;
     std::string problem;        // why it has no image, in words

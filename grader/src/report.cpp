@@ -46,8 +46,9 @@ std::string sceneLine(const SceneEntry& s)
         line = pct(s.fraction) + " of the object pixels differ from " + s.truthName;
         if (s.floatVsDouble >= 0) {
             line += " (the float solution itself: " + pct(s.floatVsDouble) + ")";
-            if (s.whereFloatRight >= 0)
-                line += "; where the float solution is right: " + pct(s.whereFloatRight) + " differ";
+            if (s.outline >= 0)
+                line += "; outline: " + pct(s.outline) + " of the object pixels show an object in one image only (the "
+                        "float solution: " + pct(s.floatOutline) + ")";
             if (s.rightWhereFloatWrong >= 0)
                 line += "; where it is wrong you are right on " + pct(s.rightWhereFloatWrong) +
                         fmt(" (bonus %.2f)", s.bonus);
@@ -205,7 +206,7 @@ std::string resultsJson(const GradeResult& r)
         add(sceneLabel(s), s.group, s.score, s.maxScore, s.score >= s.maxScore - 1e-9, output, s.kind == "hidden scene");
         tests.back()["extra_data"] = {{"fraction", s.fraction}, {"seconds", s.subSeconds}, {"solution_seconds", s.solSeconds},
                                       {"float_vs_double", s.floatVsDouble}, {"rendered", s.rendered}, {"bonus", s.bonus},
-                                      {"where_float_right", s.whereFloatRight},
+                                      {"outline", s.outline}, {"float_outline", s.floatOutline},
                                       {"right_where_float_wrong", s.rightWhereFloatWrong}};
     }
     for (const TestEntry& t : r.tests) add(t.name, t.group, t.score, t.maxScore, t.passed, t.output, t.hidden);

@@ -170,6 +170,7 @@ Rubric loadRubric(const std::string& path)
     rubric.pixelThreshold = float(cmp.number("pixel_threshold", 0, 1));
     rubric.image = band(cmp, "the share of an image's differing pixels");
     rubric.referenceThreshold = float(cmp.number("reference_threshold", 0, 1));
+    rubric.stabilityAllowance = cmp.number("stability_allowance", 1, 100);
     cmp.finish();
 
     Object groups = top.object("groups");

@@ -22,6 +22,7 @@ struct Rubric {
     float pixelThreshold = 0;
     Band image;                      // by the share of an image's object pixels that differ
     float referenceThreshold = 0;
+    double stabilityAllowance = 0;   // a precision scene's shading may differ this many times the float solution's share
 
     // Per group ("sphere", "triangle", "robustness", "stability"): points of a public and of a
     // hidden test case, and of the differential test (sphere and triangle).

@@ -189,23 +189,30 @@ PrecisionScore precisionScore(const Comparison& imageVsTruth, const Comparison& 
 {
     PrecisionScore p;
     if (!imageVsTruth.sizesMatch || !floatVsTruth.sizesMatch) return p;
-    long right = 0, differ = 0, wrong = 0, mended = 0;
+    long objects = 0, wrong = 0, mended = 0, outline = 0, floatOutline = 0, differ = 0, floatDiffer = 0;
+    const float t = rubric.pixelThreshold;
     for (std::size_t i = 0; i < truth.pixels().size(); ++i) {
-        const float t = rubric.pixelThreshold;
-        if (!offBackground(image.pixels()[i], background, t) && !offBackground(floatSolution.pixels()[i], background, t) &&
-            !offBackground(truth.pixels()[i], background, t))
-            continue;
+        const bool mine = offBackground(image.pixels()[i], background, t);
+        const bool theirs = offBackground(floatSolution.pixels()[i], background, t);
+        const bool truths = offBackground(truth.pixels()[i], background, t);
+        if (!mine && !theirs && !truths) continue;
+        ++objects;
+        if (mine != truths) ++outline;
+        if (theirs != truths) ++floatOutline;
+        if (imageVsTruth.mask[i] == 2) ++differ;
         if (floatVsTruth.mask[i] == 2) {
+            ++floatDiffer;
             ++wrong;
             if (imageVsTruth.mask[i] != 2) ++mended;
-        } else {
-            ++right;
-            if (imageVsTruth.mask[i] == 2) ++differ;
         }
     }
-    const double denominator = std::max(double(right), 0.01 * double(imageVsTruth.total));
-    p.fractionWhereFloatRight = std::min(1.0, double(differ) / denominator);
-    p.score = rubric.imageScore(p.fractionWhereFloatRight, points);
+    const double denominator = std::max(double(objects), 0.01 * double(imageVsTruth.total));
+    p.outline = std::min(1.0, double(outline) / denominator);
+    p.floatOutline = std::min(1.0, double(floatOutline) / denominator);
+    const double shading = std::min(1.0, double(differ) / denominator);
+    const double floatShading = std::min(1.0, double(floatDiffer) / denominator);
+    p.score = std::min(rubric.imageScore(std::max(0.0, p.outline - 2 * p.floatOutline), points),
+                       rubric.imageScore(std::max(0.0, shading - rubric.stabilityAllowance * floatShading), points));
     p.floatWrong = wrong;
     // Fewer than a thousandth of the pixels wrong in float: nothing to mend, no bonus to earn.
     if (double(wrong) >= 0.001 * double(imageVsTruth.total)) {

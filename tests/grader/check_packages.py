@@ -12,6 +12,7 @@
 import argparse
 import json
 import os
+import re
 import pathlib
 import shutil
 import subprocess
@@ -90,6 +91,28 @@ def check_handout(args):
                 fail(f"{p.relative_to(kit)} holds solution code: {s!r}")
     if not os.access(kit / "rt", os.X_OK):
         fail("rt is not executable in the handout")
+    # The README is the student's (the kit's own is the instructor's), and every link in it resolves.
+    readme = (kit / "README.md").read_text()
+    if readme == (args.root / "README.md").read_text():
+        fail("the handout's README.md is the instructor's README")
+    for needed in ("./rt test", "./rt render", "./rt preview", "docs/student-guide.md", "Gradescope"):
+        if needed not in readme:
+            fail(f"the handout's README never mentions {needed}")
+    for link in re.findall(r"\]\(([^)#]+)\)", readme):
+        if not link.startswith("http") and not (kit / link).exists():
+            fail(f"the handout's README links to {link}, which the handout does not hold")
+    # ./rt help lists only what works here, and the instructor's commands refuse at once, by name.
+    shown = subprocess.run([str(kit / "rt"), "help"], capture_output=True, text=True).stdout
+    listed = {line.split()[0] for line in shown.splitlines() if line.startswith("  ") and line.split()}
+    for command in ("gradescope", "handout", "bench", "speed", "references", "starter"):
+        if command in listed:
+            fail(f"./rt help in the handout lists '{command}', which cannot work there")
+        r = subprocess.run([str(kit / "rt"), command], capture_output=True, text=True, timeout=30)
+        if r.returncode == 0 or "handout" not in r.stderr:
+            fail(f"./rt {command} in the handout does not refuse in words ({r.returncode}: {r.stderr.strip()[:200]})")
+    for command in ("setup", "test", "render", "preview", "grade"):
+        if command not in listed:
+            fail(f"./rt help in the handout does not list '{command}'")
     print(f"handout: {len(files)} files, none with any of {len(secret)} solution lines")
 
     start = time.monotonic()
@@ -99,6 +122,11 @@ def check_handout(args):
     # The starter's renderer and the public tests: what a student builds first. --all builds
     # everything (the framework in both precisions, the preview), about three times as long.
     targets = [] if args.all else ["--target", "rt-render-starter", "rt-intersection-tests"]
+    # Nothing a student does not use: no starter generator, no double framework, no grader.
+    ninja = (build / "build.ninja").read_text()
+    for target in ("rt-make-starter", "rt_framework_double", "rt-grade"):
+        if f"\nbuild {target}: phony" in ninja:
+            fail(f"the handout's build has a target {target}, which a student never uses")
     run(["cmake", "--build", str(build), "-j", str(args.jobs), *targets])
     print(f"handout: configured and built in {time.monotonic() - start:.0f} s")
     image = work / "one_sphere.png"

@@ -268,7 +268,8 @@ def check_mistake(args, kinds, mistake_id, mistake):
 def check_calibration(args, kinds, src, precision="float"):
     name = src.name if precision == "float" else f"{src.name}_{precision}"
     expect_file = src / "expect.json"
-    less = set(json.loads(expect_file.read_text()).get("less", [])) if expect_file.is_file() else set()
+    expect = json.loads(expect_file.read_text()) if expect_file.is_file() else {}
+    less = set(expect.get("less", []))
     c = Checker(f"calibration {name}")
     tree = args.work / "trees" / name
     out = args.work / "out" / name
@@ -282,6 +283,10 @@ def check_calibration(args, kinds, src, precision="float"):
     for g in less:
         score, max_score = groups.get(g, (0, 0))
         c.check(score < max_score - FULL_TOLERANCE, f"keeps full marks in the group {g} ({score:g}/{max_score:g})")
+    by_name = {t["name"]: t for t in results.get("tests", [])}
+    for scene, least in expect.get("bonus_at_least", {}).items():
+        bonus = by_name.get(f"stability: {scene}", {}).get("extra_data", {}).get("bonus", 0)
+        c.check(bonus >= least, f"earns a bonus of {bonus:.2f} on {scene}, expected at least {least}")
     return c, seconds, groups
 
 
