@@ -1,10 +1,10 @@
-# The grader (issue 3): rt-grade builds a submission against the prebuilt framework, renders and
+# The grader: rt-grade builds a submission against the framework SDK (BUILD/sdk), renders and
 # queries it in sandboxed children, compares with the solution rendered in the same run, scores
 # by grader/rubric.json and writes the reports. See docs/grading.md.
 find_package(Catch2 2 CONFIG REQUIRED)
 
-# The worker's code, in both precisions, exported with the framework so that a tree's build
-# (cmake/tree + src/tree_hook.cmake) compiles only the tree and a one-line entry.
+# The worker's code, in both precisions, exported in the framework SDK so that a tree's build
+# (grader/sdk/CMakeLists.txt) compiles only the tree and a one-line entry.
 foreach(precision float double)
   add_library(rt_grade_worker_${precision} STATIC src/worker.cpp)
   target_link_libraries(rt_grade_worker_${precision} PUBLIC rt::framework_${precision})
@@ -30,8 +30,10 @@ if(EXISTS ${CMAKE_SOURCE_DIR}/grader/mistakes/mistakes.cpp)
 endif()
 
 add_executable(rt-grade
-  src/main.cpp src/sandbox.cpp src/build.cpp src/compare.cpp src/remote.cpp src/unit_tests.cpp
-  src/differential.cpp src/scenes.cpp src/grade.cpp src/report.cpp src/rubric.cpp src/diagnosis.cpp
+  src/main.cpp src/sandbox.cpp src/text.cpp src/build.cpp src/run.cpp src/compare.cpp src/remote.cpp
+  src/unit_tests.cpp src/differential.cpp src/scenes.cpp src/rubric.cpp src/diagnosis.cpp src/report.cpp
+  src/grade.cpp src/stage_prepare.cpp src/stage_build.cpp src/stage_scenes.cpp src/stage_tests.cpp
+  src/stage_speed.cpp src/stage_totals.cpp src/stage_diagnosis.cpp
   ${RT_GRADE_MISTAKES_SOURCES} ${RT_GRADE_PUBLIC_TESTS} ${RT_GRADE_HIDDEN_TESTS})
 target_include_directories(rt-grade PRIVATE src ${CMAKE_SOURCE_DIR}/grader/tests ${CMAKE_SOURCE_DIR}/grader/mistakes)
 target_link_libraries(rt-grade PRIVATE rt::framework_float rt::imageio rt::render_app_float rt_grade_catch nlohmann_json::nlohmann_json)

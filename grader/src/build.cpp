@@ -6,6 +6,8 @@
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
+#include <cerrno>
+#include <cstring>
 #include <fcntl.h>
 #include <sys/file.h>
 #include <sys/stat.h>
@@ -48,41 +50,91 @@ std::string hashText(const std::string& text)
     return buf;
 }
 
+void writeNewFile(const std::string& path, const std::string& text, unsigned mode)
+{
+    const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, mode_t(mode));
+    if (fd < 0) throw std::runtime_error("cannot create " + path + ": " + std::strerror(errno));
+    std::size_t done = 0;
+    while (done < text.size()) {
+        const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
+        if (n <= 0) {
+            ::close(fd);
+            throw std::runtime_error("cannot write " + path + ": " + std::strerror(errno));
+        }
+        done += std::size_t(n);
+    }
+    ::fchmod(fd, mode_t(mode));
+    ::close(fd);
+}
+
+std::string readChildFile(const std::string& path, std::size_t maxBytes)
+{
+    const int fd = ::open(path.c_str(), O_RDONLY | O_NOFOLLOW | O_NONBLOCK | O_CLOEXEC);
+    if (fd < 0) throw std::runtime_error("no file was written");
+    struct stat st {};
+    if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+        ::close(fd);
+        throw std::runtime_error("what was written is not a plain file");
+    }
+    if (std::size_t(st.st_size) > maxBytes) {
+        ::close(fd);
+        throw std::runtime_error("the file written is larger than " + std::to_string(maxBytes >> 20) + " MiB");
+    }
+    std::string text(std::size_t(st.st_size), '\0');
+    const ssize_t n = ::pread(fd, text.data(), text.size(), 0);
+    ::close(fd);
+    if (n != ssize_t(text.size())) throw std::runtime_error("the file written cannot be read");
+    return text;
+}
+
 std::string copyTreeSources(const std::string& treeDir, const std::string& dir)
 {
     fs::create_directories(dir);
     for (const char* file : {"intersect.cpp", "trace.cpp"}) {
-        const fs::path from = fs::path(treeDir) / file;
-        std::error_code ec;
-        const auto status = fs::symlink_status(from, ec);
-        if (ec || !fs::exists(status)) return std::string(file) + " is missing (a submission holds intersect.cpp and trace.cpp)";
-        if (!fs::is_regular_file(status)) return std::string(file) + " is not a plain file (a link or a folder)";
-        if (fs::file_size(from) > (std::size_t(1) << 20)) return std::string(file) + " is over 1 MiB";
-        writeFile((fs::path(dir) / file).string(), readFile(from.string()));
+        const std::string from = (fs::path(treeDir) / file).string();
+        // Opened without following a link: a submission is its two plain files.
+        const int fd = ::open(from.c_str(), O_RDONLY | O_NOFOLLOW | O_NONBLOCK | O_CLOEXEC);
+        if (fd < 0) {
+            if (errno == ELOOP) return std::string(file) + " is a link: a submission holds two plain files, intersect.cpp and trace.cpp";
+            return std::string(file) + " is missing (a submission holds intersect.cpp and trace.cpp)";
+        }
+        struct stat st {};
+        const bool regular = ::fstat(fd, &st) == 0 && S_ISREG(st.st_mode);
+        ::close(fd);
+        if (!regular) return std::string(file) + " is not a plain file (a folder, a device or a pipe)";
+        if (std::size_t(st.st_size) > (std::size_t(1) << 20)) return std::string(file) + " is over 1 MiB";
+        std::string text;
+        try {
+            text = readChildFile(from, std::size_t(1) << 20);
+        } catch (const std::exception& e) {
+            return std::string(file) + ": " + e.what();
+        }
+        writeNewFile((fs::path(dir) / file).string(), text, 0644);
     }
     return {};
 }
 
-TreeBuild buildTree(const BuildRequest& request)
+namespace {
+
+std::string joined(const std::vector<std::string>& items, const char* separator)
+{
+    std::string out;
+    for (const std::string& item : items) out += (out.empty() ? "" : separator) + item;
+    return out;
+}
+
+// A trusted tree: configure and build in buildDir, as the grader.
+TreeBuild buildTrusted(const BuildRequest& request)
 {
     TreeBuild build;
     const auto start = std::chrono::steady_clock::now();
     fs::create_directories(request.buildDir);
-    if (request.identity.uid >= 0) {
-        ::chown(request.buildDir.c_str(), uid_t(request.identity.uid), gid_t(request.identity.gid));
-        ::chmod(request.buildDir.c_str(), 0700);
-    }
-
     ChildSpec configure;
-    configure.argv = {"/usr/bin/cmake", "-S", request.repoRoot + "/cmake/tree", "-B", request.buildDir, "-G", "Ninja",
-                      "-DCMAKE_BUILD_TYPE=Release", "-DRT_FRAMEWORK_BUILD=" + request.frameworkBuild,
-                      "-DRT_TREE_DIR=" + request.sourceDir, "-DRT_TREE_NAME=tree",
-                      "-DRT_TREE_HOOKS=" + request.supportDir + "/tree_hook.cmake"};
-    if (request.withDouble) configure.argv.push_back("-DRT_TREE_DOUBLE=ON");
+    configure.argv = {"/usr/bin/cmake", "-S", request.sdkDir + "/tree", "-B", request.buildDir, "-G", "Ninja",
+                      "-DCMAKE_BUILD_TYPE=Release", "-DRT_TREE_DIR=" + request.sourceDir,
+                      "-DRT_TREE_PRECISIONS=" + joined(request.precisions, ";")};
     configure.workDir = request.buildDir;
     configure.logPath = request.buildDir + ".configure.log";
-    configure.identity = request.identity;
-    configure.env = {"TMPDIR=" + request.buildDir};
     configure.limits.wallSeconds = request.seconds;
     configure.limits.cpuSeconds = request.seconds;
     configure.limits.addressSpace = std::size_t(4) << 30;
@@ -93,15 +145,10 @@ TreeBuild buildTree(const BuildRequest& request)
         build.log = "configuring the build failed: " + configured.describe() + "\n" + configured.output;
         return build;
     }
-
     ChildSpec compile = configure;
-    compile.argv = {"/usr/bin/cmake", "--build", request.buildDir, "--target", "rt-grade-worker-tree"};
-    if (request.withDouble) compile.argv.push_back("rt-grade-worker-tree_double");
-    compile.argv.push_back("--");
-    compile.argv.push_back("-j2");
+    compile.argv = {"/usr/bin/cmake", "--build", request.buildDir, "--", "-j2"};
     compile.logPath = request.buildDir + ".build.log";
-    compile.limits.wallSeconds = compile.limits.cpuSeconds =
-        std::max(10.0, request.seconds - configured.wallSeconds);
+    compile.limits.wallSeconds = compile.limits.cpuSeconds = std::max(10.0, request.seconds - configured.wallSeconds);
     const ChildResult compiled = runChild(compile);
     build.log = compiled.output;
     build.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -109,24 +156,81 @@ TreeBuild buildTree(const BuildRequest& request)
         if (compiled.timedOut) build.log = "the compiler ran past its time limit\n" + build.log;
         return build;
     }
-    build.worker = request.buildDir + "/rt-grade-worker-tree";
-    if (request.withDouble) build.workerDouble = request.buildDir + "/rt-grade-worker-tree_double";
-    build.ok = fs::exists(build.worker) && (!request.withDouble || fs::exists(build.workerDouble));
+    build.worker = request.buildDir + "/rt-grade-worker-" + request.precisions.front();
+    for (const std::string& p : request.precisions)
+        if (p == "double") build.workerDouble = request.buildDir + "/rt-grade-worker-double";
+    build.ok = fs::exists(build.worker) && (build.workerDouble.empty() || fs::exists(build.workerDouble));
     if (!build.ok) build.log += "\nthe build finished without making the worker";
     return build;
+}
+
+// A submission: one sandboxed child configures and builds in its own /tmp and copies the worker
+// out into the one file it may write. It sees the SDK, its own two files and the system.
+TreeBuild buildSandboxed(const BuildRequest& request)
+{
+    TreeBuild build;
+    const auto start = std::chrono::steady_clock::now();
+    const Sandbox& box = *request.sandbox;
+    const std::string& job = request.jobDir;
+    const std::string out = job + "/worker";
+    writeNewFile(out, "", 0600);
+    const int jobFd = ::open(job.c_str(), O_PATH | O_DIRECTORY | O_NOFOLLOW | O_CLOEXEC);
+    if (jobFd < 0) throw std::runtime_error("cannot open " + job);
+    box.giveTo(jobFd, "worker");
+    ::close(jobFd);
+    const std::string script =
+        "set -e\n"
+        "cmake -S \"$RT_SDK/tree\" -B \"$TMPDIR/build\" -G Ninja -DCMAKE_BUILD_TYPE=Release -DRT_TREE_DIR=\"$RT_SRC\" "
+        "-DRT_TREE_PRECISIONS=\"$RT_PRECISIONS\" >\"$TMPDIR/configure.log\" 2>&1 || "
+        "{ echo 'configuring the build failed:'; cat \"$TMPDIR/configure.log\"; exit 1; }\n"
+        "cmake --build \"$TMPDIR/build\" -- -j2\n"
+        "cat \"$TMPDIR/build/rt-grade-worker-$RT_PRECISIONS\" >\"$RT_OUT\"\n";
+    ChildSpec compile;
+    compile.argv = {"/bin/sh", "-c", script};
+    compile.workDir = job;
+    compile.logPath = request.logsDir + "/compile.log";
+    compile.sandbox = &box;
+    compile.readOnly = {request.sdkDir, request.sourceDir, job};
+    compile.writable = {out};
+    compile.env = {"RT_SDK=" + request.sdkDir, "RT_SRC=" + request.sourceDir, "RT_OUT=" + out,
+                   "RT_PRECISIONS=" + request.precisions.front()};
+    compile.limits.wallSeconds = request.seconds;
+    compile.limits.cpuSeconds = request.seconds * 2;
+    compile.limits.addressSpace = std::size_t(4) << 30;
+    compile.limits.fileSize = std::size_t(256) << 20;
+    compile.limits.scratchBytes = std::size_t(512) << 20;
+    compile.limits.outputKept = 64 << 10;
+    compile.limits.processes = 256;
+    const ChildResult compiled = runChild(compile);
+    build.log = compiled.output;
+    build.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (!compiled.ok()) {
+        if (compiled.timedOut) build.log = "the compiler ran past its time limit\n" + build.log;
+        else if (!compiled.started) build.log = "the compiler " + compiled.describe() + "\n" + build.log;
+        return build;
+    }
+    build.worker = out;
+    build.ok = true;
+    return build;
+}
+
+}  // namespace
+
+TreeBuild buildTree(const BuildRequest& request)
+{
+    return request.sandbox ? buildSandboxed(request) : buildTrusted(request);
 }
 
 TreeBuild buildCachedTree(const BuildRequest& request, const std::string& cacheDir, const std::string& binDir,
                           const std::string& binName)
 {
-    // The key: the tree's files, the precision, and the framework and worker libraries it links.
+    // The key: the tree's files, the precisions, and the SDK's libraries it links.
     std::string key = readFile(request.sourceDir + "/intersect.cpp") + '\0' + readFile(request.sourceDir + "/trace.cpp");
-    key += request.withDouble ? "double" : "float";
-    for (const char* lib : {"/rt-framework-targets.cmake", "/framework/librt_framework_float.a",
-                            "/framework/librt_framework_double.a", "/grader/librt_grade_worker_float.a",
-                            "/grader/librt_grade_worker_double.a"}) {
+    key += joined(request.precisions, ";");
+    for (const char* lib : {"/rt-sdk-config.cmake", "/lib/librt_framework_float.a", "/lib/librt_framework_double.a",
+                            "/lib/librt_grade_worker_float.a", "/lib/librt_grade_worker_double.a"}) {
         std::error_code ec;
-        const auto when = fs::last_write_time(request.frameworkBuild + lib, ec);
+        const auto when = fs::last_write_time(request.sdkDir + lib, ec);
         if (!ec) key += std::to_string(when.time_since_epoch().count());
     }
     const std::string dir = cacheDir + "/" + hashText(key);
@@ -140,7 +244,8 @@ TreeBuild buildCachedTree(const BuildRequest& request, const std::string& cacheD
     } unlock{lock};
     TreeBuild build;
     const std::string worker = dir + "/worker", workerDouble = dir + "/worker_double";
-    if (fs::exists(worker) && (!request.withDouble || fs::exists(workerDouble))) {
+    const bool withDouble = request.precisions.size() > 1;
+    if (fs::exists(worker) && (!withDouble || fs::exists(workerDouble))) {
         build.ok = true;
         build.cached = true;
     } else {
@@ -152,14 +257,14 @@ TreeBuild buildCachedTree(const BuildRequest& request, const std::string& cacheD
         build = buildTree(here);
         if (!build.ok) return build;
         fs::copy_file(build.worker, worker, fs::copy_options::overwrite_existing);
-        if (request.withDouble) fs::copy_file(build.workerDouble, workerDouble, fs::copy_options::overwrite_existing);
+        if (withDouble) fs::copy_file(build.workerDouble, workerDouble, fs::copy_options::overwrite_existing);
         fs::remove_all(here.buildDir, ec);
     }
     // A copy per run, in the run's own folder: the sandboxed children cannot see the cache.
     fs::create_directories(binDir);
     build.worker = binDir + "/" + binName;
     fs::copy_file(worker, build.worker, fs::copy_options::overwrite_existing);
-    if (request.withDouble) {
+    if (withDouble) {
         build.workerDouble = binDir + "/" + binName + "_double";
         fs::copy_file(workerDouble, build.workerDouble, fs::copy_options::overwrite_existing);
     }

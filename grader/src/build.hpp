@@ -1,7 +1,9 @@
 #pragma once
-// Building a tree (a submission, the solution, a mistake) against the prebuilt framework with
-// cmake/tree: only the tree's intersect.cpp and trace.cpp and the worker's one-line entry compile.
+// Building a tree (a submission, the solution, a mistake) against the framework SDK (BUILD/sdk,
+// grader/sdk/CMakeLists.txt): only the tree's intersect.cpp and trace.cpp and the worker's
+// one-line entry compile. A submission compiles in its sandbox, seeing the SDK and the system only.
 #include <string>
+#include <vector>
 
 #include "sandbox.hpp"
 
@@ -10,20 +12,20 @@ namespace rt::grading {
 struct BuildRequest {
     std::string name;          // for messages: "your submission", "the solution"
     std::string sourceDir;     // a folder holding intersect.cpp and trace.cpp (already a private copy)
-    std::string buildDir;      // made here
-    std::string supportDir;    // holds tree_hook.cmake and worker_entry.cpp
-    std::string repoRoot;      // the kit: cmake/tree lives here
-    std::string frameworkBuild;
-    bool withDouble = false;   // also the double-precision worker
-    Identity identity;         // who compiles (the submission: unprivileged)
+    std::string buildDir;      // a trusted build's folder, made here (a sandboxed one builds in its /tmp)
+    std::string sdkDir;        // the framework SDK
+    std::vector<std::string> precisions = {"float"};  // a worker per precision
+    const Sandbox* sandbox = nullptr;  // who compiles: the submission in its sandbox, trusted trees not
+    std::string jobDir;        // with a sandbox: the compile's own folder (root's, with tmp/ given to it)
+    std::string logsDir;       // with a sandbox: where its log goes
     double seconds = 120;      // for configure and build together
 };
 
 struct TreeBuild {
     bool ok = false;
     std::string log;           // the compiler's messages, for the report
-    std::string worker;        // rt-grade-worker of the tree's own precision
-    std::string workerDouble;  // with withDouble
+    std::string worker;        // the worker of the first precision asked for
+    std::string workerDouble;  // the double-precision worker, when asked for
     double seconds = 0;
     bool cached = false;
 };
@@ -41,6 +43,10 @@ std::string copyTreeSources(const std::string& treeDir, const std::string& dir);
 
 std::string readFile(const std::string& path);
 void writeFile(const std::string& path, const std::string& text);
+// Creates path (never following or replacing anything there) with text and mode.
+void writeNewFile(const std::string& path, const std::string& text, unsigned mode);
+// Reads a regular file a child wrote, never following a link, at most maxBytes.
+std::string readChildFile(const std::string& path, std::size_t maxBytes);
 std::string hashText(const std::string& text);  // a stable 16-hex-digit hash (FNV-1a, 64 bits)
 
 }  // namespace rt::grading

@@ -104,9 +104,7 @@ std::vector<DiagnosisEntry> diagnose(const DiagnosisInput& in)
         BuildRequest req;
         req.name = "the mistake " + m.id;
         req.sourceDir = treeDir;
-        req.supportDir = in.support;
-        req.repoRoot = in.root;
-        req.frameworkBuild = in.frameworkBuild;
+        req.sdkDir = in.support;
         req.seconds = 300;
         const TreeBuild build = buildCachedTree(req, in.cacheDir + "/trees", in.binDir, "mistake-" + m.id);
         if (!build.ok) continue;
@@ -115,7 +113,7 @@ std::vector<DiagnosisEntry> diagnose(const DiagnosisInput& in)
         // Images: of the pixels where the submission or the mistake is off, the share where they agree.
         long relevant = 0, agreeing = 0;
         for (const SceneJob& job : in.scenes) {
-            const std::string tag = (job.kind == "hidden scene" ? "hidden_" : "") + job.name;
+            const std::string tag = (job.kind == SceneKind::Hidden ? "hidden_" : "") + job.name;
             if (!in.subImages->count(tag) || !in.solImages->count(tag)) continue;
             Image mistake;
             if (!mistakeImage(in, build.worker, key, job, mistake)) continue;

@@ -14,7 +14,8 @@
 namespace rt::grading {
 
 struct DiagnosisInput {
-    std::string root, cacheDir, binDir, trustedDir, support, frameworkBuild, logsDir;
+    std::string root, cacheDir, binDir, trustedDir, frameworkBuild, logsDir;
+    std::string support;  // the framework SDK the mistakes build against
     float threshold = 0.02f;
     double minAgreement = 0.9, querySeconds = 2;
     int threads = 1;

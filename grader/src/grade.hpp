@@ -6,6 +6,8 @@
 #include <vector>
 
 #include "rubric.hpp"
+#include "sandbox.hpp"
+#include "scenes.hpp"
 
 namespace rt::grading {
 
@@ -17,14 +19,22 @@ struct Options {
     bool seedGiven = false;
     int jobs = 0;                   // render threads; 0: the cores
     std::string precision = "float";
-    int uid = 0;                    // batch: a uid of the submission's own
+    int uid = 0;                    // run the submission as exactly this uid (root only); 0: lease one
+    IsolationRequest isolation = IsolationRequest::Auto;
     bool quiet = false;
 };
 
+enum class EventKind { CompileError, Crash, Timeout, OutOfMemory, Exit, BadImage, NonFinite, Output, MissingFile, Sandbox, Note };
+// "compile_error", "crash", ... as results.json and the tests name them.
+std::string toString(EventKind kind);
+// What a failed child's exit says it was: a timeout, a crash, running out of memory, an exit.
+EventKind eventKindOf(const ChildResult& result);
+
 struct Event {
-    std::string kind;    // compile_error, crash, timeout, bad_image, nonfinite, output, missing_file, sandbox, note
+    EventKind kind;
     std::string where;   // "render of one_sphere", "intersectSphere: ..."
     std::string detail;  // in words a student understands
+    bool hidden = false; // about hidden material: only in what is published after the deadline
 };
 
 struct TestEntry {           // one line of results.json's tests[]
@@ -38,7 +48,10 @@ struct TestEntry {           // one line of results.json's tests[]
 };
 
 struct SceneEntry {
-    std::string name, kind, group, description;
+    std::string name;
+    SceneKind kind = SceneKind::Public;
+    std::string group, description;
+    int hiddenNumber = 0;       // hidden scenes are "hidden scene: N" in what a student sees
     double score = 0, maxScore = 0;
     double fraction = 1;        // of differing pixels against the truth
     double maxDifference = 0;
@@ -46,6 +59,7 @@ struct SceneEntry {
     double subSeconds = 0, solSeconds = 0;
     bool rendered = false;
     std::string problem;        // why it has no image, in words
+    std::string output;         // what the submission printed while rendering it, quoted
     std::string referenceNote;  // reference_images/ against the solution rendered now
     std::string imageSub, imageSol, imageDiff;  // PNGs beside report.html
     std::string truthName = "the solution";
@@ -64,6 +78,8 @@ struct GroupTotal {
 
 struct GradeResult {
     std::string treeName, treeDir, outDir;
+    std::string isolation;      // what protected the host, in words
+    Isolation isolationMode = Isolation::Fallback;
     std::uint64_t seed = 0;
     bool buildOk = false;
     std::string buildLog;
@@ -82,6 +98,10 @@ struct GradeResult {
 
 // Grades opts.tree. Throws std::runtime_error only when the grader itself cannot run.
 GradeResult grade(const Options& opts);
+
+// Fills the grader's cache with all that does not depend on a submission: the solution's builds,
+// the starter's stub outcomes, the solution's renders of the fixed scenes (rt-grade prepare).
+void prepareCache(const Options& opts);
 
 std::string repoRoot();
 std::string frameworkBuild();

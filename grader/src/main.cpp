@@ -1,12 +1,15 @@
 // rt-grade: grades a submission (a tree like starter/) against the solution; see docs/grading.md.
 //
 //   rt-grade [TREE] [--out DIR] [--seed N] [--jobs N] [--solution DIR] [--precision float|double]
+//            [--isolation auto|namespaces|fallback] [--uid N]
 //   rt-grade --batch FOLDER --out DIR [--seed N] [--jobs N]
+//   rt-grade prepare                     fill the cache with all that does not depend on a submission
 //   rt-grade gradescope [--out FILE]     rt-grade handout [--out FILE]
 //
 // Exit status: 0 when grading completed, whatever the score; 1 on a bad command line; 2 when the
 // grader itself cannot run (the reason on stderr).
 #include <algorithm>
+#include <chrono>
 #include <csignal>
 #include <cstdio>
 #include <cstring>
@@ -32,12 +35,14 @@ int usage(const std::string& problem)
 {
     if (!problem.empty()) std::cerr << "rt-grade: " << problem << "\n";
     std::cerr << "usage: rt-grade [TREE] [--out DIR] [--seed N] [--jobs N] [--solution DIR] [--precision float|double]\n"
+                 "                [--isolation auto|namespaces|fallback] [--uid N]\n"
                  "       rt-grade --batch FOLDER --out DIR [--seed N] [--jobs N]\n"
+                 "       rt-grade prepare\n"
                  "       rt-grade gradescope [--out FILE] | rt-grade handout [--out FILE]\n";
     return 1;
 }
 
-// B's packaging scripts (grader/package/): rt-grade only hands over.
+// The packaging scripts (grader/package/): rt-grade only hands over.
 int package(const std::string& what, int argc, char** argv)
 {
     const std::string dir = repoRoot() + "/grader/package/";
@@ -71,6 +76,11 @@ std::string csvField(const std::string& s)
     return out + "\"";
 }
 
+std::string isolationName(const Options& o)
+{
+    return o.isolation == IsolationRequest::Namespaces ? "namespaces" : o.isolation == IsolationRequest::Fallback ? "fallback" : "auto";
+}
+
 int batch(const std::string& folder, const std::string& out, const Options& base)
 {
     if (!fs::is_directory(folder)) {
@@ -86,19 +96,17 @@ int batch(const std::string& folder, const std::string& out, const Options& base
     const std::uint64_t seed = base.seedGiven ? base.seed : (std::uint64_t(::getpid()) << 20) ^ std::uint64_t(::time(nullptr));
     std::cerr << "rt-grade: grading " << subs.size() << " submissions, " << parallel << " at a time, seed " << seed << "\n";
     rt::Progress progress("grading", long(subs.size()), true);
-    std::vector<std::pair<pid_t, int>> running;  // pid, slot
     std::vector<int> status(subs.size(), -1);
     std::map<pid_t, std::size_t> which;
-    std::vector<bool> slotBusy(std::size_t(parallel), false);
     std::size_t next = 0, done = 0;
     const std::string self = selfPath();
     while (done < subs.size()) {
         while (next < subs.size() && int(which.size()) < parallel) {
-            int slot = 0;
-            while (slotBusy[std::size_t(slot)]) ++slot;
+            // Each grading leases a uid of its own: no two share one, in this batch or another.
             const std::string name = subs[next].filename().string();
-            const std::string args[] = {self, subs[next].string(), "--out", out + "/" + name, "--seed", std::to_string(seed),
-                                        "--jobs", "1", "--uid", std::to_string(61000 + slot), "--quiet"};
+            const std::vector<std::string> args = {self, subs[next].string(), "--out", out + "/" + name, "--seed",
+                                                   std::to_string(seed), "--jobs", "1", "--isolation", isolationName(base),
+                                                   "--quiet"};
             const std::string log = out + "/" + name + ".log";
             const pid_t pid = ::fork();
             if (pid == 0) {
@@ -110,9 +118,7 @@ int batch(const std::string& folder, const std::string& out, const Options& base
                 ::execv(self.c_str(), argv.data());
                 ::_exit(127);
             }
-            slotBusy[std::size_t(slot)] = true;
             which[pid] = next;
-            running.push_back({pid, slot});
             ++next;
         }
         int st = 0;
@@ -120,8 +126,6 @@ int batch(const std::string& folder, const std::string& out, const Options& base
         if (pid < 0) break;
         if (!which.count(pid)) continue;
         status[which[pid]] = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
-        for (auto& [p, slot] : running)
-            if (p == pid) slotBusy[std::size_t(slot)] = false;
         which.erase(pid);
         ++done;
         progress.advance();
@@ -161,12 +165,20 @@ int main(int argc, char** argv)
     std::signal(SIGPIPE, SIG_IGN);
     if (argc >= 2 && (std::strcmp(argv[1], "gradescope") == 0 || std::strcmp(argv[1], "handout") == 0))
         return package(argv[1], argc, argv);
+    const bool warm = argc >= 2 && std::strcmp(argv[1], "prepare") == 0;
 
     Options opts;
     std::string batchFolder;
     bool treeGiven = false;
+    if (const char* env = std::getenv("RT_GRADE_ISOLATION"); env && *env) {
+        try {
+            opts.isolation = parseIsolation(env);
+        } catch (const std::exception& e) {
+            return usage(std::string("RT_GRADE_ISOLATION") + e.what());
+        }
+    }
     try {
-        for (int i = 1; i < argc; ++i) {
+        for (int i = warm ? 2 : 1; i < argc; ++i) {
             const std::string a = argv[i];
             auto value = [&]() -> std::string {
                 if (i + 1 >= argc) throw std::invalid_argument(a + " needs a value");
@@ -182,7 +194,11 @@ int main(int argc, char** argv)
                 opts.precision = value();
                 if (opts.precision != "float" && opts.precision != "double")
                     throw std::invalid_argument("--precision: expected float or double, got " + opts.precision);
-            } else if (a == "--uid") opts.uid = std::stoi(value());
+            } else if (a == "--uid") {
+                opts.uid = std::stoi(value());
+                if (opts.uid <= 0) throw std::invalid_argument("--uid: expected a uid above 0 (not root's)");
+            }
+            else if (a == "--isolation") opts.isolation = parseIsolation(value());
             else if (a == "--batch") batchFolder = value();
             else if (a == "--quiet" || a == "-q") opts.quiet = true;
             else if (a == "--help" || a == "-h") return usage(""), 0;
@@ -202,6 +218,13 @@ int main(int argc, char** argv)
     if (opts.jobs < 0) return usage("--jobs must be at least 1");
 
     try {
+        if (warm) {
+            const auto start = std::chrono::steady_clock::now();
+            prepareCache(opts);
+            std::cerr << "rt-grade: the cache holds the solution's builds and renders and the starter's outcomes ("
+                      << std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() << " s)\n";
+            return 0;
+        }
         if (!batchFolder.empty()) {
             if (opts.out.empty()) return usage("--batch needs --out DIR");
             return batch(batchFolder, opts.out, opts);

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "build.hpp"
+#include "text.hpp"
 
 namespace rt::grading {
 
@@ -31,8 +32,9 @@ std::string pct(double fraction)
 std::string sceneLabel(const SceneEntry& s)
 {
     if (s.group == "stability") return "stability: " + s.name;
-    if (s.kind == "hidden scene") return "hidden scene: " + s.name;
-    if (s.kind == "variation") return "variation: " + s.name;
+    // A hidden scene's name is part of what is hidden: it shows as a number.
+    if (s.kind == SceneKind::Hidden) return "hidden scene: " + std::to_string(s.hiddenNumber);
+    if (s.kind == SceneKind::Variation) return "variation: " + s.name;
     return "scene: " + s.name;
 }
 
@@ -68,30 +70,6 @@ std::string html(const std::string& text)
     return out;
 }
 
-// Text a submission may have produced, made safe for JSON (valid UTF-8 only) and kept short.
-std::string clean(const std::string& text, std::size_t max = 6000)
-{
-    std::string out;
-    for (std::size_t i = 0; i < text.size() && out.size() < max; ++i) {
-        const unsigned char c = static_cast<unsigned char>(text[i]);
-        if (c < 0x80) {
-            if (c >= 32 || c == '\n' || c == '\t') out += char(c);
-            continue;
-        }
-        const int extra = (c >> 5) == 6 ? 1 : (c >> 4) == 14 ? 2 : (c >> 3) == 30 ? 3 : -1;
-        bool ok = extra > 0 && i + std::size_t(extra) < text.size() + 0;
-        for (int k = 1; ok && k <= extra; ++k) ok = i + std::size_t(k) < text.size() && (static_cast<unsigned char>(text[i + std::size_t(k)]) >> 6) == 2;
-        if (ok) {
-            out.append(text, i, std::size_t(extra) + 1);
-            i += std::size_t(extra);
-        } else {
-            out += '?';
-        }
-    }
-    if (out.size() >= max) out += "\n[... cut short ...]";
-    return out;
-}
-
 std::string diagnosisLine(const DiagnosisEntry& d)
 {
     std::string line = "your " + std::string(d.group == "sphere" ? "spheres" : "triangles") + " look like '" + d.title + "'";
@@ -113,7 +91,7 @@ std::string summaryText(const GradeResult& r)
         std::istringstream log(r.buildLog);
         for (std::string line; std::getline(log, line);)
             if (line.find("error") != std::string::npos) {
-                out << "  " << clean(line, 300) << "\n";
+                out << "  " << cleanText(line, 300) << "\n";
                 break;
             }
     }
@@ -142,7 +120,9 @@ std::string summaryText(const GradeResult& r)
             out << "  passes, counted in part (a stub passes it too): " << t.name << " " << points(t.score, t.maxScore) << "\n";
     for (const DiagnosisEntry& d : r.diagnosis) out << "diagnosis: " << diagnosisLine(d) << "\n";
     for (const Event& e : r.events)
-        if (e.kind != "note" && e.kind != "output") out << "note: " << e.where << ": " << clean(e.detail, 300) << "\n";
+        if (!e.hidden && e.kind != EventKind::Note && e.kind != EventKind::Output)
+            out << "note: " << e.where << ": " << cleanText(e.detail, 600) << "\n";
+    out << "isolation: " << r.isolation << "\n";
     out << "total: " << points(r.score, r.maxScore) << fmt("  (graded in %.1f s", r.seconds)
         << fmt("; speed x%.2f of the solution)", r.speedRatio) << "\n";
     out << "report: " << r.outDir << "/report.html\n";
@@ -154,7 +134,7 @@ std::string resultsJson(const GradeResult& r)
     json j;
     j["score"] = std::round(r.score * 1000) / 1000;
     j["execution_time"] = std::round(r.seconds * 10) / 10;
-    j["output"] = clean(summaryText(r), 20000);
+    j["output"] = cleanText(summaryText(r), 20000);
     j["output_format"] = "text";
     j["visibility"] = "visible";
     j["stdout_visibility"] = "hidden";
@@ -168,7 +148,7 @@ std::string resultsJson(const GradeResult& r)
         t["score"] = std::round(score * 1000) / 1000;
         t["max_score"] = max;
         t["status"] = passed ? "passed" : "failed";
-        t["output"] = clean(output);
+        t["output"] = cleanText(output);
         t["output_format"] = "text";
         t["visibility"] = hidden ? "after_published" : "visible";
         t["tags"] = json::array({group});
@@ -177,8 +157,10 @@ std::string resultsJson(const GradeResult& r)
     for (const SceneEntry& s : r.scenes) {
         std::string output = sceneLine(s);
         if (!s.referenceNote.empty()) output += "\n" + s.referenceNote;
-        json extra;
-        add(sceneLabel(s), s.group, s.score, s.maxScore, s.score >= s.maxScore - 1e-9, output, s.kind == "hidden scene");
+        // Published after the deadline only: what a hidden scene is, and what the submission printed on it.
+        if (s.kind == SceneKind::Hidden) output = s.name + ": " + s.description + "\n" + output;
+        if (!s.output.empty()) output += "\nWhile rendering, " + s.output;
+        add(sceneLabel(s), s.group, s.score, s.maxScore, s.score >= s.maxScore - 1e-9, output, s.kind == SceneKind::Hidden);
         tests.back()["extra_data"] = {{"fraction", s.fraction}, {"seconds", s.subSeconds}, {"solution_seconds", s.solSeconds},
                                       {"float_vs_double", s.floatVsDouble}, {"rendered", s.rendered}};
     }
@@ -196,15 +178,17 @@ std::string resultsJson(const GradeResult& r)
         diagnosis.push_back({{"group", d.group}, {"mistake", d.mistake}, {"title", d.title}, {"agreement", d.agreement},
                              {"image_agreement", d.imageAgreement}, {"test_agreement", d.testAgreement}});
     json events = json::array();
-    for (const Event& e : r.events) events.push_back({{"kind", e.kind}, {"where", e.where}, {"detail", clean(e.detail, 2000)}});
+    for (const Event& e : r.events)
+        if (!e.hidden) events.push_back({{"kind", toString(e.kind)}, {"where", e.where}, {"detail", cleanText(e.detail, 2000)}});
     json groups = json::object();
     for (const GroupTotal& g : r.groups) groups[g.name] = {{"score", std::round(g.score * 1000) / 1000}, {"max_score", g.maxScore}};
     j["extra_data"] = {
         {"diagnosis", diagnosis},
-        {"build", {{"ok", r.buildOk}, {"seconds", r.compileSeconds}, {"log", clean(r.buildLog, 20000)}}},
+        {"build", {{"ok", r.buildOk}, {"seconds", r.compileSeconds}, {"log", cleanText(r.buildLog, 20000)}}},
         {"events", events},
         {"groups", groups},
         {"seed", r.seed},
+        {"isolation", {{"mode", toString(r.isolationMode)}, {"details", r.isolation}}},
         {"max_score", r.maxScore},
         {"speed_ratio", r.speedRatio},
         {"timings", {{"total", r.seconds}, {"solution_build", r.solutionBuildSeconds}, {"compile", r.compileSeconds},
@@ -224,7 +208,8 @@ std::string reportHtml(const GradeResult& r)
          ".diag{background:#fff4d6;padding:10px;border-radius:6px}figure{display:inline-block;margin:0}figcaption{font-size:90%;color:#555}</style>\n"
       << "</head><body>\n<h1>Grade of " << html(r.treeName) << ": " << points(r.score, r.maxScore) << "</h1>\n"
       << "<p>" << html(r.treeDir) << " &middot; seed " << r.seed << " (rerun with <code>--seed " << r.seed << "</code>) &middot; graded in "
-      << fmt("%.1f", r.seconds) << " s &middot; your renders take " << fmt("%.2f", r.speedRatio) << " times the solution's time</p>\n";
+      << fmt("%.1f", r.seconds) << " s &middot; your renders take " << fmt("%.2f", r.speedRatio) << " times the solution's time</p>\n"
+      << "<p>isolation: " << html(r.isolation) << "</p>\n";
 
     o << "<h2>Groups</h2><table><tr><th>group</th><th>points</th><th></th></tr>\n";
     for (const GroupTotal& g : r.groups)
@@ -239,12 +224,12 @@ std::string reportHtml(const GradeResult& r)
     }
     if (!r.buildOk) {
         o << "<h2>Your code does not compile</h2><p>Every test and scene scores zero until it does. The compiler said:</p><pre>"
-          << html(clean(r.buildLog, 20000)) << "</pre>\n";
+          << html(cleanText(r.buildLog, 20000)) << "</pre>\n";
     }
     std::string happened;
     for (const Event& e : r.events)
-        if (e.kind != "note" || e.where.rfind("reference", 0) == 0)
-            happened += "<li><b>" + html(e.where) + "</b>: " + html(clean(e.detail, 1500)) + "</li>\n";
+        if (e.kind != EventKind::Note || e.where.rfind("reference", 0) == 0)
+            happened += "<li><b>" + html(e.where) + "</b>: " + html(cleanText(e.detail, 1500)) + "</li>\n";
     if (!happened.empty()) o << "<h2>What happened</h2><ul>" << happened << "</ul>\n";
 
     o << "<h2>Scenes</h2>\n<p>Left: yours; middle: the truth; right: the difference (grey: same; blue: off by a "
@@ -253,6 +238,7 @@ std::string reportHtml(const GradeResult& r)
         o << "<div class=\"scene\"><h3>" << html(sceneLabel(s)) << " <span class=\""
           << (s.score >= s.maxScore - 1e-9 ? "full" : "lost") << "\">" << points(s.score, s.maxScore) << "</span></h3>\n"
           << "<p>" << html(s.description) << "</p><p>" << html(sceneLine(s)) << "</p>\n";
+        if (!s.output.empty()) o << "<pre>While rendering, " << html(s.output) << "</pre>\n";
         if (!s.referenceNote.empty()) o << "<p><i>" << html(s.referenceNote) << "</i></p>\n";
         if (!s.imageSub.empty()) o << "<figure><img src=\"" << html(s.imageSub) << "\" alt=\"yours\"><figcaption>yours"
                                    << fmt(" (%.3f s)", s.subSeconds) << "</figcaption></figure>";
@@ -267,7 +253,7 @@ std::string reportHtml(const GradeResult& r)
     for (const TestEntry& t : r.tests) {
         o << "<tr><td>" << html(t.name) << (t.hidden ? " <i>(hidden)</i>" : "") << "</td><td class=\""
           << (t.score >= t.maxScore - 1e-9 ? "full" : "lost") << "\">" << points(t.score, t.maxScore) << "</td><td>";
-        if (!t.passed || t.score < t.maxScore - 1e-9) o << "<pre>" << html(clean(t.output)) << "</pre>";
+        if (!t.passed || t.score < t.maxScore - 1e-9) o << "<pre>" << html(cleanText(t.output)) << "</pre>";
         else o << "passed";
         o << "</td></tr>\n";
     }

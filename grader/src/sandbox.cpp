@@ -4,19 +4,22 @@
 #include <chrono>
 #include <csignal>
 #include <cstring>
+#include <dirent.h>
 #include <fcntl.h>
 #include <fstream>
 #include <grp.h>
 #include <poll.h>
 #include <pwd.h>
-#include <sched.h>
-#include <sys/mount.h>
+#include <stdexcept>
+#include <sys/file.h>
 #include <sys/prctl.h>
 #include <sys/resource.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <thread>
 #include <unistd.h>
+
+#include "text.hpp"
 
 namespace rt::grading {
 
@@ -33,6 +36,42 @@ void setLimit(int resource, rlim_t soft, rlim_t hard)
 {
     const rlimit limit{soft, hard};
     ::setrlimit(resource, &limit);
+}
+
+bool isRoot() { return ::geteuid() == 0; }
+
+// The uids of the running processes (from /proc).
+std::vector<int> processUids()
+{
+    std::vector<int> uids;
+    DIR* proc = ::opendir("/proc");
+    if (!proc) return uids;
+    while (const dirent* entry = ::readdir(proc)) {
+        if (entry->d_name[0] < '1' || entry->d_name[0] > '9') continue;
+        struct stat st {};
+        if (::fstatat(::dirfd(proc), entry->d_name, &st, 0) == 0) uids.push_back(int(st.st_uid));
+    }
+    ::closedir(proc);
+    return uids;
+}
+
+bool uidRuns(int uid)
+{
+    for (int u : processUids())
+        if (u == uid) return true;
+    return false;
+}
+
+// The folder of the uid locks: root's own, made once, never a link or writable by others.
+std::string leaseFolder()
+{
+    for (const std::string dir : {"/run/rt-grade", "/var/lib/rt-grade"}) {
+        ::mkdir(dir.c_str(), 0700);
+        struct stat st {};
+        if (::lstat(dir.c_str(), &st) == 0 && S_ISDIR(st.st_mode) && st.st_uid == 0 && (st.st_mode & 022) == 0)
+            return dir;
+    }
+    throw std::runtime_error("no safe folder for the uid locks (/run/rt-grade or /var/lib/rt-grade must be root's own)");
 }
 
 // In the forked child, before exec: only async-signal-safe calls and plain system calls here.
@@ -64,43 +103,13 @@ void setLimit(int resource, rlim_t soft, rlim_t hard)
     for (int fd = firstToClose; fd < 1024; ++fd)
         if (fd != errPipe) ::close(fd);
 
-    const Identity& id = spec.identity;
-    if (id.uid >= 0) {
-        // Cover what the submission must not read. Without the right to make a mount namespace
-        // (some containers), the folders' permissions are all that protects them.
-        if (!id.hiddenPaths.empty() && ::unshare(CLONE_NEWNS) == 0) {
-            ::mount("none", "/", nullptr, MS_REC | MS_PRIVATE, nullptr);
-            const std::string& keep = id.privateTmpKeeping;
-            if (!keep.empty() && keep.rfind("/tmp/", 0) == 0 && keep.find('/', 5) == std::string::npos) {
-                // Open what must stay visible before the empty /tmp hides it.
-                std::vector<std::pair<std::string, int>> kept;
-                kept.emplace_back(keep, ::open(keep.c_str(), O_PATH | O_DIRECTORY));
-                for (const std::string& path : id.keptThroughTmp)
-                    if (path.rfind("/tmp/", 0) == 0) kept.emplace_back(path, ::open(path.c_str(), O_PATH | O_DIRECTORY));
-                if (kept[0].second >= 0 && ::mount("tmpfs", "/tmp", "tmpfs", MS_NOSUID | MS_NODEV, "size=64m,mode=1777") == 0) {
-                    for (const auto& [path, fd] : kept) {
-                        if (fd < 0) continue;
-                        // The folders above it, in the new /tmp, then the folder itself bound back.
-                        for (std::size_t slash = path.find('/', 5); slash != std::string::npos; slash = path.find('/', slash + 1))
-                            ::mkdir(path.substr(0, slash).c_str(), 0755);
-                        ::mkdir(path.c_str(), 0711);
-                        char from[64];
-                        std::snprintf(from, sizeof from, "/proc/self/fd/%d", fd);
-                        if (::mount(from, path.c_str(), nullptr, MS_BIND | MS_REC, nullptr) != 0) fail("keeping a folder visible");
-                    }
-                }
-                for (const auto& entry : kept)
-                    if (entry.second >= 0) ::close(entry.second);
-                ::mount("tmpfs", "/var/tmp", "tmpfs", MS_NOSUID | MS_NODEV, "size=16m,mode=1777");
-                ::mount("tmpfs", "/dev/shm", "tmpfs", MS_NOSUID | MS_NODEV, "size=16m,mode=1777");
-            }
-            // Covered after /tmp is replaced, so that a kit kept visible in /tmp is covered too.
-            for (const std::string& path : id.hiddenPaths)
-                ::mount("tmpfs", path.c_str(), "tmpfs", MS_RDONLY | MS_NOSUID | MS_NODEV | MS_NOEXEC, "size=4k,mode=000");
+    if (const Sandbox* box = spec.sandbox) {
+        if (box->uid() >= 0) {
+            if (::setgroups(0, nullptr) != 0) fail("setgroups");
+            if (::setgid(gid_t(box->gid())) != 0) fail("setgid");
+            if (::setuid(uid_t(box->uid())) != 0) fail("setuid");
         }
-        if (::setgroups(0, nullptr) != 0) fail("setgroups");
-        if (::setgid(gid_t(id.gid)) != 0) fail("setgid");
-        if (::setuid(uid_t(id.uid)) != 0) fail("setuid");
+        if (::prctl(PR_SET_NO_NEW_PRIVS, 1, 0, 0, 0) != 0) fail("no_new_privs");
     }
     if (::chdir(spec.workDir.c_str()) != 0) fail("chdir");
 
@@ -118,7 +127,7 @@ void setLimit(int resource, rlim_t soft, rlim_t hard)
 }
 
 struct Prepared {
-    std::vector<std::string> envStrings;
+    std::vector<std::string> argvStrings, envStrings;
     std::vector<char*> argv;
     std::vector<char*> envp;
 };
@@ -126,9 +135,15 @@ struct Prepared {
 Prepared prepare(const ChildSpec& spec)
 {
     Prepared p;
-    p.envStrings = {"PATH=/usr/local/bin:/usr/bin:/bin", "HOME=" + spec.workDir, "LANG=C", "LC_ALL=C"};
+    const Sandbox* box = spec.sandbox;
+    const bool namespaces = box && box->mode() == Isolation::Namespaces;
+    // With namespaces /tmp is the child's own; in the fallback, the tmp/ of its job folder.
+    const std::string home = namespaces ? "/tmp" : spec.workDir + "/tmp";
+    p.envStrings = {"PATH=/usr/local/bin:/usr/bin:/bin", "HOME=" + home, "TMPDIR=" + home, "LANG=C", "LC_ALL=C"};
     for (const auto& e : spec.env) p.envStrings.push_back(e);
-    for (const auto& a : spec.argv) p.argv.push_back(const_cast<char*>(a.c_str()));
+    if (namespaces) p.argvStrings = box->wrap(spec.readOnly, spec.writable, spec.workDir, spec.limits.scratchBytes);
+    for (const auto& a : spec.argv) p.argvStrings.push_back(a);
+    for (auto& a : p.argvStrings) p.argv.push_back(a.data());
     p.argv.push_back(nullptr);
     for (auto& e : p.envStrings) p.envp.push_back(e.data());
     p.envp.push_back(nullptr);
@@ -142,7 +157,7 @@ int spawn(const ChildSpec& spec, int stdinFd, int replyFd, ChildResult& result)
         result.error = "no program to run";
         return -1;
     }
-    const int logFd = ::open(spec.logPath.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0600);
+    const int logFd = ::open(spec.logPath.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_NOFOLLOW | O_CLOEXEC, 0600);
     if (logFd < 0) {
         result.error = "cannot create " + spec.logPath + ": " + std::strerror(errno);
         return -1;
@@ -188,24 +203,211 @@ void finish(const ChildSpec& spec, int status, const rusage& usage, ChildResult&
     result.cpuSeconds = double(usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) +
                         1e-6 * double(usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
     if (result.signal == SIGXCPU) result.timedOut = true;
-    result.output = readTail(spec.logPath, spec.limits.outputKept);
+    result.output = readTail(spec.logPath, spec.limits.outputKept, &result.outputBytes);
     result.memoryLimit = spec.limits.addressSpace;
-    if (spec.identity.sweep && spec.identity.uid >= 0) sweepUid(spec.identity.uid);
+    if (spec.sandbox) spec.sandbox->afterChild();
+}
+
+// Runs argv (a probe of the sandbox) as `box` would run a child; its exit status and output.
+std::pair<int, std::string> probe(const Sandbox& box, const std::vector<std::string>& argv)
+{
+    char logTemplate[] = "/tmp/rt-grade-probe-XXXXXX";
+    const int fd = ::mkstemp(logTemplate);
+    if (fd < 0) return {-1, "cannot make a probe log"};
+    ::close(fd);
+    ChildSpec spec;
+    spec.argv = argv;
+    spec.workDir = "/";
+    spec.logPath = logTemplate;
+    spec.sandbox = &box;
+    spec.readOnly = {};
+    spec.limits.wallSeconds = 10;
+    ChildResult r;
+    const int pid = spawn(spec, -1, -1, r);
+    if (pid < 0) return {-1, r.error};
+    int status = 0;
+    ::waitpid(pid, &status, 0);
+    std::string out = readTail(logTemplate, 400);
+    ::unlink(logTemplate);
+    while (!out.empty() && out.back() == '\n') out.pop_back();
+    return {WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status), out};
 }
 
 }  // namespace
 
-std::string readTail(const std::string& path, std::size_t bytes)
+std::string toString(Isolation mode) { return mode == Isolation::Namespaces ? "namespaces" : "fallback"; }
+
+IsolationRequest parseIsolation(const std::string& text)
 {
-    std::ifstream in(path, std::ios::binary | std::ios::ate);
-    if (!in) return {};
-    const std::streamoff size = in.tellg();
-    const std::streamoff from = size > std::streamoff(bytes) ? size - std::streamoff(bytes) : 0;
-    in.seekg(from);
-    std::string text(std::size_t(size - from), '\0');
-    in.read(text.data(), std::streamsize(text.size()));
-    if (from > 0) text = "[... " + std::to_string(from) + " bytes left out ...]\n" + text;
+    if (text == "auto") return IsolationRequest::Auto;
+    if (text == "namespaces") return IsolationRequest::Namespaces;
+    if (text == "fallback") return IsolationRequest::Fallback;
+    throw std::invalid_argument("--isolation: expected auto, namespaces or fallback, got '" + text + "'");
+}
+
+std::unique_ptr<UidLease> UidLease::acquire(int exact, int first, int count)
+{
+    if (!isRoot()) throw std::runtime_error("only root can give a grading a uid of its own");
+    if (exact < 0 || (exact > 0 && uid_t(exact) == ::getuid()))
+        throw std::runtime_error("--uid " + std::to_string(exact) + ": a submission never runs as the grader's own user");
+    const std::string dir = leaseFolder();
+    auto tryUid = [&](int uid, bool wait) -> std::unique_ptr<UidLease> {
+        const std::string path = dir + "/" + std::to_string(uid);
+        const int fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_NOFOLLOW | O_CLOEXEC, 0600);
+        if (fd < 0) return nullptr;
+        if (::flock(fd, wait ? LOCK_EX : LOCK_EX | LOCK_NB) != 0) {
+            ::close(fd);
+            return nullptr;
+        }
+        // Held: anything that uid still runs was left by a grading that died. It goes now.
+        killProcessesOf(uid);
+        return std::unique_ptr<UidLease>(new UidLease(uid, fd));
+    };
+    if (exact > 0) {
+        if (auto lease = tryUid(exact, false)) return lease;
+        std::fprintf(stderr, "rt-grade: uid %d is in use by another grading; waiting for it\n", exact);
+        if (auto lease = tryUid(exact, true)) return lease;
+        throw std::runtime_error("cannot lock uid " + std::to_string(exact));
+    }
+    for (int uid = first; uid < first + count; ++uid) {
+        if (::getpwuid(uid_t(uid))) continue;  // a real user's: never ours to run or to kill
+        if (auto lease = tryUid(uid, false)) return lease;
+    }
+    throw std::runtime_error("every uid from " + std::to_string(first) + " to " + std::to_string(first + count - 1) +
+                             " is in use by another grading");
+}
+
+UidLease::~UidLease()
+{
+    killProcessesOf(uid_);
+    ::close(fd_);
+}
+
+void killProcessesOf(int uid)
+{
+    if (uid <= 0 || !isRoot() || uid_t(uid) == ::getuid()) return;
+    // kill(-1) as that uid reaches every process it may signal: all of its own, wherever they are.
+    for (int round = 0; round < 20 && uidRuns(uid); ++round) {
+        const pid_t pid = ::fork();
+        if (pid == 0) {
+            if (::setgid(gid_t(uid)) == 0 && ::setuid(uid_t(uid)) == 0) ::kill(-1, SIGKILL);
+            ::_exit(0);
+        }
+        if (pid > 0) ::waitpid(pid, nullptr, 0);
+        if (uidRuns(uid)) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+}
+
+std::unique_ptr<Sandbox> Sandbox::create(IsolationRequest request, int uid)
+{
+    std::unique_ptr<Sandbox> box(new Sandbox);
+    if (isRoot()) {
+        box->lease_ = UidLease::acquire(uid);
+        box->uid_ = box->gid_ = box->lease_->uid();
+    }
+    box->mode_ = Isolation::Fallback;
+    if (request == IsolationRequest::Fallback) {
+        box->fallbackReason_ = "the fallback was asked for (--isolation fallback)";
+        return box;
+    }
+    for (const char* path : {"/usr/bin/bwrap", "/bin/bwrap"})
+        if (::access(path, X_OK) == 0) {
+            box->bwrap_ = path;
+            break;
+        }
+    if (box->bwrap_.empty()) {
+        box->fallbackReason_ = "bubblewrap (bwrap) is not installed";
+    } else {
+        // Namespaces work here when bubblewrap, run as the children will be, can run a program.
+        box->mode_ = Isolation::Namespaces;
+        box->tmpfsSize_ = true;
+        auto [status, out] = probe(*box, {"/bin/true"});
+        if (status != 0) {
+            box->tmpfsSize_ = false;  // bubblewrap before 0.7 has no --size
+            std::tie(status, out) = probe(*box, {"/bin/true"});
+        }
+        if (status != 0) {
+            box->mode_ = Isolation::Fallback;
+            box->fallbackReason_ = "bubblewrap cannot make namespaces here (" + (out.empty() ? "exit " + std::to_string(status) : out) + ")";
+        }
+    }
+    if (request == IsolationRequest::Namespaces && box->mode_ != Isolation::Namespaces)
+        throw std::runtime_error("--isolation namespaces: " + box->fallbackReason_);
+    return box;
+}
+
+std::string Sandbox::describe() const
+{
+    const std::string who = ownUid() ? "uid " + std::to_string(uid_) + " of its own" : "the grader's own uid";
+    if (mode_ == Isolation::Namespaces)
+        return "namespaces (bubblewrap: read-only system, no network, own pid/ipc/uts/mount namespaces, " +
+               std::string(tmpfsSize_ ? "a size-limited /tmp" : "a private /tmp") + ", " + who + ", rlimits)";
+    std::string text = "fallback (" + who + ", file permissions, rlimits, " +
+                       (ownUid() ? "the uid's processes killed after each child" : "no kill of strays") + ")";
+    if (!fallbackReason_.empty()) text += ": " + fallbackReason_;
+    if (!ownUid()) text += "; run as root for a uid of its own";
     return text;
+}
+
+std::vector<std::string> Sandbox::wrap(const std::vector<std::string>& readOnly, const std::vector<std::string>& writable,
+                                       const std::string& workDir, std::size_t scratchBytes) const
+{
+    std::vector<std::string> a = {bwrap_, "--unshare-all", "--die-with-parent", "--new-session", "--hostname", "rt-grade",
+                                  "--ro-bind", "/usr", "/usr"};
+    // A merged /usr has /bin, /lib, ... as links into it; an older layout has them as folders.
+    for (const char* top : {"/bin", "/sbin", "/lib", "/lib32", "/lib64", "/libx32"}) {
+        struct stat st {};
+        if (::lstat(top, &st) != 0) continue;
+        if (S_ISLNK(st.st_mode)) {
+            char target[256];
+            const ssize_t n = ::readlink(top, target, sizeof target - 1);
+            if (n <= 0) continue;
+            a.insert(a.end(), {"--symlink", std::string(target, std::size_t(n)), top});
+        } else if (S_ISDIR(st.st_mode)) {
+            a.insert(a.end(), {"--ro-bind", top, top});
+        }
+    }
+    // What the dynamic loader and the compiler's alternatives need of /etc, and nothing else.
+    for (const char* etc : {"/etc/ld.so.cache", "/etc/ld.so.conf", "/etc/ld.so.conf.d", "/etc/alternatives"})
+        a.insert(a.end(), {"--ro-bind-try", etc, etc});
+    a.insert(a.end(), {"--proc", "/proc", "--dev", "/dev"});
+    if (tmpfsSize_) a.insert(a.end(), {"--size", std::to_string(scratchBytes)});
+    a.insert(a.end(), {"--tmpfs", "/tmp"});
+    if (tmpfsSize_) a.insert(a.end(), {"--size", std::to_string(std::size_t(1) << 20)});
+    a.insert(a.end(), {"--tmpfs", "/dev/shm"});
+    for (const std::string& path : readOnly) a.insert(a.end(), {"--ro-bind", path, path});
+    for (const std::string& path : writable) a.insert(a.end(), {"--bind", path, path});
+    a.insert(a.end(), {"--chdir", workDir, "--"});
+    return a;
+}
+
+void Sandbox::afterChild() const
+{
+    if (mode_ == Isolation::Fallback && ownUid()) killProcessesOf(uid_);
+}
+
+void Sandbox::giveTo(int dirFd, const char* name) const
+{
+    if (uid_ >= 0 && isRoot())
+        if (::fchownat(dirFd, name, uid_t(uid_), gid_t(gid_), AT_SYMLINK_NOFOLLOW) != 0)
+            throw std::runtime_error(std::string("cannot give ") + name + " to the submission's uid: " + std::strerror(errno));
+}
+
+std::string readTail(const std::string& path, std::size_t bytes, std::size_t* total)
+{
+    if (total) *total = 0;
+    const int fd = ::open(path.c_str(), O_RDONLY | O_NOFOLLOW | O_CLOEXEC);
+    if (fd < 0) return {};
+    struct stat st {};
+    ::fstat(fd, &st);
+    const std::size_t size = S_ISREG(st.st_mode) ? std::size_t(st.st_size) : 0;
+    if (total) *total = size;
+    const std::size_t from = size > bytes ? size - bytes : 0;
+    std::string text(size - from, '\0');
+    const ssize_t n = ::pread(fd, text.data(), text.size(), off_t(from));
+    ::close(fd);
+    text.resize(n > 0 ? std::size_t(n) : 0);
+    return cleanText(text, bytes + 64);
 }
 
 std::string ChildResult::describe() const
@@ -224,46 +426,10 @@ std::string ChildResult::describe() const
         default: return std::string("was killed by signal ") + std::to_string(signal) + " (" + ::strsignal(signal) + ")";
         }
     }
-    // 5 is the worker's own "an allocation failed" (worker_protocol.hpp).
-    if (exitCode == 5 && memoryLimit > 0)
+    if (outOfMemory() && memoryLimit > 0)
         return "ran out of memory (an allocation failed under its limit of " + std::to_string(memoryLimit >> 20) + " MiB)";
     if (exitCode != 0) return "exited with status " + std::to_string(exitCode);
     return "finished normally";
-}
-
-Identity unprivilegedIdentity(int uidOverride)
-{
-    Identity id;
-    if (::geteuid() != 0) return id;
-    const passwd* nobody = ::getpwnam("nobody");
-    id.uid = nobody ? int(nobody->pw_uid) : 65534;
-    id.gid = nobody ? int(nobody->pw_gid) : 65534;
-    if (uidOverride > 0) {
-        // A uid of its own per submission (batch): a sweep then kills that submission's strays only.
-        id.uid = uidOverride;
-        id.sweep = true;
-    }
-    return id;
-}
-
-bool mountNamespacesWork()
-{
-    const pid_t pid = ::fork();
-    if (pid == 0) ::_exit(::unshare(CLONE_NEWNS) == 0 ? 0 : 1);
-    int status = 0;
-    if (pid < 0 || ::waitpid(pid, &status, 0) != pid) return false;
-    return WIFEXITED(status) && WEXITSTATUS(status) == 0;
-}
-
-void sweepUid(int uid)
-{
-    if (uid <= 0 || ::geteuid() != 0) return;
-    const pid_t pid = ::fork();
-    if (pid == 0) {
-        if (::setuid(uid_t(uid)) == 0) ::kill(-1, SIGKILL);  // every process of that uid, not ours
-        ::_exit(0);
-    }
-    if (pid > 0) ::waitpid(pid, nullptr, 0);
 }
 
 ChildResult runChild(const ChildSpec& spec)

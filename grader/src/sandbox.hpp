@@ -1,48 +1,100 @@
 #pragma once
 // Isolation for everything a submission runs: its compile, each render, its query server.
 //
-// A child is fork+exec'd in its own process group and working folder, with limits on CPU time,
-// address space, file size and processes, no core dumps, a wall-clock timeout (the whole group
-// is killed), its output captured to a capped log, and, when the grader is root, as an
-// unprivileged user inside a mount namespace where the solution, the rubric, the hidden scenes
-// and the grader's own output are covered by empty, unreadable folders.
+// A Sandbox is chosen once per grading. With namespaces (bubblewrap), every child sees a
+// read-only system, the folders its spec names and nothing else of the host; it gets its own
+// pid, network, ipc, uts and mount namespaces, a size-limited /tmp, a new session, no
+// capabilities, and dies with the grader. When the grader is root it also runs under a uid of
+// its own, leased for this grading alone. Where namespaces cannot be made (some containers) the
+// fallback keeps what can be had there: the leased uid, file permissions, rlimits, and a kill of
+// that uid's processes after each child. Either way each child has rlimits and a wall-clock
+// limit, and its output is captured to a capped log.
 #include <cstddef>
+#include <memory>
 #include <string>
 #include <vector>
 
 namespace rt::grading {
+
+enum class Isolation { Namespaces, Fallback };
+enum class IsolationRequest { Auto, Namespaces, Fallback };
+
+std::string toString(Isolation mode);
+// "auto", "namespaces" or "fallback"; throws std::invalid_argument naming what was expected.
+IsolationRequest parseIsolation(const std::string& text);
+
+// A uid held by one grading alone: a lock file per uid under a root-owned folder, held while the
+// grading runs. Whatever that uid still runs is killed when the lease starts and when it ends.
+class UidLease {
+public:
+    // The first free uid from `first` on (or exactly `exact` when > 0). Throws when none is free.
+    static std::unique_ptr<UidLease> acquire(int exact, int first = 61000, int count = 2000);
+    ~UidLease();
+    UidLease(const UidLease&) = delete;
+    UidLease& operator=(const UidLease&) = delete;
+    int uid() const { return uid_; }
+
+private:
+    UidLease(int uid, int fd) : uid_(uid), fd_(fd) {}
+    int uid_;
+    int fd_;
+};
+
+// Kills every process of uid (root only; never the caller's own uid).
+void killProcessesOf(int uid);
 
 struct Limits {
     double wallSeconds = 10;
     double cpuSeconds = 10;
     std::size_t addressSpace = std::size_t(2) << 30;
     std::size_t fileSize = std::size_t(64) << 20;
-    std::size_t outputKept = 16 << 10;  // bytes of the log's tail kept for the report
-    int processes = 0;                  // RLIMIT_NPROC; 0 leaves it alone
+    std::size_t scratchBytes = std::size_t(64) << 20;  // the child's /tmp (with namespaces)
+    std::size_t outputKept = 16 << 10;                 // bytes of the log's tail kept for the report
+    int processes = 0;                                 // RLIMIT_NPROC; 0 leaves it alone
 };
 
-// Who a child runs as. uid < 0: as the grader itself (the trusted solution, or when not root).
-struct Identity {
-    int uid = -1;
-    int gid = -1;
-    std::vector<std::string> hiddenPaths;  // covered inside the child's mount namespace
-    bool sweep = false;                    // after each child, kill whatever that uid left running
-    // A private, empty /tmp (and /var/tmp, /dev/shm) in the child, with this folder (which lies in
-    // /tmp) kept visible through it: what the child writes there vanishes with it.
-    std::string privateTmpKeeping;
-    // Folders that lie in /tmp and must stay visible through the private /tmp all the same: the
-    // kit and the framework build when the kit itself was cloned into /tmp (the compiler needs
-    // them; hiddenPaths still covers their secret parts).
-    std::vector<std::string> keptThroughTmp;
+class Sandbox {
+public:
+    // Chooses the isolation for one grading: namespaces when bubblewrap can make them here
+    // (probed), else the fallback; `request` can force either. A uid of its own when root.
+    static std::unique_ptr<Sandbox> create(IsolationRequest request, int uid);
+    Isolation mode() const { return mode_; }
+    int uid() const { return uid_; }
+    int gid() const { return gid_; }
+    bool ownUid() const { return lease_ != nullptr; }
+    // One line for the summary: what protects the grader and the host.
+    std::string describe() const;
+    // Why namespaces were not used ("" when they were).
+    const std::string& fallbackReason() const { return fallbackReason_; }
+    // The argv prefix that runs a command inside the namespaces (empty in the fallback).
+    std::vector<std::string> wrap(const std::vector<std::string>& readOnly, const std::vector<std::string>& writable,
+                                  const std::string& workDir, std::size_t scratchBytes) const;
+    // After a child: in the fallback, whatever the uid left running is killed.
+    void afterChild() const;
+    // Makes a path the grader created (a folder or a file) the children's own.
+    void giveTo(int dirFd, const char* name) const;
+
+private:
+    Sandbox() = default;
+    Isolation mode_ = Isolation::Fallback;
+    int uid_ = -1, gid_ = -1;  // -1: the grader's own
+    std::unique_ptr<UidLease> lease_;
+    std::string bwrap_;
+    bool tmpfsSize_ = false;
+    std::string fallbackReason_;
 };
 
 struct ChildSpec {
     std::vector<std::string> argv;
     std::string workDir;
-    std::string logPath;  // the child's stdout and stderr
+    std::string logPath;  // the child's stdout and stderr, in a folder of the grader's own
     Limits limits;
-    Identity identity;
-    std::vector<std::string> env;  // KEY=VALUE; PATH, HOME and LANG are always set
+    // nullptr: a trusted child (the solution, a mistake), run as the grader with limits only.
+    const Sandbox* sandbox = nullptr;
+    // With namespaces, the host paths the child sees (at the same path), read-only or writable;
+    // workDir must be one of them. In the fallback, file permissions decide.
+    std::vector<std::string> readOnly, writable;
+    std::vector<std::string> env;  // KEY=VALUE; PATH, HOME, TMPDIR and LANG are always set
 };
 
 struct ChildResult {
@@ -52,25 +104,20 @@ struct ChildResult {
     bool timedOut = false;
     double wallSeconds = 0;
     double cpuSeconds = 0;
-    std::string output;  // the tail of its log (untrusted text)
-    std::string error;   // why it could not be started
+    std::string output;         // the tail of its log, cleaned of control characters
+    std::size_t outputBytes = 0;  // how many bytes it printed in all
+    std::string error;          // why it could not be started
     std::size_t memoryLimit = 0;  // the address-space limit it ran under
 
     bool ok() const { return started && !timedOut && signal == 0 && exitCode == 0; }
+    bool outOfMemory() const { return started && !timedOut && signal == 0 && exitCode == kOutOfMemoryExit; }
     // "crashed with SIGSEGV (a segmentation fault: a bad pointer or index)", "ran past its 4.0 s limit", ...
     std::string describe() const;
+    // The worker's own exit status for a failed allocation (worker_protocol.hpp).
+    static constexpr int kOutOfMemoryExit = 5;
 };
 
 ChildResult runChild(const ChildSpec& spec);
-
-// The uid and gid of `nobody`, or -1 when the grader is not root (then children run as the grader).
-Identity unprivilegedIdentity(int uidOverride);
-
-// Whether a child can make a mount namespace here (containers may forbid it).
-bool mountNamespacesWork();
-
-// Kills every process of uid (after a child, so that nothing it forked keeps running).
-void sweepUid(int uid);
 
 // A long-lived child that answers requests on a pipe: the query server of a tree.
 class ChildProcess {
@@ -100,6 +147,7 @@ private:
     ChildResult result_;
 };
 
-std::string readTail(const std::string& path, std::size_t bytes);
+// The last `bytes` of a log, cleaned; *total (if given) is the log's whole size.
+std::string readTail(const std::string& path, std::size_t bytes, std::size_t* total = nullptr);
 
 }  // namespace rt::grading

@@ -91,7 +91,7 @@ json varied(json scene, std::mt19937_64& rng, int size)
     return scene;
 }
 
-SceneJob writeJob(const json& scene, const std::string& name, const std::string& kind, const fs::path& dir,
+SceneJob writeJob(const json& scene, const std::string& name, SceneKind kind, const fs::path& dir,
                   const std::string& fileName)
 {
     const std::string path = (dir / fileName).string();
@@ -107,7 +107,6 @@ SceneJob writeJob(const json& scene, const std::string& name, const std::string&
     job.height = loaded.height;
     job.hasSpheres = !loaded.spheres.empty();
     job.hasTriangles = !loaded.triangles.empty() || !loaded.meshes.empty();
-    job.hasGeometry = job.hasSpheres || job.hasTriangles;
     job.contentHash = hashText(text);
     for (const Mesh& m : loaded.meshes) job.contentHash = hashText(job.contentHash + readFile(m.file));
     return job;
@@ -124,6 +123,11 @@ json readScene(const fs::path& file)
 
 }  // namespace
 
+std::string toString(SceneKind kind)
+{
+    return kind == SceneKind::Hidden ? "hidden scene" : kind == SceneKind::Variation ? "variation" : "scene";
+}
+
 std::vector<SceneJob> prepareScenes(const std::string& repoRoot, const std::string& dir, std::uint64_t seed,
                                     int variationSize, const std::vector<std::string>& stabilityScenes)
 {
@@ -138,13 +142,13 @@ std::vector<SceneJob> prepareScenes(const std::string& repoRoot, const std::stri
         json scene = readScene(file);
         relocateMeshes(scene, file, dir);
         const std::string name = file.stem().string();
-        SceneJob job = writeJob(scene, name, "scene", dir, name + ".json");
+        SceneJob job = writeJob(scene, name, SceneKind::Public, dir, name + ".json");
         job.group = isStability(name) ? "stability" : "scenes";
         const fs::path reference = fs::path(repoRoot) / "reference_images" / (name + ".png");
         if (fs::exists(reference)) job.reference = reference.string();
         jobs.push_back(job);
         if (job.group == "scenes") {
-            SceneJob v = writeJob(varied(scene, rng, variationSize), name, "variation", dir, "variation_" + name + ".json");
+            SceneJob v = writeJob(varied(scene, rng, variationSize), name, SceneKind::Variation, dir, "variation_" + name + ".json");
             v.group = "scenes";
             variations.push_back(v);
         }
@@ -153,7 +157,7 @@ std::vector<SceneJob> prepareScenes(const std::string& repoRoot, const std::stri
         json scene = readScene(file);
         relocateMeshes(scene, file, dir);
         const std::string name = file.stem().string();
-        SceneJob job = writeJob(scene, name, "hidden scene", dir, "hidden_" + name + ".json");
+        SceneJob job = writeJob(scene, name, SceneKind::Hidden, dir, "hidden_" + name + ".json");
         job.group = isStability(name) ? "stability" : "scenes";
         jobs.push_back(job);
     }

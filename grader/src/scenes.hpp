@@ -8,15 +8,18 @@
 
 namespace rt::grading {
 
+enum class SceneKind { Public, Hidden, Variation };
+// "scene", "hidden scene", "variation"
+std::string toString(SceneKind kind);
+
 struct SceneJob {
     std::string name;       // the scene's stem ("one_sphere")
-    std::string kind;       // "scene", "hidden scene", "variation"
+    SceneKind kind = SceneKind::Public;
     std::string group;      // "scenes" or "stability"
     std::string path;       // the copy the children read
     std::string reference;  // reference_images/<name>.png for a public scene, "" otherwise
     std::string description;
     int width = 0, height = 0;
-    bool hasGeometry = false;
     bool hasSpheres = false, hasTriangles = false;
     std::string contentHash;  // of the file as written (for caches of mistakes' renders)
 };

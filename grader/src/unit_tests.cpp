@@ -67,7 +67,13 @@ public:
         if (!gCollector || gCollector->results.empty()) return;
         TestCaseResult& r = gCollector->results.back();
         r.passed = stats.totals.assertions.failed == 0 && stats.totals.testCases.failed == 0;
-        if (gCollector->tree) gCollector->tree->stop();
+        if (RemoteTree* tree = gCollector->tree) {
+            if (!tree->failure().empty()) {
+                r.processFailed = true;
+                r.process = tree->lastResult();
+            }
+            tree->stop();
+        }
     }
 };
 

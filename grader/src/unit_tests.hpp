@@ -17,6 +17,8 @@ struct TestCaseResult {
     bool miss = false;   // tagged [miss]: a stub passes it
     bool passed = false;
     std::string output;  // the failed assertions with their messages
+    bool processFailed = false;  // the tree's process crashed, hung or exited during the test
+    ChildResult process;         // ... and how it ended
 };
 
 // Runs every test case (or those matching `filter`, a Catch2 test spec) against `tree`.

@@ -65,7 +65,10 @@ def entry_scene(test, kinds):
     """The scene an entry is about, or None for a unit test."""
     name = test.get("name", "")
     prefix, _, rest = name.partition(": ")
-    if prefix in ("scene", "hidden scene", "variation") or (prefix == "stability" and rest.strip() in kinds):
+    if prefix == "hidden scene":
+        # A hidden scene shows as a number; its name opens the output published after the deadline.
+        return test.get("output", "").partition(":")[0].strip()
+    if prefix in ("scene", "variation") or (prefix == "stability" and rest.strip() in kinds):
         return rest.strip()
     return None
 

@@ -1,0 +1,29 @@
+# Builds a tree's grading worker against the framework SDK (the folder this file sits in):
+#   cmake -S SDK/tree -B OUT -G Ninja -DRT_TREE_DIR=PATH [-DRT_TREE_PRECISIONS="float;double"]
+# makes OUT/rt-grade-worker-float (and -double).
+# Only the tree's intersect.cpp and trace.cpp and a one-line entry compile. The SDK holds the
+# framework's headers and libraries and nothing else of the kit: it is all a submission's
+# compiler sees.
+cmake_minimum_required(VERSION 3.22)
+project(rt_tree_worker LANGUAGES CXX)
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+if(NOT RT_TREE_DIR)
+  message(FATAL_ERROR "RT_TREE_DIR must name the tree to build (a folder with intersect.cpp and trace.cpp)")
+endif()
+include(${CMAKE_CURRENT_LIST_DIR}/../rt-sdk-config.cmake)
+
+if(NOT RT_TREE_PRECISIONS)
+  set(RT_TREE_PRECISIONS float)
+endif()
+foreach(precision ${RT_TREE_PRECISIONS})
+  add_executable(rt-grade-worker-${precision}
+    ${RT_TREE_DIR}/intersect.cpp ${RT_TREE_DIR}/trace.cpp ${CMAKE_CURRENT_LIST_DIR}/worker_entry.cpp)
+  target_link_libraries(rt-grade-worker-${precision} PRIVATE rt::grade_worker_${precision})
+  # Student code: warnings on, but an unused parameter in a stub is expected.
+  target_compile_options(rt-grade-worker-${precision} PRIVATE -Wall -Wextra -Wno-unused-parameter)
+endforeach()

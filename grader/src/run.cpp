@@ -1,0 +1,104 @@
+#include "run.hpp"
+
+#include <cerrno>
+#include <cstring>
+#include <fcntl.h>
+#include <filesystem>
+#include <stdexcept>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include "build.hpp"
+
+namespace rt::grading {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+void makeDir(const std::string& path, mode_t mode)
+{
+    if (::mkdir(path.c_str(), mode) != 0) throw std::runtime_error("cannot make " + path + ": " + std::strerror(errno));
+    ::chmod(path.c_str(), mode);  // whatever the umask
+}
+
+std::string makeTemp(const std::string& parent, const std::string& label)
+{
+    std::string name = parent + "/" + label + "-XXXXXX";
+    if (!::mkdtemp(name.data())) throw std::runtime_error("cannot make a folder in " + parent + ": " + std::strerror(errno));
+    return name;
+}
+
+}  // namespace
+
+RunFolder::RunFolder()
+{
+    const char* tmp = std::getenv("TMPDIR");
+    std::string parent = tmp && *tmp ? tmp : "/tmp";
+    // The parent must not let another user replace what is made in it: /tmp is sticky.
+    struct stat st {};
+    if (::stat(parent.c_str(), &st) != 0 || !S_ISDIR(st.st_mode) || ((st.st_mode & S_IWOTH) && !(st.st_mode & S_ISVTX)))
+        parent = "/tmp";
+    root_ = makeTemp(parent, "rt-grade");
+    ::chmod(root_.c_str(), 0711);
+    makeDir(publicDir(), 0755);
+    makeDir(binDir(), 0755);
+    makeDir(trustedDir(), 0700);
+    makeDir(logsDir(), 0700);
+    makeDir(root_ + "/jobs", 0711);
+}
+
+RunFolder::~RunFolder()
+{
+    std::error_code ec;
+    fs::remove_all(root_, ec);
+}
+
+std::string RunFolder::newJob(const std::string& label, const Sandbox* sandbox) const
+{
+    const std::string job = makeTemp(root_ + "/jobs", label);
+    ::chmod(job.c_str(), 0711);
+    makeDir(job + "/tmp", 0700);
+    if (sandbox) {
+        const int fd = ::open(job.c_str(), O_PATH | O_DIRECTORY | O_NOFOLLOW | O_CLOEXEC);
+        if (fd < 0) throw std::runtime_error("cannot open " + job);
+        sandbox->giveTo(fd, "tmp");
+        ::close(fd);
+    }
+    return job;
+}
+
+std::string RunFolder::newOutput(const std::string& job, const char* name, const Sandbox* sandbox) const
+{
+    const std::string path = job + "/" + name;
+    writeNewFile(path, "", 0600);
+    if (sandbox) {
+        const int fd = ::open(job.c_str(), O_PATH | O_DIRECTORY | O_NOFOLLOW | O_CLOEXEC);
+        if (fd < 0) throw std::runtime_error("cannot open " + job);
+        sandbox->giveTo(fd, name);
+        ::close(fd);
+    }
+    return path;
+}
+
+std::string RunFolder::newLog(const std::string& label) const
+{
+    return logsDir() + "/" + std::to_string(++counter_) + "-" + label + ".log";
+}
+
+void copyTree(const std::string& from, const std::string& to)
+{
+    makeDir(to, 0755);
+    for (const auto& entry : fs::directory_iterator(from)) {
+        const std::string name = entry.path().filename().string();
+        const auto status = entry.symlink_status();
+        if (fs::is_directory(status)) {
+            copyTree(entry.path().string(), to + "/" + name);
+        } else if (fs::is_regular_file(status)) {
+            const bool exec = (status.permissions() & fs::perms::owner_exec) != fs::perms::none;
+            writeNewFile(to + "/" + name, readFile(entry.path().string()), exec ? 0755 : 0644);
+        }
+    }
+}
+
+}  // namespace rt::grading

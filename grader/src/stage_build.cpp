@@ -1,0 +1,82 @@
+// Stage 2: the solution (trusted, cached by content) and the submission (in its sandbox).
+#include <chrono>
+#include <stdexcept>
+#include <sys/stat.h>
+
+#include "stages.hpp"
+
+namespace rt::grading {
+
+namespace {
+
+double since(std::chrono::steady_clock::time_point start)
+{
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+}  // namespace
+
+TreeBuild buildSolution(Run& run)
+{
+    const auto t0 = std::chrono::steady_clock::now();
+    BuildRequest solReq;
+    solReq.name = "the solution";
+    solReq.sourceDir = run.folder->trustedDir() + "/solution-src";
+    if (const std::string err = copyTreeSources(run.solutionDir, solReq.sourceDir); !err.empty())
+        throw std::runtime_error("the solution: " + err);
+    solReq.sdkDir = run.fwBuild + "/sdk";
+    solReq.precisions = {"float", "double"};
+    solReq.seconds = run.rubric.compileSeconds * 3;
+    // The trusted workers live where the submission's uid cannot read or run them (it could
+    // otherwise ask the solution for its answers).
+    TreeBuild solution = buildCachedTree(solReq, run.cacheDir + "/trees", run.folder->trustedDir() + "/bin", "solution");
+    if (!solution.ok) throw std::runtime_error("the solution does not build:\n" + solution.log);
+    run.result.solutionBuildSeconds = since(t0);
+    return solution;
+}
+
+Builds buildTrees(Run& run)
+{
+    GradeResult& result = run.result;
+    Builds builds;
+    builds.solution = buildSolution(run);
+
+    const auto t0 = std::chrono::steady_clock::now();
+    const std::string subSrc = run.folder->publicDir() + "/src";
+    if (const std::string copyError = copyTreeSources(run.opts.tree, subSrc); !copyError.empty()) {
+        builds.submission.log = copyError;
+        run.event(EventKind::MissingFile, "submission", copyError);
+    } else {
+        ::chmod(subSrc.c_str(), 0755);
+        BuildRequest req;
+        req.name = "your submission";
+        req.sourceDir = subSrc;
+        req.sdkDir = run.sdkDir;
+        req.precisions = {run.opts.precision};
+        req.sandbox = run.sandbox.get();
+        req.jobDir = run.folder->newJob("compile", run.sandbox.get());
+        req.logsDir = run.folder->logsDir();
+        req.seconds = run.rubric.compileSeconds;
+        builds.submission = buildTree(req);
+        if (builds.submission.ok) {
+            // The worker, copied out of the file the compile could write into one it cannot.
+            builds.subWorker = run.folder->binDir() + "/submission";
+            try {
+                const std::string worker = readChildFile(builds.submission.worker, std::size_t(256) << 20);
+                if (worker.empty()) throw std::runtime_error("the worker file is empty");
+                writeNewFile(builds.subWorker, worker, 0755);
+            } catch (const std::exception& e) {
+                builds.submission.ok = false;
+                builds.submission.log += std::string("\nthe build made no usable worker: ") + e.what();
+            }
+        }
+        if (!builds.submission.ok)
+            run.event(EventKind::CompileError, "build", "your code does not compile; the compiler's messages are in the report");
+    }
+    result.compileSeconds = since(t0);
+    result.buildOk = builds.submission.ok;
+    result.buildLog = builds.submission.log;
+    return builds;
+}
+
+}  // namespace rt::grading

@@ -1,0 +1,56 @@
+// Stage 7: which catalogued mistake the lost points look like, per routine that lost them.
+#include <algorithm>
+#include <chrono>
+
+#include "diagnosis.hpp"
+#include "stages.hpp"
+
+namespace rt::grading {
+
+void diagnoseRun(Run& run, const SceneOutcome& scenes, const std::vector<TestCaseResult>& cases)
+{
+    GradeResult& result = run.result;
+    const Rubric& rubric = run.rubric;
+    const auto t0 = std::chrono::steady_clock::now();
+    // Nothing rendered (it crashes at start, say): no image to compare, no diagnosis worth its time.
+    if (result.buildOk && result.score < result.maxScore - 1e-9 && !scenes.subImages.empty()) {
+        DiagnosisInput in;
+        in.root = run.root;
+        in.cacheDir = run.cacheDir;
+        in.binDir = run.folder->trustedDir() + "/bin";
+        in.trustedDir = run.folder->trustedDir();
+        in.support = run.fwBuild + "/sdk";
+        in.frameworkBuild = run.fwBuild;
+        in.threshold = rubric.pixelThreshold;
+        in.minAgreement = rubric.minAgreement;
+        in.querySeconds = rubric.querySeconds;
+        in.threads = run.threads;
+        in.memoryBytes = rubric.memoryBytes;
+        in.logsDir = run.folder->logsDir();
+        for (const SceneJob& job : scenes.jobs)
+            if (job.kind != SceneKind::Variation && job.group == "scenes") in.scenes.push_back(job);
+        in.subImages = &scenes.subImages;
+        in.solImages = &scenes.solImages;
+        in.subTests = &cases;
+        for (const GroupTotal& g : result.groups)
+            if ((g.name == "sphere" || g.name == "triangle") && g.score < g.maxScore - 1e-9) in.groupsLost.push_back(g.name);
+        for (const SceneEntry& s : result.scenes)
+            if (s.score < s.maxScore - 1e-9 && s.group == "scenes") {
+                for (const SceneJob& job : scenes.jobs)
+                    if (job.name == s.name && job.kind == s.kind) {
+                        if (job.hasSpheres) in.groupsLost.push_back("sphere");
+                        if (job.hasTriangles) in.groupsLost.push_back("triangle");
+                    }
+            }
+        std::sort(in.groupsLost.begin(), in.groupsLost.end());
+        in.groupsLost.erase(std::unique(in.groupsLost.begin(), in.groupsLost.end()), in.groupsLost.end());
+        try {
+            result.diagnosis = diagnose(in);
+        } catch (const std::exception& ex) {
+            run.event(EventKind::Note, "diagnosis", std::string("the diagnosis could not run: ") + ex.what());
+        }
+    }
+    result.diagnosisSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+}  // namespace rt::grading

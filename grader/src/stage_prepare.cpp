@@ -1,0 +1,63 @@
+// Stage 1: everything a grading needs before it builds anything.
+#include <filesystem>
+#include <iostream>
+#include <random>
+#include <stdexcept>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include "rt/schedule.hpp"
+#include "stages.hpp"
+
+namespace rt::grading {
+
+namespace fs = std::filesystem;
+
+void prepare(Run& run)
+{
+    GradeResult& result = run.result;
+    const Options& opts = run.opts;
+    run.root = repoRoot();
+    run.fwBuild = frameworkBuild();
+    run.rubric = loadRubric(run.root + "/grader/rubric.json");
+
+    if (!fs::exists(run.fwBuild + "/sdk/rt-sdk-config.cmake"))
+        throw std::runtime_error("the framework SDK " + run.fwBuild + "/sdk is not built (run ./rt setup)");
+    run.solutionDir = opts.solution.empty() ? run.root + "/solution" : opts.solution;
+    if (!fs::exists(run.solutionDir + "/intersect.cpp"))
+        throw std::runtime_error("no solution to grade against: " + run.solutionDir + "/intersect.cpp is missing");
+    if (!fs::is_directory(opts.tree)) throw std::runtime_error(opts.tree + ": not a folder");
+
+    result.treeDir = fs::weakly_canonical(opts.tree).string();
+    result.treeName = fs::path(result.treeDir).filename().string();
+    result.seed = opts.seedGiven ? opts.seed : std::random_device{}() ^ (std::uint64_t(std::random_device{}()) << 32);
+    result.outDir = opts.out.empty() ? run.root + "/build/grades/" + result.treeName : opts.out;
+    fs::create_directories(result.outDir);
+    result.outDir = fs::canonical(result.outDir).string();
+    if (::geteuid() == 0) ::chmod(result.outDir.c_str(), 0700);
+    if (!opts.quiet) std::cerr << "rt-grade: grading " << result.treeDir << " with seed " << result.seed << "\n";
+
+    run.cacheDir = run.fwBuild + "/grader-cache";
+    fs::create_directories(run.cacheDir);
+    ::chmod(run.cacheDir.c_str(), 0700);
+
+    run.sandbox = Sandbox::create(opts.isolation, opts.uid);
+    result.isolationMode = run.sandbox->mode();
+    result.isolation = run.sandbox->describe();
+    if (run.sandbox->mode() == Isolation::Fallback && ::geteuid() == 0) {
+        // Without namespaces only permissions keep the kit (the solution, the hidden scenes, the
+        // builds) from the submission's uid: the kit's folder and its build are closed to others.
+        for (const std::string& dir : {run.root, run.fwBuild}) ::chmod(dir.c_str(), 0700);
+        result.isolation += "; the kit's folder and its build are closed to other users";
+    }
+    if (run.sandbox->mode() == Isolation::Fallback)
+        run.event(EventKind::Sandbox, "isolation", "the grader runs without namespaces: " + result.isolation);
+
+    run.folder = std::make_unique<RunFolder>();
+    // What the children see of the kit: the SDK, a copy of its own in the run's public folder.
+    run.sdkDir = run.folder->publicDir() + "/sdk";
+    copyTree(run.fwBuild + "/sdk", run.sdkDir);
+    run.threads = opts.jobs > 0 ? opts.jobs : std::max(1, std::min(4, hardwareThreads()));
+}
+
+}  // namespace rt::grading

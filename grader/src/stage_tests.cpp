@@ -1,0 +1,180 @@
+// Stage 4: the intersection tests (public and hidden, compiled into rt-grade) and the
+// differential tests, asserted in the grader against the submission's worker.
+#include <chrono>
+#include <filesystem>
+#include <map>
+
+#include "diagnosis.hpp"
+#include "differential.hpp"
+#include "remote.hpp"
+#include "stages.hpp"
+
+namespace rt::grading {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+int groupIndex(const std::string& group) { return group == "sphere" ? 0 : group == "triangle" ? 1 : 2; }
+
+// A stub passes the tests where a miss is right (tagged [miss], or passed by the starter's
+// do-nothing routines): those earn their points only in the proportion of the same routine's
+// other tests (the hit tests) that pass.
+void scoreUnitTests(Run& run, const std::vector<TestCaseResult>& cases, const std::map<std::string, bool>& stubPasses)
+{
+    auto missType = [&](const TestCaseResult& c) {
+        const auto it = stubPasses.find(c.name);
+        return c.miss || (it != stubPasses.end() && it->second && !c.hit);
+    };
+    std::map<std::string, std::pair<int, int>> hits;  // routine -> (passed, total); "" all routines
+    for (const TestCaseResult& c : cases)
+        if (!missType(c)) {
+            auto count = [&](const std::string& key) {
+                hits[key].second += 1;
+                hits[key].first += c.passed ? 1 : 0;
+            };
+            count(c.routine);
+            if (!c.routine.empty()) count("");
+        }
+    for (const TestCaseResult& c : cases) {
+        TestEntry e;
+        std::string group = c.group;
+        if (group == "other") group = c.routine == "intersectTriangle" ? "triangle" : "sphere";
+        e.group = group;
+        // "stability: ..." test cases keep their name as it is rather than "stability: stability: ...".
+        e.name = c.name.rfind(group + ": ", 0) == 0 ? c.name : group + ": " + c.name;
+        e.hidden = c.hidden;
+        const int gi = groupIndex(group);
+        e.maxScore = run.rubric.testOverrides.count(c.name) ? run.rubric.testOverrides.at(c.name)
+                     : c.hidden                             ? run.rubric.hiddenTestPoints[gi]
+                                                            : run.rubric.testPoints[gi];
+        e.passed = c.passed;
+        e.output = c.output;
+        e.score = c.passed ? e.maxScore : 0;
+        if (missType(c) && c.passed) {
+            const auto h = hits[c.routine];
+            const double share = h.second > 0 ? double(h.first) / double(h.second) : 1.0;
+            e.score = e.maxScore * share;
+            if (share < 1) {
+                e.passed = false;
+                e.gated = true;
+                const std::string who = c.routine.empty() ? std::string("the intersection routines") : c.routine;
+                e.output = "This test passes, but routines that never report a hit pass it too: it earns its points in "
+                           "the proportion of " + who + "'s other tests that pass (" + std::to_string(h.first) + " of " +
+                           std::to_string(h.second) + ").";
+            }
+        }
+        if (!c.passed && e.output.empty()) e.output = "failed";
+        if (c.hidden && !c.passed) e.output = "A hidden test failed.\n" + e.output;
+        run.result.tests.push_back(e);
+        if (c.processFailed) run.event(eventKindOf(c.process), e.name, c.output.substr(0, 600), c.hidden);
+    }
+}
+
+void addDifferential(Run& run, const DifferentialResult& d, const std::string& group, const ChildResult& process)
+{
+    TestEntry e;
+    e.group = group;
+    e.name = group + ": " + d.routine + ": differential test against the solution on " + std::to_string(d.rays) + " rays";
+    e.maxScore = run.rubric.differentialPoints[groupIndex(group)];
+    e.passed = d.passed();
+    e.score = e.passed ? e.maxScore : 0;
+    std::string& out = e.output;
+    out = std::to_string(d.counted) + " of the rays are clear-cut (grazing, edge and vertex rays where rounding decides are "
+          "left out); " + std::to_string(d.disagreements) + " disagree with the solution.";
+    if (!d.failure.empty()) {
+        out = d.failure;
+        run.event(process.started ? eventKindOf(process) : EventKind::Note, e.name, d.failure);
+    }
+    if (d.disagreements > 0) {
+        out += "\nThe first: " + d.firstDisagreement + "\nAs a test case to paste into a test file:\n" + d.regressionTest;
+        run.result.regressionTests.push_back(d.regressionTest);
+    }
+    if (d.solutionOff > 0)
+        run.event(EventKind::Note, e.name, std::to_string(d.solutionOff) + " clear-cut rays where the solution itself is off were left out");
+    run.result.tests.push_back(e);
+}
+
+// A query server of a tree: a job folder of its own, the worker in bin/ (or trusted/).
+ChildSpec serverSpec(Run& run, const std::string& worker, const Sandbox* sandbox, const std::string& label)
+{
+    ChildSpec spec;
+    const std::string job = run.folder->newJob("server-" + label, sandbox);
+    spec.argv = {worker, "serve"};
+    spec.workDir = job;
+    spec.logPath = run.folder->newLog("server-" + label);
+    spec.sandbox = sandbox;
+    spec.readOnly = {run.folder->binDir(), job};
+    spec.limits.wallSeconds = 1e9;  // each query has its own limit
+    spec.limits.cpuSeconds = 120;
+    spec.limits.addressSpace = run.rubric.memoryBytes;
+    spec.limits.processes = sandbox ? 64 : 0;
+    return spec;
+}
+
+}  // namespace
+
+// Which tests the starter's stubs pass (cached): those are the tests a do-nothing routine passes.
+std::map<std::string, bool> stubOutcomes(Run& run, const std::vector<TestCaseResult>& cases)
+{
+    const std::string starter = run.root + "/starter";
+    if (!fs::exists(starter + "/intersect.cpp")) return {};
+    try {
+        BuildRequest req;
+        req.name = "the starter";
+        req.sourceDir = run.folder->trustedDir() + "/starter-src";
+        if (!copyTreeSources(starter, req.sourceDir).empty()) return {};
+        req.sdkDir = run.fwBuild + "/sdk";
+        req.seconds = 300;
+        const TreeBuild build = buildCachedTree(req, run.cacheDir + "/trees", run.folder->trustedDir() + "/bin", "starter");
+        if (!build.ok) return {};
+        DiagnosisInput in;
+        in.cacheDir = run.cacheDir;
+        in.trustedDir = run.folder->trustedDir();
+        in.logsDir = run.folder->logsDir();
+        in.querySeconds = run.rubric.querySeconds;
+        in.memoryBytes = run.rubric.memoryBytes;
+        in.subTests = &cases;
+        return cachedTestOutcomes(in, build.worker, "starter");
+    } catch (const std::exception& e) {
+        run.event(EventKind::Note, "stub rule", std::string("the starter could not be tested, so only [miss] tags count: ") + e.what());
+        return {};
+    }
+}
+
+std::vector<TestCaseResult> runTests(Run& run, const Builds& builds)
+{
+    const auto t0 = std::chrono::steady_clock::now();
+    const Rubric& rubric = run.rubric;
+    std::vector<TestCaseResult> cases;
+    if (builds.submission.ok) {
+        RemoteTree solutionTree("the solution", serverSpec(run, builds.solution.worker, nullptr, "solution"), rubric.querySeconds);
+        RemoteTree subTree("your submission", serverSpec(run, builds.subWorker, run.sandbox.get(), "submission"),
+                           rubric.querySeconds);
+        cases = runUnitTests(subTree);
+        scoreUnitTests(run, cases, stubOutcomes(run, cases));
+        const DifferentialResult spheres = differentialSpheres(subTree, solutionTree, run.result.seed, rubric.differentialRays);
+        addDifferential(run, spheres, "sphere", subTree.lastResult());
+        const DifferentialResult triangles =
+            differentialTriangles(subTree, solutionTree, run.result.seed + 1, rubric.differentialRays);
+        addDifferential(run, triangles, "triangle", subTree.lastResult());
+    } else {
+        for (TestCaseResult c : listUnitTests()) {
+            c.passed = false;
+            c.output = "not run: the submission does not compile";
+            cases.push_back(c);
+        }
+        scoreUnitTests(run, cases, {});
+        for (const char* g : {"sphere", "triangle"}) {
+            DifferentialResult d;
+            d.routine = std::string(g) == "sphere" ? "intersectSphere" : "intersectTriangle";
+            d.rays = rubric.differentialRays;
+            d.failure = "not run: the submission does not compile";
+            addDifferential(run, d, g, ChildResult{});
+        }
+    }
+    run.result.testSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return cases;
+}
+
+}  // namespace rt::grading

@@ -1,0 +1,32 @@
+// Stage 6: points per group, and in all.
+#include <map>
+
+#include "stages.hpp"
+
+namespace rt::grading {
+
+void totalUp(Run& run)
+{
+    const Rubric& rubric = run.rubric;
+    GradeResult& result = run.result;
+    std::map<std::string, GroupTotal> totals;
+    for (const char* g : {"sphere", "triangle", "scenes", "stability"}) totals[g] = GroupTotal{g, rubric.groupTitles.count(g) ? rubric.groupTitles.at(g) : g};
+    if (rubric.speedPoints > 0) totals["speed"] = GroupTotal{"speed", rubric.groupTitles.count("speed") ? rubric.groupTitles.at("speed") : "speed"};
+    for (const TestEntry& t : result.tests) {
+        totals[t.group].score += t.score;
+        totals[t.group].maxScore += t.maxScore;
+    }
+    for (const SceneEntry& s : result.scenes) {
+        totals[s.group].score += s.score;
+        totals[s.group].maxScore += s.maxScore;
+    }
+    for (const char* g : {"sphere", "triangle", "scenes", "stability", "speed"})
+        if (totals.count(g)) result.groups.push_back(totals[g]);
+    for (const GroupTotal& g : result.groups) {
+        result.score += g.score;
+        result.maxScore += g.maxScore;
+    }
+
+}
+
+}  // namespace rt::grading

@@ -1,0 +1,56 @@
+#pragma once
+// The stages of a grading run, in order; grade() (grade.cpp) calls them one after the other.
+//
+//   prepare     stage_prepare.cpp    rubric, paths, seed, output folder, sandbox, run folder, SDK copy
+//   build       stage_build.cpp      the solution (cached, trusted) and the submission (sandboxed)
+//   scenes      stage_scenes.cpp     render every scene with both, compare, score the images
+//   tests       stage_tests.cpp      the unit and differential tests against the submission's worker
+//   speed       stage_speed.cpp      the render-time ratio, and its points
+//   totals      stage_totals.cpp     points per group and in all
+//   diagnosis   stage_diagnosis.cpp  which catalogued mistake the lost points look like
+#include <map>
+#include <string>
+#include <vector>
+
+#include "build.hpp"
+#include "rt/image.hpp"
+#include "run.hpp"
+#include "scenes.hpp"
+#include "unit_tests.hpp"
+
+namespace rt::grading {
+
+void prepare(Run& run);
+
+struct Builds {
+    TreeBuild solution;    // workers in float and double, trusted
+    TreeBuild submission;
+    std::string subWorker; // the submission's worker, in the run's bin/ (when it compiled)
+};
+Builds buildTrees(Run& run);
+TreeBuild buildSolution(Run& run);
+
+struct SceneOutcome {
+    std::vector<SceneJob> jobs;
+    std::map<std::string, Image> subImages, solImages;  // the fixed scenes, by tag, for the diagnosis
+    std::vector<double> ratios;                         // render time against the solution's, per scene
+    bool allWithin = false;                             // every image within tolerance
+};
+SceneOutcome renderScenes(Run& run, const Builds& builds);
+// The solution's renders of the fixed scenes, into the cache (rt-grade prepare).
+void renderSolutionScenes(Run& run, const TreeBuild& solution);
+
+std::vector<TestCaseResult> runTests(Run& run, const Builds& builds);
+
+void scoreSpeed(Run& run, const SceneOutcome& scenes);
+
+void totalUp(Run& run);
+
+void diagnoseRun(Run& run, const SceneOutcome& scenes, const std::vector<TestCaseResult>& cases);
+
+// Shared by the stages.
+std::string sceneTag(const SceneJob& job);  // "one_sphere", "variation_one_sphere", "hidden_sphere_row"
+// Which tests the starter's stubs pass (cached): those are the tests a do-nothing routine passes.
+std::map<std::string, bool> stubOutcomes(Run& run, const std::vector<TestCaseResult>& cases);
+
+}  // namespace rt::grading

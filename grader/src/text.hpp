@@ -1,0 +1,20 @@
+#pragma once
+// Text from untrusted places (a submission's output, its file names) made safe to show: valid
+// UTF-8 only, no control characters but newline and tab (no escape sequences reach a terminal,
+// summary.txt, report.html or results.json), and kept short.
+#include <cstddef>
+#include <string>
+
+namespace rt::grading {
+
+// At most `max` bytes of `text`, cleaned; a cut is said at the end.
+std::string cleanText(const std::string& text, std::size_t max = 6000);
+
+// What a child printed, quoted so that no line of it can pass for the grader's own: each line
+// behind "    | ", with how many bytes it printed in all (`bytesPrinted`), not how many are shown.
+std::string quoteOutput(const std::string& text, std::size_t bytesPrinted, std::size_t maxShown = 2000);
+
+// printf into a std::string.
+std::string format(const char* pattern, ...) __attribute__((format(printf, 1, 2)));
+
+}  // namespace rt::grading
