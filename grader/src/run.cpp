@@ -2,9 +2,11 @@
 
 #include <cerrno>
 #include <cstring>
+#include <ctime>
 #include <fcntl.h>
 #include <filesystem>
 #include <stdexcept>
+#include <sys/file.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -29,6 +31,26 @@ std::string makeTemp(const std::string& parent, const std::string& label)
     return name;
 }
 
+// Removes the run folders of gradings that died without removing theirs (killed, say): folders
+// of ours in parent whose lock nobody holds.
+void removeAbandoned(const std::string& parent)
+{
+    std::error_code ec;
+    for (const auto& entry : fs::directory_iterator(parent, ec)) {
+        const std::string name = entry.path().filename().string();
+        if (name.rfind("rt-grade-", 0) != 0 || !entry.is_directory(ec) || entry.is_symlink(ec)) continue;
+        struct stat st {};
+        if (::lstat(entry.path().c_str(), &st) != 0 || st.st_uid != ::geteuid()) continue;
+        const int lock = ::open((entry.path() / ".lock").c_str(), O_RDONLY | O_NOFOLLOW | O_CLOEXEC);
+        if (lock < 0) continue;
+        // A grading locks its folder the moment it makes it: an unlocked one a minute old is abandoned.
+        struct stat made {};
+        const bool old = ::fstat(lock, &made) == 0 && made.st_mtime < ::time(nullptr) - 60;
+        if (old && ::flock(lock, LOCK_EX | LOCK_NB) == 0) fs::remove_all(entry.path(), ec);
+        ::close(lock);
+    }
+}
+
 }  // namespace
 
 RunFolder::RunFolder()
@@ -39,8 +61,12 @@ RunFolder::RunFolder()
     struct stat st {};
     if (::stat(parent.c_str(), &st) != 0 || !S_ISDIR(st.st_mode) || ((st.st_mode & S_IWOTH) && !(st.st_mode & S_ISVTX)))
         parent = "/tmp";
+    removeAbandoned(parent);
     root_ = makeTemp(parent, "rt-grade");
     ::chmod(root_.c_str(), 0711);
+    // Held while the grading runs: a folder whose lock is free was abandoned.
+    lock_ = ::open((root_ + "/.lock").c_str(), O_RDWR | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0600);
+    if (lock_ < 0 || ::flock(lock_, LOCK_EX) != 0) throw std::runtime_error("cannot lock " + root_);
     makeDir(publicDir(), 0755);
     makeDir(binDir(), 0755);
     makeDir(trustedDir(), 0700);
@@ -52,6 +78,7 @@ RunFolder::~RunFolder()
 {
     std::error_code ec;
     fs::remove_all(root_, ec);
+    if (lock_ >= 0) ::close(lock_);
 }
 
 std::string RunFolder::newJob(const std::string& label, const Sandbox* sandbox) const

@@ -21,7 +21,9 @@ namespace rt::grading {
 
 class RunFolder {
 public:
-    RunFolder();   // throws std::runtime_error when it cannot be made
+    // Throws std::runtime_error when it cannot be made. Removes the folders of gradings that
+    // died before removing theirs.
+    RunFolder();
     ~RunFolder();  // removes it all
     RunFolder(const RunFolder&) = delete;
     RunFolder& operator=(const RunFolder&) = delete;
@@ -41,6 +43,7 @@ public:
 
 private:
     std::string root_;
+    int lock_ = -1;
     mutable int counter_ = 0;
 };
 

@@ -200,9 +200,15 @@ void finish(const ChildSpec& spec, int status, const rusage& usage, ChildResult&
 {
     if (WIFEXITED(status)) result.exitCode = WEXITSTATUS(status);
     if (WIFSIGNALED(status)) result.signal = WTERMSIG(status);
+    // bubblewrap exits with 128 + the signal that killed the program it ran.
+    if (spec.sandbox && spec.sandbox->mode() == Isolation::Namespaces && result.exitCode > 128 &&
+        result.exitCode < 128 + NSIG) {
+        result.signal = result.exitCode - 128;
+        result.exitCode = -1;
+    }
+    if (result.signal == SIGXCPU) result.timedOut = true;
     result.cpuSeconds = double(usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) +
                         1e-6 * double(usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
-    if (result.signal == SIGXCPU) result.timedOut = true;
     result.output = readTail(spec.logPath, spec.limits.outputKept, &result.outputBytes);
     result.memoryLimit = spec.limits.addressSpace;
     if (spec.sandbox) spec.sandbox->afterChild();

@@ -192,11 +192,13 @@ void holdPublicScenesToVariations(GradeResult& result, const std::vector<SceneJo
         for (const SceneEntry& v : result.scenes)
             if (v.kind == SceneKind::Variation && v.name == s.name) gate = share(v);
         if (gate < 0 && job) {
+            // The variations of scenes made of the same kinds of shapes (spheres only, say): a
+            // mistake in the other routine does not reach the precision scene either.
             double sum = 0;
             int n = 0;
             for (const SceneEntry& v : result.scenes) {
                 const SceneJob* vj = v.kind == SceneKind::Variation ? jobOf(v) : nullptr;
-                if (vj && ((vj->hasSpheres && job->hasSpheres) || (vj->hasTriangles && job->hasTriangles))) {
+                if (vj && vj->hasSpheres == job->hasSpheres && vj->hasTriangles == job->hasTriangles) {
                     sum += share(v);
                     ++n;
                 }
@@ -305,8 +307,9 @@ SceneOutcome renderScenes(Run& run, const Builds& builds)
         const double limit = renderTimeouts >= 2 ? std::max(0.5, 2 * sol.seconds)
                                                  : std::max(rubric.renderMinSeconds, rubric.renderFactor * sol.seconds);
         const Rendered mine = render(run, builds.subWorker, job, run.sandbox.get(), repeats, limit);
-        if (mine.child.outputBytes > 0) e.output = quoteOutput(mine.child.output, mine.child.outputBytes);
         if (!mine.ok) {
+            // What it printed helps to find a crash; after a render that worked it is only noise.
+            if (mine.child.outputBytes > 0) e.output = quoteOutput(mine.child.output, mine.child.outputBytes);
             e.problem = "your program " + mine.problem;
             if (mine.kind == EventKind::Timeout) ++renderTimeouts;
             run.event(mine.kind, where, e.problem + (e.output.empty() ? "" : "; " + e.output), job.kind == SceneKind::Hidden);
