@@ -13,6 +13,28 @@ namespace rt::grading {
 
 namespace fs = std::filesystem;
 
+namespace {
+
+// The build's grader-cache/, or, for a user who may not write there (grading with a build that
+// root made), a cache of that user's own.
+std::string cacheFolder(const std::string& fwBuild)
+{
+    std::error_code ec;
+    std::string dir = fwBuild + "/grader-cache";
+    fs::create_directories(dir, ec);
+    if (ec || ::access(dir.c_str(), W_OK | X_OK) != 0) {
+        const char* xdg = std::getenv("XDG_CACHE_HOME");
+        const char* home = std::getenv("HOME");
+        const std::string base = xdg && *xdg ? xdg : std::string(home && *home ? home : "/tmp") + "/.cache";
+        dir = base + "/rt-grade/" + hashText(fs::weakly_canonical(fwBuild).string());
+        fs::create_directories(dir);
+    }
+    ::chmod(dir.c_str(), 0700);
+    return dir;
+}
+
+}  // namespace
+
 void prepare(Run& run)
 {
     GradeResult& result = run.result;
@@ -37,9 +59,7 @@ void prepare(Run& run)
     if (::geteuid() == 0) ::chmod(result.outDir.c_str(), 0700);
     if (!opts.quiet) std::cerr << "rt-grade: grading " << result.treeDir << " with seed " << result.seed << "\n";
 
-    run.cacheDir = run.fwBuild + "/grader-cache";
-    fs::create_directories(run.cacheDir);
-    ::chmod(run.cacheDir.c_str(), 0700);
+    run.cacheDir = cacheFolder(run.fwBuild);
 
     run.sandbox = Sandbox::create(opts.isolation, opts.uid);
     result.isolationMode = run.sandbox->mode();
