@@ -31,12 +31,19 @@ TEST_CASE("Schedule, every row is rendered exactly once", "[schedule]")
 
 TEST_CASE("Schedule, an exception in a band is rethrown after the others stop", "[schedule]")
 {
-    std::atomic<int> bands{0};
+    std::atomic<int> running{0}, started{0};
     CHECK_THROWS_WITH(forEachBand(1000, {2, 1},
                                   [&](int b, int) {
-                                      ++bands;
-                                      if (b == 10) throw std::runtime_error("band 10 failed");
+                                      ++running;
+                                      ++started;
+                                      if (b == 10) {
+                                          --running;
+                                          throw std::runtime_error("band 10 failed");
+                                      }
+                                      --running;
                                   }),
                       "band 10 failed");
-    CHECK(bands < 1000);
+    INFO(started << " bands started");
+    CHECK(running == 0);  // no band still runs once the exception reaches the caller
+    CHECK(started >= 11);
 }

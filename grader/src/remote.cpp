@@ -12,7 +12,6 @@ RemoteTree* gCurrent = nullptr;
 }
 
 void setCurrentTree(RemoteTree* tree) { gCurrent = tree; }
-RemoteTree* currentTree() { return gCurrent; }
 
 std::string hexfloat(double value)
 {

@@ -57,7 +57,6 @@ private:
 
 // The tree that rt::intersectSphere and rt::intersectTriangle ask (nullptr: they throw).
 void setCurrentTree(RemoteTree* tree);
-RemoteTree* currentTree();
 
 std::string describeRay(const double* ray);
 std::string hexfloat(double value);

@@ -5,8 +5,8 @@ include(Catch)
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
 include(${CMAKE_SOURCE_DIR}/grader/mistakes/mistakes.cmake)
 
-add_executable(rt-test-mistakes test_mistakes.cpp main.cpp)
-target_link_libraries(rt-test-mistakes PRIVATE rt::mistakes Catch2::Catch2)
+add_executable(rt-test-mistakes test_mistakes.cpp)
+target_link_libraries(rt-test-mistakes PRIVATE rt::mistakes Catch2::Catch2WithMain)
 catch_discover_tests(rt-test-mistakes TEST_PREFIX "grader.mistakes: " PROPERTIES LABELS grader)
 
 # Every catalogued mistake applies to today's solution and compiles, in float and in double.
