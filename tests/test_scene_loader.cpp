@@ -4,6 +4,9 @@
 
 #include <filesystem>
 #include <fstream>
+#include <type_traits>
+
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include "rt/scene.hpp"
@@ -45,6 +48,19 @@ std::string errorOf(const std::string& text, const std::string& path = "bad.json
     }
     FAIL("expected a SceneError for:\n" << text);
     return {};
+}
+
+// What the loader says every number must be, in the precision this build renders in.
+const bool kFloat = std::is_same_v<real, float>;
+const std::string kRange = kFloat ? "a finite number in float (magnitude at most 3.4e38)"
+                                  : "a finite number in double (magnitude at most 1.8e308)";
+
+std::string repeated(const std::string& s, int n)
+{
+    std::string out;
+    out.reserve(s.size() * std::size_t(n));
+    for (int i = 0; i < n; ++i) out += s;
+    return out;
 }
 
 struct TempDir {
@@ -199,7 +215,34 @@ TEST_CASE("SceneLoader, an unreadable mesh is named", "[scene][error]")
     SECTION("a folder instead of a file")
     {
         std::filesystem::create_directories(dir.path / "m.obj");
-        CHECK_THROWS_WITH(loadScene(scenePath), Contains("cannot read mesh " + objPath));
+        CHECK_THROWS_WITH(loadScene(scenePath), scenePath + ":9: meshes[0].file: cannot read mesh " + objPath + ": is a folder");
+    }
+    SECTION("a FIFO, refused without waiting for a writer")
+    {
+        REQUIRE(::mkfifo(objPath.c_str(), 0600) == 0);
+        CHECK_THROWS_WITH(loadScene(scenePath), scenePath + ":9: meshes[0].file: cannot read mesh " + objPath + ": is a FIFO");
+    }
+    SECTION("a device, refused without reading it")
+    {
+        const std::string devScene = dir.write("dev.json", replaced(meshScene, "\"m.obj\"", "\"/dev/zero\""));
+        CHECK_THROWS_WITH(loadScene(devScene), devScene + ":9: meshes[0].file: cannot read mesh /dev/zero: is a device");
+    }
+    SECTION("a vertex that is not a finite number")
+    {
+        for (const std::string bad : {"nan", "inf", "-infinity", "NaN", "1e400", "0x10", "1.5.2"}) {
+            INFO(bad);
+            dir.write("m.obj", "# a triangle\nv 0 0 0\nv 1 " + bad + " 0\nv 0 1 0\nf 1 2 3\n");
+            CHECK_THROWS_WITH(loadScene(scenePath), scenePath + ":9: meshes[0].file: mesh " + objPath +
+                                                        ":3: vertex 2: expected " + kRange + ", got " + bad);
+        }
+        dir.write("m.obj", "v 0 0 0\nv 1 0\nv 0 1 0\nf 1 2 3\n");
+        CHECK_THROWS_WITH(loadScene(scenePath),
+                          scenePath + ":9: meshes[0].file: mesh " + objPath + ":2: vertex 2: expected 3 coordinates, got 2");
+        if (kFloat) {
+            dir.write("m.obj", "v 0 0 0\nv 1 0 0\nv 0 1e39 0\nf 1 2 3\n");
+            CHECK_THROWS_WITH(loadScene(scenePath), scenePath + ":9: meshes[0].file: mesh " + objPath +
+                                                        ":3: vertex 3: expected " + kRange + ", got 1e39");
+        }
     }
     SECTION("a valid mesh loads")
     {
@@ -210,7 +253,129 @@ TEST_CASE("SceneLoader, an unreadable mesh is named", "[scene][error]")
     }
 }
 
-TEST_CASE("SceneLoader, a number too large for a float is refused", "[scene][error]")
+TEST_CASE("SceneLoader, a number beyond double's range is refused with its line and field", "[scene][error]")
 {
-    CHECK(errorOf(replaced(kValid, "\"radius\": 1", "\"radius\": 1e999")) == "bad.json: not a usable number: number overflow parsing '1e999'");
+    CHECK(errorOf(replaced(kValid, "\"radius\": 1", "\"radius\": 1e999")) ==
+          "bad.json:7: spheres[0].radius: expected " + kRange + ", got 1e999");
+    CHECK(errorOf(replaced(kValid, "[0.1, 0.1, 0.15]", "[0.1, -1e400, 0.15]")) ==
+          "bad.json:5: background[1]: expected " + kRange + ", got -1e400");
+    const std::string huge = "1" + std::string(400, '0');
+    CHECK(errorOf(replaced(kValid, "\"width\": 64", "\"width\": " + huge)) ==
+          "bad.json:2: image.width: expected " + kRange + ", got " + huge);
+    // Too small to tell from 0 is 0, as in any JSON reader; the radius check then names it.
+    CHECK(errorOf(replaced(kValid, "\"radius\": 1", "\"radius\": 1e-400")) ==
+          "bad.json:7: spheres[0].radius: expected a number > 0, got 1e-400");
+}
+
+TEST_CASE("SceneLoader, a number the build's precision cannot hold is refused", "[scene][error]")
+{
+    const std::string farCentre = replaced(kValid, "\"center\": [0, 0, 0]", "\"center\": [1e39, 0, 0]");
+    const std::string hugeRadius = replaced(kValid, "\"radius\": 1", "\"radius\": 1e30");
+    if (kFloat) {
+        CHECK(errorOf(farCentre) == "bad.json:7: spheres[0].center[0]: expected " + kRange + ", got 1e39");
+        // r² = 1e60 overflows float: the sphere would vanish from every render.
+        CHECK(errorOf(hugeRadius) ==
+              "bad.json:7: spheres[0].radius: expected a radius whose square is finite in float (at most 1.8e19), got 1e30");
+        CHECK(errorOf(replaced(kValid, "[3, 4, 5]", "[3, -4e38, 5]")) ==
+              "bad.json:4: light.position[1]: expected " + kRange + ", got -4e38");
+    } else {
+        CHECK(parseScene(farCentre, "ok.json").spheres[0].shape.center.x == real(1e39));
+        CHECK(parseScene(hugeRadius, "ok.json").spheres[0].shape.radius == real(1e30));
+        CHECK(errorOf(replaced(kValid, "\"radius\": 1", "\"radius\": 1e200")) ==
+              "bad.json:7: spheres[0].radius: expected a radius whose square is finite in double (at most 1.3e154), got 1e200");
+    }
+}
+
+TEST_CASE("SceneLoader, a duplicate field is refused at its own line", "[scene][error]")
+{
+    CHECK(errorOf(replaced(kValid, "\"radius\": 1, ", "\"radius\": 1,\n     \"radius\": 2, ")) ==
+          "bad.json:8: spheres[0].radius: duplicate field (first given on line 7)");
+    CHECK(errorOf(replaced(kValid, "\"half_angle\": 30}", "\"half_angle\": 30,\n    \"eye\": [0, 0, 5]}")) ==
+          "bad.json:4: camera.eye: duplicate field (first given on line 3)");
+    CHECK(errorOf(replaced(kValid, "  \"background\"", "  \"light\": {\"position\": [0, 0, 9]},\n  \"background\"")) ==
+          "bad.json:5: light: duplicate field (first given on line 4)");
+}
+
+TEST_CASE("SceneLoader, nesting deeper than a scene needs is refused at once", "[scene][error]")
+{
+    const int n = 100000;
+    {
+        // The 65th level, 63 '[' after {"spheres": (12 characters).
+        CHECK(errorOf("{\"spheres\": " + repeated("[", n) + repeated("]", n) + "}") ==
+              "bad.json:1:76: expected at most 64 levels of arrays and objects nested in each other (a scene needs 5)");
+        CHECK(errorOf(repeated("[", n) + repeated("]", n)) ==
+              "bad.json:1:1: expected an object {...} at the top of the file, got '['");
+        // The 65th level, after {"camera":  (11 characters) and 63 times {"eye":  (8 characters).
+        CHECK(errorOf("{\"camera\": " + repeated("{\"eye\": ", 10000) + "0" + repeated("}", 10000) + "}") ==
+              "bad.json:1:516: expected at most 64 levels of arrays and objects nested in each other (a scene needs 5)");
+    }
+
+    // Within the limit, the value is read and refused for what it is.
+    CHECK(errorOf(replaced(kValid, "\"center\": [0, 0, 0]", "\"center\": " + repeated("[", 60) + repeated("]", 60))) ==
+          "bad.json:7: spheres[0].center: expected an array of 3 numbers, got [[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[...");
+}
+
+TEST_CASE("SceneLoader, an entry larger than any scene needs is refused as it is read", "[scene][error]")
+{
+    std::string numbers = "0";
+    for (int i = 1; i < 100000; ++i) numbers += ", " + std::to_string(i);
+    CHECK(errorOf(replaced(kValid, "\"center\": [0, 0, 0]", "\"center\": [" + numbers + "]")) ==
+          "bad.json:7: spheres[0]: expected at most 256 values in one entry, got more (a scene's largest entry, a triangle, has 18)");
+    CHECK(errorOf(replaced(kValid, "[3, 4, 5]", "[" + numbers + "]")) ==
+          "bad.json:4: light: expected at most 256 values in one entry, got more (a scene's largest entry, a triangle, has 18)");
+    CHECK(errorOf(replaced(kValid, "    {\"center\"", "    " + numbers + ",\n    {\"center\"")) ==
+          "bad.json:7: spheres[0]: expected an object, got 0");
+}
+
+TEST_CASE("SceneLoader, many spheres load in order, and a bad one is named by index and line", "[scene]")
+{
+    const std::string head = kValid.substr(0, kValid.find("    {\"center\""));
+    const std::string tail = kValid.substr(kValid.find("\n  ],\n  \"triangles\""));
+    std::string list;
+    for (int i = 0; i < 1000; ++i)
+        list += std::string(i ? ",\n" : "") + "    {\"center\": [" + std::to_string(i) + ", 0, 0], \"radius\": 0.5, \"color\": [1, 1, 1]}";
+    const Scene s = parseScene(head + list + tail, "many.json");
+    REQUIRE(s.spheres.size() == 1000);
+    CHECK(s.spheres[0].shape.center.x == 0);
+    CHECK(s.spheres[999].shape.center.x == 999);
+    CHECK(s.triangles.size() == 1);
+
+    const std::string bad = replaced(head + list + tail, "[700, 0, 0], \"radius\": 0.5", "[700, 0, 0], \"radius\": -0.5");
+    CHECK(errorOf(bad) == "bad.json:" + std::to_string(7 + 700) + ": spheres[700].radius: expected a number > 0, got -0.5");
+}
+
+TEST_CASE("SceneLoader, not valid JSON names the line and column of the fault", "[scene][error]")
+{
+    CHECK(errorOf(replaced(kValid, "[0.1, 0.1, 0.15]", "[0.1, 0.1, 0.15,]")) ==
+          "bad.json:5:33: not valid JSON: expected a value (an object, array, string, number, true, false or null), got ']'");
+    CHECK(errorOf(replaced(kValid, "\"half_angle\": 30}", "\"half_angle\": 30,}")) ==
+          "bad.json:3:87: not valid JSON: expected a field name in double quotes, got '}'");
+    CHECK(errorOf(replaced(kValid, "\"radius\": 1", "\"radius\": 01")) ==
+          "bad.json:7:38: not valid JSON: expected ',' or '}' after a member of an object, got '1'");
+    CHECK(errorOf(replaced(kValid, "\"radius\": 1", "\"radius\": \"one\n\"")) ==
+          "bad.json:7:41: not valid JSON: expected an escape such as \\n instead of a control character in a string, got byte 0x0a");
+    CHECK(errorOf(kValid + "\n{}") == "bad.json:13:1: not valid JSON: expected the end of the file after the closing '}', got '{'");
+    CHECK(errorOf("") == "bad.json:1:1: not valid JSON: expected an object {...}, got an empty file");
+}
+
+TEST_CASE("SceneLoader, a scene file that is not a regular file is refused as what it is", "[scene][error]")
+{
+    TempDir dir;
+    const std::string fifo = (dir.path / "s.json").string();
+    REQUIRE(::mkfifo(fifo.c_str(), 0600) == 0);
+    CHECK_THROWS_WITH(loadScene(fifo), fifo + ": is a FIFO, expected a scene file (.json)");
+    CHECK_THROWS_WITH(loadScene("/dev/zero"), "/dev/zero: is a device, expected a scene file (.json)");
+    CHECK_THROWS_WITH(loadScene(dir.path.string()), dir.path.string() + ": is a folder, expected a scene file (.json)");
+}
+
+TEST_CASE("SceneLoader, escapes in strings are decoded", "[scene]")
+{
+    TempDir dir;
+    dir.write("m.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+    const std::string text = replaced(kValid, "\"triangles\": [",
+                                      "\"meshes\": [{\"file\": \"\\u006d.\\/obj\", \"color\": [1, 1, 1]}],\n  \"triangles\": [");
+    CHECK_THROWS_WITH(parseScene(text, (dir.path / "s.json").string()), Contains("cannot read mesh " + (dir.path / "m./obj").string()));
+    const Scene s = parseScene(replaced(text, "\\/", ""), (dir.path / "s.json").string());
+    REQUIRE(s.meshes.size() == 1);
+    CHECK(s.meshes[0].file == (dir.path / "m.obj").string());
 }

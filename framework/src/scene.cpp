@@ -1,13 +1,21 @@
 #include "rt/scene.hpp"
 
+#include <algorithm>
 #include <cerrno>
+#include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
+#include <limits>
+#include <type_traits>
+#include <utility>
 
-#include <nlohmann/json.hpp>
+#include <fcntl.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <tiny_obj_loader.h>
 
 #include "json_lines.hpp"
@@ -23,293 +31,501 @@ std::size_t Scene::triangleCount() const
 
 namespace {
 
-using nlohmann::json;
+using detail::JsonValue;
 namespace fs = std::filesystem;
+
+constexpr const char* kPrecision = std::is_same_v<real, float> ? "float" : "double";
+
+// 3.4e38, not 3.4e+38: the way a scene file would write it.
+std::string shortNumber(double v)
+{
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.1e", v);
+    std::string s = buf;
+    if (const auto e = s.find("e+"); e != std::string::npos) s.erase(e + 1, 1);
+    return s;
+}
+
+// "a finite number in float (magnitude at most 3.4e38)": what every number of a scene must be.
+const std::string& numberRange()
+{
+    static const std::string text = std::string("a finite number in ") + kPrecision + " (magnitude at most " +
+                                    shortNumber(double(std::numeric_limits<real>::max())) + ")";
+    return text;
+}
+
+bool inRange(double d) { return std::abs(d) <= double(std::numeric_limits<real>::max()); }
+
+// Where a value sits in the scene, as messages name it: spheres[0].center[1]. Built on the
+// stack as the reader descends, and written out only for a message.
+struct Field {
+    const Field* parent = nullptr;
+    std::string_view key;  // a member; unused for an element
+    std::size_t index = 0;
+    bool element = false;
+
+    // Only of a named Field: a child keeps a pointer to its parent.
+    Field operator/(std::string_view k) const& { return {this, k, 0, false}; }
+    Field operator[](std::size_t i) const& { return {this, {}, i, true}; }
+    Field operator/(std::string_view k) const&& = delete;
+    Field operator[](std::size_t i) const&& = delete;
+
+    std::string display() const
+    {
+        std::vector<const Field*> chain;
+        for (const Field* f = this; f->parent; f = f->parent) chain.push_back(f);
+        std::string out;
+        for (auto it = chain.rbegin(); it != chain.rend(); ++it) {
+            if ((*it)->element) out += "[" + std::to_string((*it)->index) + "]";
+            else out += (out.empty() ? "" : ".") + std::string((*it)->key);
+        }
+        return out;
+    }
+};
+
+// Why a file cannot be read, in the words of a message: "no such file", "is a folder".
+struct FileError {
+    std::string why;
+};
+
+std::string kindOf(mode_t mode)
+{
+    if (S_ISDIR(mode)) return "is a folder";
+    if (S_ISCHR(mode) || S_ISBLK(mode)) return "is a device";
+    if (S_ISFIFO(mode)) return "is a FIFO";
+    if (S_ISSOCK(mode)) return "is a socket";
+    return "is not a regular file";
+}
+
+// A file's bytes, in memory mapped for them alone, in huge pages where the system grants them: a
+// scene of a million spheres is 100 MB, and faulting that in 4 KB pages costs as much as parsing it.
+class FileText {
+public:
+    FileText() = default;
+    FileText(const FileText&) = delete;
+    FileText& operator=(const FileText&) = delete;
+    FileText(FileText&& o) noexcept : data_(std::exchange(o.data_, nullptr)), size_(o.size_), capacity_(o.capacity_) {}
+    FileText& operator=(FileText&& o) noexcept
+    {
+        std::swap(data_, o.data_);
+        std::swap(size_, o.size_);
+        std::swap(capacity_, o.capacity_);
+        return *this;
+    }
+    ~FileText() { release(); }
+
+    std::string_view view() const { return {data_ ? data_ : "", size_}; }
+
+    // Room for n bytes, keeping what is there.
+    void reserve(std::size_t n)
+    {
+        if (n <= capacity_) return;
+        void* p = ::mmap(nullptr, n, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+        if (p == MAP_FAILED) throw FileError{"not enough memory to read it"};
+        ::madvise(p, n, MADV_HUGEPAGE);
+        if (size_ > 0) std::memcpy(p, data_, size_);
+        release();
+        data_ = static_cast<char*>(p);
+        capacity_ = n;
+    }
+    char* free() { return data_ + size_; }
+    std::size_t room() const { return capacity_ - size_; }
+    void grow(std::size_t n) { size_ += n; }
+
+private:
+    void release()
+    {
+        if (data_) ::munmap(data_, capacity_);
+        data_ = nullptr;
+    }
+    char* data_ = nullptr;
+    std::size_t size_ = 0, capacity_ = 0;
+};
+
+// The contents of a regular file. Anything else is refused by what it is, before it is opened:
+// reading a device or a FIFO could block or never end. The opened file is checked again, in case
+// the path changed in between. Throws FileError.
+FileText readRegularFile(const fs::path& file)
+{
+    struct stat st {};
+    if (::stat(file.c_str(), &st) != 0) throw FileError{errno == ENOENT ? "no such file" : std::strerror(errno)};
+    if (!S_ISREG(st.st_mode)) throw FileError{kindOf(st.st_mode)};
+    const int fd = ::open(file.c_str(), O_RDONLY | O_NONBLOCK | O_NOCTTY | O_CLOEXEC);
+    if (fd < 0) throw FileError{std::strerror(errno)};
+    struct Closer {
+        int fd;
+        ~Closer() { ::close(fd); }
+    } closer{fd};
+    if (::fstat(fd, &st) != 0) throw FileError{std::strerror(errno)};
+    if (!S_ISREG(st.st_mode)) throw FileError{kindOf(st.st_mode)};
+
+    FileText text;
+    text.reserve(std::size_t(st.st_size) + 1);
+    for (;;) {
+        if (text.room() == 0) text.reserve(2 * text.view().size());  // the file grew while being read
+        const ssize_t n = ::read(fd, text.free(), text.room());
+        if (n < 0 && errno == EINTR) continue;
+        if (n < 0) throw FileError{std::strerror(errno)};
+        if (n == 0) break;
+        text.grow(std::size_t(n));
+    }
+    return text;
+}
 
 // Reads one scene document, naming the file, the line and the field in every error.
 class Reader {
 public:
-    Reader(const std::string& text, std::string path) : path_(std::move(path)), lines_(detail::jsonLines(text)) {}
+    Reader(std::string_view text, std::string path) : text_(text), path_(std::move(path)) {}
 
-    [[noreturn]] void fail(const std::string& pointer, const std::string& message) const
+    const std::string& path() const { return path_; }
+
+    // "file:line" (with ":column" when asked) of a byte offset.
+    std::string where(std::size_t offset, bool column = false) const
     {
-        std::ostringstream out;
-        out << path_;
-        if (const auto it = lines_.find(pointer); it != lines_.end()) out << ':' << it->second;
-        out << ": ";
-        if (!pointer.empty()) out << display(pointer) << ": ";
-        out << message;
-        throw SceneError(out.str());
+        const auto [line, col] = detail::lineColumn(text_, offset);
+        return path_ + ":" + std::to_string(line) + (column ? ":" + std::to_string(col) : "");
     }
 
-    static std::string display(const std::string& pointer)
+    int line(std::size_t offset) const { return detail::lineColumn(text_, offset).first; }
+
+    [[noreturn]] void fail(std::size_t offset, const std::string& field, const std::string& message) const
     {
-        std::string out;
-        std::size_t i = 1;
-        while (i <= pointer.size()) {
-            const std::size_t j = std::min(pointer.find('/', i), pointer.size());
-            const std::string part = pointer.substr(i, j - i);
-            const bool index = !part.empty() && part.find_first_not_of("0123456789") == std::string::npos;
-            if (index) out += "[" + part + "]";
-            else out += (out.empty() ? "" : ".") + part;
-            i = j + 1;
-        }
-        return out;
+        throw SceneError(where(offset) + ": " + (field.empty() ? "" : field + ": ") + message);
+    }
+    [[noreturn]] void fail(const JsonValue& at, const Field& f, const std::string& message) const
+    {
+        fail(at.where(), f.display(), message);
     }
 
-    static std::string describe(const json& v)
+    std::string describe(const JsonValue& v) const { return detail::compactText(text_, v.node()); }
+
+    JsonValue member(const JsonValue& obj, const Field& f, const char* key) const
     {
-        std::string s = v.dump();
-        if (s.size() > 40) s = s.substr(0, 37) + "...";
-        return s;
+        const auto v = obj.find(key);
+        if (!v) fail(obj, f, std::string("missing field \"") + key + "\"");
+        return *v;
     }
 
-    const json& member(const json& obj, const std::string& pointer, const char* key) const
+    // An object whose members are all among `allowed`, each at most once.
+    void object(const JsonValue& v, const Field& f, std::initializer_list<const char*> allowed) const
     {
-        const auto it = obj.find(key);
-        if (it == obj.end()) fail(pointer, std::string("missing field \"") + key + "\"");
-        return *it;
-    }
-
-    void object(const json& v, const std::string& pointer, std::initializer_list<const char*> allowed) const
-    {
-        if (!v.is_object()) fail(pointer, "expected an object, got " + describe(v));
-        for (const auto& [key, value] : v.items()) {
-            bool known = false;
-            for (const char* a : allowed) known = known || key == a;
-            if (!known) {
+        if (!v.isObject()) fail(v, f, "expected an object, got " + describe(v));
+        std::size_t first[8];
+        std::fill(std::begin(first), std::end(first), detail::kNoOffset);
+        for (const JsonValue m : v) {
+            std::size_t k = 0;
+            for (const char* a : allowed) {
+                if (m.key() == a) break;
+                ++k;
+            }
+            if (k == allowed.size()) {
                 std::string list;
                 for (const char* a : allowed) list += std::string(list.empty() ? "" : ", ") + a;
-                fail(pointer + "/" + key, "unknown field (expected one of: " + list + ")");
+                fail(m, f / m.key(), "unknown field (expected one of: " + list + ")");
             }
+            if (first[k] != detail::kNoOffset)
+                fail(m, f / m.key(), "duplicate field (first given on line " + std::to_string(line(first[k])) + ")");
+            first[k] = m.where();
         }
     }
 
-    real number(const json& v, const std::string& pointer) const
+    real number(const JsonValue& v, const Field& f) const
     {
-        if (!v.is_number()) fail(pointer, "expected a number, got " + describe(v));
-        const double d = v.get<double>();
-        if (!std::isfinite(d)) fail(pointer, "expected a finite number, got " + describe(v));
-        return real(d);
+        if (!v.isNumber()) fail(v, f, "expected a number, got " + describe(v));
+        if (!inRange(v.number())) fail(v, f, "expected " + numberRange() + ", got " + describe(v));
+        return real(v.number());
     }
 
-    int integer(const json& v, const std::string& pointer, int lo, int hi) const
+    int integer(const JsonValue& v, const Field& f, int lo, int hi) const
     {
-        if (!v.is_number_integer())
-            fail(pointer, "expected a whole number from " + std::to_string(lo) + " to " + std::to_string(hi) +
-                              ", got " + describe(v));
-        const auto i = v.get<long long>();
-        if (i < lo || i > hi)
-            fail(pointer, "expected a whole number from " + std::to_string(lo) + " to " + std::to_string(hi) +
-                              ", got " + describe(v));
-        return int(i);
+        if (!v.isNumber() || !v.node().integer || v.number() < lo || v.number() > hi)
+            fail(v, f, "expected a whole number from " + std::to_string(lo) + " to " + std::to_string(hi) + ", got " +
+                           describe(v));
+        return int(v.number());
     }
 
-    vec3 vector(const json& v, const std::string& pointer) const
+    vec3 vector(const JsonValue& v, const Field& f) const
     {
-        if (!v.is_array() || v.size() != 3) fail(pointer, "expected an array of 3 numbers, got " + describe(v));
+        if (!v.isArray() || v.size() != 3) fail(v, f, "expected an array of 3 numbers, got " + describe(v));
         vec3 out;
-        for (int i = 0; i < 3; ++i) out[i] = number(v[i], pointer + "/" + std::to_string(i));
+        int i = 0;
+        for (const JsonValue x : v) {
+            out[i] = number(x, f[std::size_t(i)]);
+            ++i;
+        }
         return out;
     }
 
-    vec3 color(const json& v, const std::string& pointer) const
+    vec3 color(const JsonValue& v, const Field& f) const
     {
-        if (!v.is_array() || v.size() != 3) fail(pointer, "expected a colour [r, g, b] with each in [0, 1], got " + describe(v));
-        const vec3 c = vector(v, pointer);
+        if (!v.isArray() || v.size() != 3) fail(v, f, "expected a colour [r, g, b] with each in [0, 1], got " + describe(v));
+        const vec3 c = vector(v, f);
         for (int i = 0; i < 3; ++i)
             if (c[i] < real(0) || c[i] > real(1))
-                fail(pointer + "/" + std::to_string(i), "expected a colour component in [0, 1], got " + describe(v[i]));
+                fail(v[std::size_t(i)], f[std::size_t(i)], "expected a colour component in [0, 1], got " + describe(v[std::size_t(i)]));
         return c;
     }
 
-    const json& array(const json& obj, const std::string& pointer, const char* key) const
+    // An optional top-level array; its elements were read as they came.
+    void array(const JsonValue& doc, const Field& root, const char* key) const
     {
-        static const json empty = json::array();
-        const auto it = obj.find(key);
-        if (it == obj.end()) return empty;
-        if (!it->is_array()) fail(pointer + "/" + key, "expected an array, got " + describe(*it));
-        return *it;
+        const auto v = doc.find(key);
+        if (v && !v->isArray()) fail(*v, root / key, "expected an array, got " + describe(*v));
     }
 
 private:
+    std::string_view text_;
     std::string path_;
-    std::unordered_map<std::string, int> lines_;
 };
 
 bool unitLength(vec3 v) { return std::abs(double(glm::length(v)) - 1.0) <= 1e-3; }
 
-Camera readCamera(const Reader& r, const json& v, const std::string& p)
+Camera readCamera(const Reader& r, const JsonValue& v, const Field& p)
 {
     r.object(v, p, {"eye", "target", "up", "right", "look", "half_angle"});
-    const vec3 eye = r.vector(r.member(v, p, "eye"), p + "/eye");
-    const real degrees = r.number(r.member(v, p, "half_angle"), p + "/half_angle");
+    const vec3 eye = r.vector(r.member(v, p, "eye"), p / "eye");
+    const JsonValue halfAngle = r.member(v, p, "half_angle");
+    const real degrees = r.number(halfAngle, p / "half_angle");
     if (!(degrees > real(0) && degrees < real(90)))
-        r.fail(p + "/half_angle", "expected the half-angle field of view in degrees, between 0 and 90 (exclusive), got " +
-                                     Reader::describe(v["half_angle"]));
+        r.fail(halfAngle, p / "half_angle",
+               "expected the half-angle field of view in degrees, between 0 and 90 (exclusive), got " + r.describe(halfAngle));
     const real theta = glm::radians(degrees);
 
-    if (v.contains("target")) {
+    if (const auto target = v.find("target")) {
         // eye, target and up: the slides' basis is derived from them.
-        if (v.contains("right") || v.contains("look"))
-            r.fail(p, "give either eye, target and up, or eye, right, up and look, not both");
-        const vec3 target = r.vector(v["target"], p + "/target");
-        const vec3 up = r.vector(r.member(v, p, "up"), p + "/up");
-        const vec3 view = target - eye;
-        if (!(glm::length(view) > real(0))) r.fail(p + "/target", "expected a target different from the eye");
-        if (!(glm::length(up) > real(0))) r.fail(p + "/up", "expected a non-zero up vector");
+        if (v.find("right") || v.find("look")) r.fail(v, p, "give either eye, target and up, or eye, right, up and look, not both");
+        const vec3 at = r.vector(*target, p / "target");
+        const JsonValue upValue = r.member(v, p, "up");
+        const vec3 up = r.vector(upValue, p / "up");
+        const vec3 view = at - eye;
+        if (!(glm::length(view) > real(0))) r.fail(*target, p / "target", "expected a target different from the eye");
+        if (!(glm::length(up) > real(0))) r.fail(upValue, p / "up", "expected a non-zero up vector");
         const double sine = double(glm::length(glm::cross(glm::normalize(view), glm::normalize(up))));
-        if (!(sine > 1e-6)) r.fail(p + "/up", "expected an up vector that is not parallel to the view direction");
-        return lookAt(eye, target, up, theta);
+        if (!(sine > 1e-6)) r.fail(upValue, p / "up", "expected an up vector that is not parallel to the view direction");
+        return lookAt(eye, at, up, theta);
     }
 
     Camera cam;
     cam.eye = eye;
-    cam.right = r.vector(r.member(v, p, "right"), p + "/right");
-    cam.up = r.vector(r.member(v, p, "up"), p + "/up");
-    cam.look = r.vector(r.member(v, p, "look"), p + "/look");
     cam.halfAngle = theta;
-    for (const auto& [name, w] : {std::pair{"right", cam.right}, std::pair{"up", cam.up}, std::pair{"look", cam.look}})
-        if (!unitLength(w)) r.fail(p + "/" + name, "expected a unit vector (length 1 within 1e-3)");
+    for (const auto& [name, w] : {std::pair{"right", &cam.right}, std::pair{"up", &cam.up}, std::pair{"look", &cam.look}}) {
+        const JsonValue value = r.member(v, p, name);
+        *w = r.vector(value, p / name);
+        if (!unitLength(*w)) r.fail(value, p / name, "expected a unit vector (length 1 within 1e-3)");
+    }
     const double overlap = std::max({std::abs(double(glm::dot(cam.right, cam.up))), std::abs(double(glm::dot(cam.up, cam.look))),
                                      std::abs(double(glm::dot(cam.look, cam.right)))});
-    if (overlap > 1e-3) r.fail(p, "expected right, up and look to be perpendicular to each other (within 1e-3)");
+    if (overlap > 1e-3) r.fail(v, p, "expected right, up and look to be perpendicular to each other (within 1e-3)");
     return cam;
 }
 
-Mesh readMesh(const Reader& r, const json& v, const std::string& p, const fs::path& sceneDir)
+SceneSphere readSphere(const Reader& r, const JsonValue& v, const Field& p)
+{
+    r.object(v, p, {"center", "radius", "color"});
+    SceneSphere s;
+    s.shape.center = r.vector(r.member(v, p, "center"), p / "center");
+    const JsonValue radius = r.member(v, p, "radius");
+    s.shape.radius = r.number(radius, p / "radius");
+    if (!(s.shape.radius > real(0))) r.fail(radius, p / "radius", "expected a number > 0, got " + r.describe(radius));
+    // The quadratic's C holds r²: a radius whose square overflows would make the sphere vanish.
+    if (!std::isfinite(s.shape.radius * s.shape.radius))
+        r.fail(radius, p / "radius",
+               std::string("expected a radius whose square is finite in ") + kPrecision + " (at most " +
+                   shortNumber(std::sqrt(double(std::numeric_limits<real>::max()))) + "), got " + r.describe(radius));
+    s.color = r.color(r.member(v, p, "color"), p / "color");
+    return s;
+}
+
+SceneTriangle readTriangle(const Reader& r, const JsonValue& v, const Field& p)
+{
+    r.object(v, p, {"vertices", "color"});
+    const JsonValue vs = r.member(v, p, "vertices");
+    const Field pv = p / "vertices";
+    if (!vs.isArray() || vs.size() != 3)
+        r.fail(vs, pv, "expected 3 vertices, each an array of 3 numbers, got " + r.describe(vs));
+    SceneTriangle t;
+    std::size_t j = 0;
+    for (const JsonValue vertex : vs) {
+        t.shape.p[j] = r.vector(vertex, pv[j]);
+        ++j;
+    }
+    t.color = r.color(r.member(v, p, "color"), p / "color");
+    return t;
+}
+
+// A mesh as the scene names it; its file is read once the whole scene has been checked.
+struct MeshEntry {
+    std::size_t index;     // in meshes[]
+    std::size_t fileAt;    // where "file" is, for messages
+    std::string file;
+    vec3 color;
+};
+
+MeshEntry readMeshEntry(const Reader& r, const JsonValue& v, const Field& p, std::size_t index)
 {
     r.object(v, p, {"file", "color"});
-    const json& f = r.member(v, p, "file");
-    if (!f.is_string() || f.get<std::string>().empty()) r.fail(p + "/file", "expected the path of an OBJ file, got " + Reader::describe(f));
-    Mesh mesh;
-    mesh.color = r.color(r.member(v, p, "color"), p + "/color");
-    const fs::path file = sceneDir / f.get<std::string>();
-    mesh.file = file.string();
+    const JsonValue f = r.member(v, p, "file");
+    if (!f.isString() || f.string().empty()) r.fail(f, p / "file", "expected the path of an OBJ file, got " + r.describe(f));
+    return {index, f.where(), f.string(), r.color(r.member(v, p, "color"), p / "color")};
+}
 
-    std::error_code ec;
-    if (!fs::is_regular_file(file, ec)) r.fail(p + "/file", "cannot read mesh " + file.string() + ": no such file");
+// Every vertex line of an OBJ text must hold three finite numbers: tinyobjloader reads "nan" or
+// "inf" as 0 without a word. Returns a message naming the OBJ's line, or nothing.
+std::optional<std::string> badVertex(const std::string& obj, const std::string& file)
+{
+    std::size_t lineNumber = 0, vertex = 0, pos = 0;
+    while (pos < obj.size()) {
+        std::size_t eol = obj.find('\n', pos);
+        if (eol == std::string::npos) eol = obj.size();
+        ++lineNumber;
+        std::string_view line(obj.data() + pos, eol - pos);
+        pos = eol + 1;
+        const std::size_t start = line.find_first_not_of(" \t");
+        if (start == std::string_view::npos || line.size() < start + 2 || line[start] != 'v' ||
+            (line[start + 1] != ' ' && line[start + 1] != '\t'))
+            continue;
+        ++vertex;
+        line.remove_prefix(start + 1);
+        const std::string where = "mesh " + file + ":" + std::to_string(lineNumber) + ": vertex " + std::to_string(vertex);
+        for (int axis = 0; axis < 3; ++axis) {
+            const std::size_t b = line.find_first_not_of(" \t\r");
+            if (b == std::string_view::npos) return where + ": expected 3 coordinates, got " + std::to_string(axis);
+            line.remove_prefix(b);
+            const std::string_view token = line.substr(0, line.find_first_of(" \t\r"));
+            line.remove_prefix(token.size());
+            std::string_view digits = token;
+            if (!digits.empty() && digits[0] == '+') digits.remove_prefix(1);
+            double d = 0;
+            const auto [end, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), d);
+            if (ec != std::errc() || end != digits.data() + digits.size() || !std::isfinite(d) || !inRange(d))
+                return where + ": expected " + numberRange() + ", got " + std::string(token);
+        }
+    }
+    return std::nullopt;
+}
+
+Mesh loadMesh(const Reader& r, const MeshEntry& entry, const fs::path& sceneDir)
+{
+    const Field root, list = root / "meshes", item = list[entry.index], p = item / "file";
+    Mesh mesh;
+    mesh.color = entry.color;
+    const fs::path file = sceneDir / entry.file;
+    mesh.file = file.string();
+    auto fail = [&](const std::string& message) { r.fail(entry.fileAt, p.display(), message); };
+
+    std::string text;
+    try {
+        text = std::string(readRegularFile(file).view());
+    } catch (const FileError& e) {
+        fail("cannot read mesh " + mesh.file + ": " + e.why);
+    }
+    if (const auto bad = badVertex(text, mesh.file)) fail(*bad);
     tinyobj::ObjReaderConfig config;
     config.triangulate = true;
     config.vertex_color = false;
-    config.mtl_search_path = "";
     tinyobj::ObjReader obj;
-    if (!obj.ParseFromFile(file.string(), config)) {
+    // No material text: the kit has no materials, and a mesh must not make the loader open other files.
+    if (!obj.ParseFromString(text, "", config)) {
         std::string why = obj.Error();
         while (!why.empty() && (why.back() == '\n' || why.back() == '\r')) why.pop_back();
-        r.fail(p + "/file", "cannot read mesh " + file.string() + ": " + (why.empty() ? "not an OBJ file" : why));
+        fail("cannot read mesh " + mesh.file + ": " + (why.empty() ? "not an OBJ file" : why));
     }
     const auto& vertices = obj.GetAttrib().vertices;
     const std::size_t vertexCount = vertices.size() / 3;
     for (const auto& shape : obj.GetShapes()) {
         const auto& idx = shape.mesh.indices;
-        if (idx.size() % 3 != 0) r.fail(p + "/file", "mesh " + file.string() + ": faces did not triangulate");
+        if (idx.size() % 3 != 0) fail("mesh " + mesh.file + ": faces did not triangulate");
         for (std::size_t k = 0; k + 2 < idx.size(); k += 3) {
             Triangle tri;
             for (int j = 0; j < 3; ++j) {
-                const int vi = idx[k + j].vertex_index;
+                const int vi = idx[k + std::size_t(j)].vertex_index;
                 if (vi < 0 || std::size_t(vi) >= vertexCount)
-                    r.fail(p + "/file", "mesh " + file.string() + ": face refers to vertex " + std::to_string(vi + 1) +
-                                            " of " + std::to_string(vertexCount));
-                tri.p[j] = vec3(vertices[3 * vi], vertices[3 * vi + 1], vertices[3 * vi + 2]);
-                for (int a = 0; a < 3; ++a)
-                    if (!std::isfinite(double(tri.p[j][a])))
-                        r.fail(p + "/file", "mesh " + file.string() + ": vertex " + std::to_string(vi + 1) + " is not finite");
+                    fail("mesh " + mesh.file + ": face refers to vertex " + std::to_string(vi + 1) + " of " +
+                         std::to_string(vertexCount));
+                const std::size_t at = 3 * std::size_t(vi);
+                tri.p[std::size_t(j)] = vec3(real(vertices[at]), real(vertices[at + 1]), real(vertices[at + 2]));
             }
             mesh.triangles.push_back(tri);
             if (mesh.triangles.size() > kMaxMeshTriangles)
-                r.fail(p + "/file", "mesh " + file.string() + ": more than " + std::to_string(kMaxMeshTriangles) + " triangles");
+                fail("mesh " + mesh.file + ": more than " + std::to_string(kMaxMeshTriangles) + " triangles");
         }
     }
-    if (mesh.triangles.empty()) r.fail(p + "/file", "mesh " + file.string() + " has no faces");
+    if (mesh.triangles.empty()) fail("mesh " + mesh.file + " has no faces");
     mesh.bvh = Bvh(mesh.triangles);
     return mesh;
 }
 
 }  // namespace
 
-Scene parseScene(const std::string& text, const std::string& path)
-{
-    json doc;
-    try {
-        doc = json::parse(text);
-    } catch (const json::parse_error& e) {
-        // nlohmann's message names a byte offset; a person wants the line.
-        const auto [line, column] = detail::lineColumn(text, e.byte == 0 ? 0 : e.byte - 1);
-        std::string what = e.what();
-        if (const auto at = what.find("syntax error"); at != std::string::npos) what = what.substr(at);
-        throw SceneError(path + ":" + std::to_string(line) + ":" + std::to_string(column) + ": not valid JSON: " + what);
-    } catch (const json::exception& e) {
-        // A number beyond double's range: nlohmann names the token but not where it is.
-        std::string what = e.what();
-        if (const auto at = what.find("] "); at != std::string::npos) what = what.substr(at + 2);
-        throw SceneError(path + ": not a usable number: " + what);
-    }
-    const Reader r(text, path);
-    r.object(doc, "", {"description", "image", "camera", "light", "background", "spheres", "triangles", "meshes"});
-    if (doc.contains("description") && !doc["description"].is_string())
-        r.fail("/description", "expected a string, got " + Reader::describe(doc["description"]));
+namespace {
 
+Scene parseText(std::string_view text, const std::string& path)
+{
+    const Reader r(text, path);
+    const Field root;
     Scene scene;
     scene.name = fs::path(path).stem().string();
+    std::vector<MeshEntry> meshEntries;
 
-    const json& image = r.member(doc, "", "image");
-    r.object(image, "/image", {"width", "height"});
-    scene.width = r.integer(r.member(image, "/image", "width"), "/image/width", 2, kMaxImageSide);
-    scene.height = r.integer(r.member(image, "/image", "height"), "/image/height", 2, kMaxImageSide);
-
-    scene.camera = readCamera(r, r.member(doc, "", "camera"), "/camera");
-
-    const json& light = r.member(doc, "", "light");
-    r.object(light, "/light", {"position"});
-    scene.light.position = r.vector(r.member(light, "/light", "position"), "/light/position");
-
-    scene.background = r.color(r.member(doc, "", "background"), "/background");
-
-    const json& spheres = r.array(doc, "", "spheres");
-    for (std::size_t i = 0; i < spheres.size(); ++i) {
-        const std::string p = "/spheres/" + std::to_string(i);
-        r.object(spheres[i], p, {"center", "radius", "color"});
-        SceneSphere s;
-        s.shape.center = r.vector(r.member(spheres[i], p, "center"), p + "/center");
-        s.shape.radius = r.number(r.member(spheres[i], p, "radius"), p + "/radius");
-        if (!(s.shape.radius > real(0)))
-            r.fail(p + "/radius", "expected a number > 0, got " + Reader::describe(spheres[i]["radius"]));
-        s.color = r.color(r.member(spheres[i], p, "color"), p + "/color");
-        scene.spheres.push_back(s);
+    detail::JsonReadOptions options;
+    options.keys = {"description", "image", "camera", "light", "background", "spheres", "triangles", "meshes"};
+    options.streamed = {"spheres", "triangles", "meshes"};
+    options.numberRange = numberRange();
+    options.element = [&](std::size_t array, std::size_t i, const JsonValue& v) {
+        const Field list = root / options.streamed[array], p = list[i];
+        if (array == 0) scene.spheres.push_back(readSphere(r, v, p));
+        else if (array == 1) scene.triangles.push_back(readTriangle(r, v, p));
+        else meshEntries.push_back(readMeshEntry(r, v, p, i));
+    };
+    std::vector<detail::JsonNode> nodes;
+    try {
+        nodes = detail::readJson(text, options);
+    } catch (const detail::JsonError& e) {
+        throw SceneError(r.where(e.offset, e.column) + ": " + (e.field.empty() ? "" : e.field + ": ") + e.what());
     }
+    const JsonValue doc(nodes, 0);
 
-    const json& triangles = r.array(doc, "", "triangles");
-    for (std::size_t i = 0; i < triangles.size(); ++i) {
-        const std::string p = "/triangles/" + std::to_string(i);
-        r.object(triangles[i], p, {"vertices", "color"});
-        const json& vs = r.member(triangles[i], p, "vertices");
-        if (!vs.is_array() || vs.size() != 3)
-            r.fail(p + "/vertices", "expected 3 vertices, each an array of 3 numbers, got " + Reader::describe(vs));
-        SceneTriangle t;
-        for (int j = 0; j < 3; ++j) t.shape.p[j] = r.vector(vs[j], p + "/vertices/" + std::to_string(j));
-        t.color = r.color(r.member(triangles[i], p, "color"), p + "/color");
-        scene.triangles.push_back(t);
-    }
+    if (const auto d = doc.find("description"); d && !d->isString())
+        r.fail(*d, root / "description", "expected a string, got " + r.describe(*d));
+
+    const JsonValue image = r.member(doc, root, "image");
+    const Field pi = root / "image";
+    r.object(image, pi, {"width", "height"});
+    scene.width = r.integer(r.member(image, pi, "width"), pi / "width", 2, kMaxImageSide);
+    scene.height = r.integer(r.member(image, pi, "height"), pi / "height", 2, kMaxImageSide);
+
+    scene.camera = readCamera(r, r.member(doc, root, "camera"), root / "camera");
+
+    const JsonValue light = r.member(doc, root, "light");
+    const Field pl = root / "light";
+    r.object(light, pl, {"position"});
+    scene.light.position = r.vector(r.member(light, pl, "position"), pl / "position");
+
+    scene.background = r.color(r.member(doc, root, "background"), root / "background");
+
+    r.array(doc, root, "spheres");
+    r.array(doc, root, "triangles");
+    r.array(doc, root, "meshes");
 
     const fs::path sceneDir = fs::path(path).parent_path();
-    const json& meshes = r.array(doc, "", "meshes");
-    for (std::size_t i = 0; i < meshes.size(); ++i)
-        scene.meshes.push_back(readMesh(r, meshes[i], "/meshes/" + std::to_string(i), sceneDir));
-
+    for (const MeshEntry& m : meshEntries) scene.meshes.push_back(loadMesh(r, m, sceneDir));
     return scene;
 }
 
+}  // namespace
+
+Scene parseScene(const std::string& text, const std::string& path) { return parseText(text, path); }
+
 Scene loadScene(const std::string& path)
 {
-    std::error_code ec;
-    if (fs::is_directory(path, ec)) throw SceneError(path + ": is a folder, expected a scene file (.json)");
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw SceneError(path + ": cannot open the scene file (" + std::string(std::strerror(errno)) + ")");
-    std::ostringstream text;
-    text << in.rdbuf();
-    if (in.bad()) throw SceneError(path + ": cannot read the scene file");
-    return parseScene(text.str(), path);
+    FileText text;
+    try {
+        text = readRegularFile(path);
+    } catch (const FileError& e) {
+        if (e.why.rfind("is ", 0) == 0) throw SceneError(path + ": " + e.why + ", expected a scene file (.json)");
+        throw SceneError(path + ": cannot open the scene file (" + e.why + ")");
+    }
+    return parseText(text.view(), path);
 }
 
 }  // namespace rt
