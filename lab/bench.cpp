@@ -4,7 +4,7 @@
 //    and nanoseconds per test, for every variant in float and double.
 // 2. The stability map: the largest magnitude of each sweep at which a variant still meets the
 //    tolerance of stability.hpp, and the special inputs that must never hit.
-// 3. Cracks and double hits at shared edges, by offset from the origin.
+// 3. Cracks and double hits at shared edges, by offset from the origin, and by triangle size.
 // 4. The fixed scenes: mismatched pixels against the oracle's render, Mrays/s with the framework's
 //    BVH and brute force, one thread and all, and Embree 3 on the same rays, in the same run.
 // Tables go to stdout, progress to stderr, CSV files and PNG plots to the output folder.
@@ -25,6 +25,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "crack_sizes.hpp"
 #include "embree_scene.hpp"
 #include "rt/image_io.hpp"
 #include "rt/progress.hpp"
@@ -834,10 +835,12 @@ int main(int argc, char** argv)
         const std::vector<StabilityRow> stab = stabilityMap(opt, specs);
         const std::vector<SpecialRow> special = specialInputs();
         const std::vector<CrackRow> crackRows = cracks(opt);
+        const std::vector<CrackSizeRow> crackSizeRows = crackSizes(opt.edgeRays);
         std::vector<SceneRow> sceneRows;
         std::vector<EmbreeRow> embreeRows;
         scenes(opt, sceneList, sceneRows, embreeRows);
         report(opt, acc, specs, stab, special, crackRows, sceneRows, embreeRows);
+        writeFile(fs::path(opt.out) / "crack_sizes.csv", reportCrackSizes(crackSizeRows, opt.edgeRays));
 
         // The plots: matplotlib from Debian's python3-matplotlib, when it is there.
         const std::string python = fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";

@@ -4,6 +4,7 @@
 pareto.png     error against time per variant, with the Pareto front
 stability.png  the stability map: the largest magnitude each variant survives, per sweep
 cracks.png     cracks at shared edges by offset from the origin
+crack_sizes.png  the area sum's cracks by quad size, against offset and offset / size
 speed.png      Mrays/s on the mesh scene: the framework's BVH with each variant, and Embree
 """
 import csv
@@ -142,6 +143,31 @@ def plot_cracks(folder, rows):
     plt.close(fig)
 
 
+def plot_crack_sizes(folder, rows):
+    rows = [r for r in rows if r["variant"] == "slides-area-sum"]
+    if not rows:
+        return
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4.2), sharey=True)
+    for size in sorted({float(r["size"]) for r in rows}):
+        sub = [r for r in rows if float(r["size"]) == size]
+        ys = [max(int(r["cracks"]) / int(r["rays"]), 1e-5) for r in sub]
+        axes[0].plot([float(r["offset"]) for r in sub], ys, "o-", label=f"quad {size:g} across")
+        axes[1].plot([float(r["offset_over_size"]) for r in sub], ys, "o-", label=f"quad {size:g} across")
+    axes[0].set_xlabel("offset of the quad from the origin")
+    axes[1].set_xlabel("offset / size")
+    axes[0].set_ylabel("fraction of shared-edge rays that hit neither triangle\n(1e-5 = none)")
+    for ax in axes:
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_ylim(0.7e-5, 1.5)
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(fontsize=8)
+    fig.suptitle("Cracks of the slides' area sum in float, by quad size")
+    fig.tight_layout()
+    fig.savefig(os.path.join(folder, "crack_sizes.png"), dpi=110)
+    plt.close(fig)
+
+
 def plot_speed(folder, embree):
     rows = [r for r in embree if r["scene"] == "torus_knot_mesh"] or embree
     if not rows:
@@ -206,6 +232,7 @@ def main():
     plot_pareto(folder, read(folder, "accuracy.csv"))
     plot_stability(folder, read(folder, "stability_summary.csv"))
     plot_cracks(folder, read(folder, "cracks.csv"))
+    plot_crack_sizes(folder, read(folder, "crack_sizes.csv"))
     plot_speed(folder, read(folder, "embree.csv"))
     plot_mismatch(folder)
 

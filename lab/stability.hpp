@@ -302,16 +302,18 @@ SweepOutcome runSweep(const SweepSpec& spec, Variant v, int count, std::uint64_t
 }
 
 // ---------------------------------------------------------------------------------------------
-// Cracks: a jittered grid of triangle pairs moved `offset` from the origin, and rays from 2 away
-// aimed exactly (in long double) at points of the edges the pairs share. The rays are rounded
+// Cracks: a jittered grid of triangle pairs moved `offset` from the origin, and rays from 2 sizes
+// away aimed exactly (in long double) at points of the edges the pairs share. The rays are rounded
 // to T with the triangles; the oracle on those same rounded values always hits one of the two,
-// so a variant that hits neither has a crack of its own making.
+// so a variant that hits neither has a crack of its own making. `size` scales each quad and its
+// eye distance together: the shared edge is about `size` long (1 for the bench's crack table), so
+// that the geometry differs between sizes only in how finely T resolves it.
 
-inline std::vector<EdgeCase> edgeCases(double offset, int count, std::uint64_t seed)
+inline std::vector<EdgeCase> edgeCases(double offset, int count, std::uint64_t seed, double size = 1)
 {
     Rng rng(seed);
     std::vector<EdgeCase> out;
-    const LD O = LD(offset);
+    const LD O = LD(offset), S = LD(size);
     for (int i = 0; i < count; ++i) {
         const Vec3<LD> centre = O * rng.unitVector();
         const Vec3<LD> u = rng.unitVector();
@@ -319,16 +321,16 @@ inline std::vector<EdgeCase> edgeCases(double offset, int count, std::uint64_t s
         // A quad (a, b, c, d) cut along its diagonal a-c, slightly bent so that the two halves
         // are not coplanar, as in a mesh.
         const Vec3<LD> n = cross(u, w);
-        const Vec3<LD> a = centre + rng.uniform(LD(-0.1), LD(0.1)) * u - LD(0.5) * w;
-        const Vec3<LD> c = centre + rng.uniform(LD(-0.1), LD(0.1)) * u + LD(0.5) * w;
-        const Vec3<LD> b = centre + LD(0.5) * u + rng.uniform(LD(-0.2), LD(0.2)) * n;
-        const Vec3<LD> d = centre - LD(0.5) * u + rng.uniform(LD(-0.2), LD(0.2)) * n;
+        const Vec3<LD> a = centre + (S * rng.uniform(LD(-0.1), LD(0.1))) * u - (S * LD(0.5)) * w;
+        const Vec3<LD> c = centre + (S * rng.uniform(LD(-0.1), LD(0.1))) * u + (S * LD(0.5)) * w;
+        const Vec3<LD> b = centre + (S * LD(0.5)) * u + (S * rng.uniform(LD(-0.2), LD(0.2))) * n;
+        const Vec3<LD> d = centre - (S * LD(0.5)) * u + (S * rng.uniform(LD(-0.2), LD(0.2))) * n;
         EdgeCase e;
         e.a = {{a, b, c}};
         e.b = {{a, c, d}};
         e.along = rng.uniform(LD(0.05), LD(0.95));
         const Vec3<LD> target = a + e.along * (c - a);
-        e.eye = target + LD(2) * normalized(n + rng.uniform(LD(-0.5), LD(0.5)) * u + rng.uniform(LD(-0.5), LD(0.5)) * w);
+        e.eye = target + (2 * S) * normalized(n + rng.uniform(LD(-0.5), LD(0.5)) * u + rng.uniform(LD(-0.5), LD(0.5)) * w);
         out.push_back(e);
     }
     return out;
