@@ -9,7 +9,7 @@ function(rt_add_framework PRECISION)
   set_target_properties(${lib} PROPERTIES EXPORT_NAME framework_${PRECISION})
   target_include_directories(${lib} PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
   target_link_libraries(${lib} PUBLIC glm::glm Threads::Threads
-                               PRIVATE nlohmann_json::nlohmann_json tinyobjloader::tinyobjloader)
+                               PRIVATE tinyobjloader::tinyobjloader)
   rt_warnings(${lib})
   if(PRECISION STREQUAL "double")
     target_compile_definitions(${lib} PUBLIC RT_REAL_DOUBLE)

@@ -320,9 +320,9 @@ TEST_CASE("SceneLoader, an entry larger than any scene needs is refused as it is
     std::string numbers = "0";
     for (int i = 1; i < 100000; ++i) numbers += ", " + std::to_string(i);
     CHECK(errorOf(replaced(kValid, "\"center\": [0, 0, 0]", "\"center\": [" + numbers + "]")) ==
-          "bad.json:7: spheres[0]: expected at most 256 values in one entry, got more (a scene's largest entry, a triangle, has 18)");
+          "bad.json:7: spheres[0]: expected at most 256 values in one entry, got more (a triangle, as large as a scene's entries get, has 18)");
     CHECK(errorOf(replaced(kValid, "[3, 4, 5]", "[" + numbers + "]")) ==
-          "bad.json:4: light: expected at most 256 values in one entry, got more (a scene's largest entry, a triangle, has 18)");
+          "bad.json:4: light: expected at most 256 values in one entry, got more (a triangle, as large as a scene's entries get, has 18)");
     CHECK(errorOf(replaced(kValid, "    {\"center\"", "    " + numbers + ",\n    {\"center\"")) ==
           "bad.json:7: spheres[0]: expected an object, got 0");
 }

@@ -3,9 +3,9 @@
 //
 //   rt-load-bench [--spheres N] [--numbers-mb M] [--keep]
 //
-// Each file is loaded in a child process of its own, so that the peak resident memory reported is
-// that load's alone (the child's ru_maxrss, which includes the file's text). Timings depend on
-// the machine's load, printed beside them.
+// Each file is loaded in a child process of its own, so that the peak resident memory and the CPU
+// time reported are that load's alone (the child's ru_maxrss, which includes the file's text, and
+// its user + system time). Wall-clock seconds depend on the machine's load, printed beside them.
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -75,6 +75,22 @@ std::vector<Case> writeCases(const fs::path& dir, long spheres, long numbersMb)
         cases.push_back({"spheres", std::to_string(spheres) + " valid spheres", f});
     }
     {
+        // The deepest shape a scene has: triangles[i].vertices[j][k], 5 levels.
+        const fs::path f = dir / "triangles.json";
+        Writer w(f);
+        w.put(kHeader);
+        w.put(",\n \"triangles\": [\n");
+        Lcg rng;
+        const long n = spheres / 5;
+        for (long i = 0; i < n; ++i) {
+            const double x = rng.next() * 20 - 10, y = rng.next() * 20 - 10, z = rng.next() * 20 - 10;
+            std::fprintf(w.file(), "  {\"vertices\": [[%.5f, %.5f, %.5f], [%.5f, %.5f, %.5f], [%.5f, %.5f, %.5f]], \"color\": [1, 1, 1]}%s\n",
+                         x, y, z, x + 0.1, y, z, x, y + 0.1, z, i + 1 < n ? "," : "");
+        }
+        w.put(" ]\n}\n");
+        cases.push_back({"triangles", std::to_string(n) + " valid triangles", f});
+    }
+    {
         const fs::path f = dir / "arrays-top.json";
         Writer w(f);
         w.repeat("[", 100000);
@@ -136,6 +152,7 @@ std::vector<Case> writeCases(const fs::path& dir, long spheres, long numbersMb)
 
 struct Result {
     double seconds = 0;
+    double cpuSeconds = 0;  // user and system time of the whole child: the load's work, whatever the machine's load
     double peakMb = 0;
     std::string outcome;
 };
@@ -153,7 +170,8 @@ Result loadInChild(const fs::path& file)
         std::string outcome;
         try {
             const rt::Scene s = rt::loadScene(file.string());
-            outcome = "loaded, " + std::to_string(s.spheres.size()) + " spheres";
+            outcome = "loaded, " + std::to_string(s.spheres.size()) + " spheres, " + std::to_string(s.triangles.size()) +
+                      " triangles";
         } catch (const rt::SceneError& e) {
             outcome = std::string("refused: ") + e.what();
         }
@@ -172,6 +190,7 @@ Result loadInChild(const fs::path& file)
     ::wait4(pid, &status, 0, &usage);
     Result r;
     r.peakMb = double(usage.ru_maxrss) / 1024.0;
+    r.cpuSeconds = double(usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) + 1e-6 * double(usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
     if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
         r.outcome = "the load crashed (status " + std::to_string(status) + ")";
         return r;
@@ -210,13 +229,15 @@ int main(int argc, char** argv)
                     long(::sysconf(_SC_NPROCESSORS_ONLN)));
         const Result idle = loadInChild("/nonexistent/rt-load-bench.json");
         std::printf("a child that loads nothing peaks at %.1f MB\n\n", idle.peakMb);
-        std::printf("%-20s %-44s %9s %9s %10s  %s\n", "case", "file", "MB", "seconds", "peak MB", "outcome");
+        std::printf("%-20s %-44s %7s %9s %9s %9s  %s\n", "case", "file", "MB", "seconds", "cpu s", "peak MB", "outcome");
         for (const Case& c : cases) {
             const Result r = loadInChild(c.file);
             std::string outcome = r.outcome;
-            if (outcome.size() > 110) outcome = outcome.substr(0, 107) + "...";
-            std::printf("%-20s %-44s %9.1f %9.3f %10.1f  %s\n", c.name.c_str(), c.what.c_str(),
-                        double(fs::file_size(c.file)) / 1e6, r.seconds, r.peakMb, outcome.c_str());
+            if (const auto at = outcome.find(c.file.string()); at != std::string::npos)
+                outcome.replace(at, c.file.string().size(), c.file.filename().string());
+            if (outcome.size() > 100) outcome = outcome.substr(0, 97) + "...";
+            std::printf("%-20s %-44s %7.1f %9.3f %9.3f %9.1f  %s\n", c.name.c_str(), c.what.c_str(),
+                        double(fs::file_size(c.file)) / 1e6, r.seconds, r.cpuSeconds, r.peakMb, outcome.c_str());
             std::fflush(stdout);
         }
         ::getloadavg(load, 3);

@@ -199,7 +199,7 @@ private:
             const std::string entry = frames_.size() == 1 ? field(index) : fieldOfEntry();
             throw JsonError(n.at, entry, false,
                             "expected at most " + std::to_string(options_.maxEntryValues) +
-                                " values in one entry, got more (a scene's largest entry, a triangle, has 18)");
+                                " values in one entry, got more (a triangle, as large as a scene's entries get, has 18)");
         }
         return index;
     }

@@ -471,6 +471,8 @@ Scene parseText(std::string_view text, const std::string& path)
     options.keys = {"description", "image", "camera", "light", "background", "spheres", "triangles", "meshes"};
     options.streamed = {"spheres", "triangles", "meshes"};
     options.numberRange = numberRange();
+    options.maxDepth = kMaxNesting;
+    options.maxEntryValues = kMaxEntryValues;
     options.element = [&](std::size_t array, std::size_t i, const JsonValue& v) {
         const Field list = root / options.streamed[array], p = list[i];
         if (array == 0) scene.spheres.push_back(readSphere(r, v, p));

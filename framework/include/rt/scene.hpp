@@ -54,14 +54,19 @@ public:
 };
 
 // Loads a scene file (JSON, see docs/scene-format.md). Throws SceneError; never returns a
-// partly loaded scene.
+// partly loaded scene. Time and memory are linear in the file: deep nesting, oversized entries,
+// duplicate fields and numbers that rt::real cannot hold are refused where they occur, and a path
+// that is not a regular file (a folder, a device, a FIFO) is refused without being opened.
 Scene loadScene(const std::string& path);
 
 // The same, from text in memory; `path` names it in messages and anchors relative mesh paths.
 Scene parseScene(const std::string& text, const std::string& path);
 
-// Limits the loader enforces, so that a typo cannot ask for a 100000 x 100000 image.
+// Limits the loader enforces, so that a typo cannot ask for a 100000 x 100000 image, nor a
+// hostile file for unbounded time or memory.
 inline constexpr int kMaxImageSide = 8192;
 inline constexpr std::size_t kMaxMeshTriangles = 5'000'000;
+inline constexpr int kMaxNesting = 64;              // arrays and objects in each other; a scene needs 5
+inline constexpr std::size_t kMaxEntryValues = 256;  // in one top-level field or one sphere, triangle or mesh
 
 }  // namespace rt
