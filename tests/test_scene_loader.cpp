@@ -356,6 +356,8 @@ TEST_CASE("SceneLoader, not valid JSON names the line and column of the fault", 
           "bad.json:7:41: not valid JSON: expected an escape such as \\n instead of a control character in a string, got byte 0x0a");
     CHECK(errorOf(kValid + "\n{}") == "bad.json:13:1: not valid JSON: expected the end of the file after the closing '}', got '{'");
     CHECK(errorOf("") == "bad.json:1:1: not valid JSON: expected an object {...}, got an empty file");
+    // The byte-order mark some editors write is not an error.
+    CHECK(parseScene("\xEF\xBB\xBF" + kValid, "bom.json").spheres.size() == 1);
 }
 
 TEST_CASE("SceneLoader, a scene file that is not a regular file is refused as what it is", "[scene][error]")

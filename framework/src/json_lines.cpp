@@ -105,6 +105,7 @@ public:
 
     std::vector<JsonNode> run()
     {
+        if (text_.substr(0, 3) == "\xEF\xBB\xBF") pos_ = 3;  // the UTF-8 mark some editors write first
         skipSpace();
         if (pos_ >= text_.size()) syntax("expected an object {...}, got an empty file");
         if (text_[pos_] != '{')

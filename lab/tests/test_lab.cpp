@@ -77,6 +77,23 @@ TEST_CASE("Triangle: watertight has no cracks at shared edges where the area sum
     }
 }
 
+TEST_CASE("Triangle: the area sum's cracks start at an offset in proportion to the triangles' size", "[lab][triangle][cracks]")
+{
+    // Float rounds a vertex to a fraction of its offset; the 1.001 forgives a fraction of the
+    // triangle. At 1e4 the quad 1 across cracks and the quad 25 across does not; at 25 times the
+    // offset the larger one cracks about as often as the smaller did.
+    const auto cracks = [](double offset, double size) {
+        const EdgeResult r = evaluateEdges<float>(TriangleVariant::AreaSum, edgeCases(offset, 2000, kSeed, size));
+        return double(r.cracks) / double(r.rays);
+    };
+    const double small = cracks(1e4, 1), large = cracks(1e4, 25), largeFar = cracks(2.5e5, 25);
+    INFO("quad 1 across at 1e4: " << small << "; 25 across at 1e4: " << large << ", at 2.5e5: " << largeFar);
+    CHECK(small > 0.01);
+    CHECK(large == 0);
+    CHECK(largeFar > small / 3);
+    CHECK(largeFar < small * 3);
+}
+
 TEST_CASE("Triangle: watertight has no cracks from the origin to 1e5 away, in float and double", "[lab][triangle][cracks]")
 {
     for (double offset : {1.0, 100.0, 1e5}) {
