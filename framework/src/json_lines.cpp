@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <charconv>
+#include <cstdint>
 #include <cstdio>
 #include <system_error>
 
@@ -395,35 +396,59 @@ private:
     void number(std::size_t node)
     {
         const std::size_t start = pos_;
-        auto digits = [&]() {
+        // The digits as one integer while it is exact in a double: with a power of ten of at most
+        // 22, one multiplication or division then rounds correctly (Clinger's fast path), and
+        // from_chars is left the rest.
+        std::uint64_t mantissa = 0;
+        bool exact = true;
+        long scale = 0;
+        auto digits = [&](bool fraction) {
             if (pos_ >= text_.size() || !isDigit(text_[pos_])) syntax("expected a digit in a number, got " + found());
-            while (pos_ < text_.size() && isDigit(text_[pos_])) ++pos_;
+            for (; pos_ < text_.size() && isDigit(text_[pos_]); ++pos_) {
+                if (mantissa >= (std::uint64_t(1) << 53) / 10) exact = false;
+                else mantissa = mantissa * 10 + std::uint64_t(text_[pos_] - '0');
+                if (fraction) --scale;
+            }
         };
-        if (text_[pos_] == '-') ++pos_;
+        const bool negative = text_[pos_] == '-';
+        if (negative) ++pos_;
         if (pos_ < text_.size() && text_[pos_] == '0') ++pos_;
-        else digits();
+        else digits(false);
         bool integer = true;
         if (pos_ < text_.size() && text_[pos_] == '.') {
             ++pos_;
-            digits();
+            digits(true);
             integer = false;
         }
         if (pos_ < text_.size() && (text_[pos_] == 'e' || text_[pos_] == 'E')) {
             ++pos_;
+            const bool down = pos_ < text_.size() && text_[pos_] == '-';
             if (pos_ < text_.size() && (text_[pos_] == '+' || text_[pos_] == '-')) ++pos_;
-            digits();
+            if (pos_ >= text_.size() || !isDigit(text_[pos_])) syntax("expected a digit in a number, got " + found());
+            long exponent = 0;
+            for (; pos_ < text_.size() && isDigit(text_[pos_]); ++pos_) exponent = std::min(exponent * 10 + (text_[pos_] - '0'), 100000L);
+            scale += down ? -exponent : exponent;
             integer = false;
         }
         JsonNode& n = nodes_[node];
         n.integer = integer;
         n.size = pos_ - start;
+        static constexpr double kPowers[] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,  1e8,  1e9,  1e10, 1e11,
+                                             1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
+        if (exact && scale >= -22 && scale <= 22) {
+            const double m = double(mantissa);
+            n.number = scale < 0 ? m / kPowers[-scale] : m * kPowers[scale];
+            if (negative) n.number = -n.number;
+            complete(node);
+            return;
+        }
         const std::string_view token = text_.substr(start, n.size);
         const auto [ptr, ec] = std::from_chars(token.data(), token.data() + token.size(), n.number);
         if (ec == std::errc::result_out_of_range) {
             if (overflows(token))
                 throw JsonError(start, field(node), false,
                                 "expected " + options_.numberRange + ", got " + std::string(token));
-            n.number = token[0] == '-' ? -0.0 : 0.0;
+            n.number = negative ? -0.0 : 0.0;
         } else if (ec != std::errc() || ptr != token.data() + token.size()) {
             pos_ = start;
             syntax("expected a number, got " + std::string(token));
