@@ -235,6 +235,9 @@ TEST_CASE("SceneLoader, an unreadable mesh is named", "[scene][error]")
             CHECK_THROWS_WITH(loadScene(scenePath), scenePath + ":9: meshes[0].file: mesh " + objPath +
                                                         ":3: vertex 2: expected " + kRange + ", got " + bad);
         }
+        // Too small to tell from 0 is 0, as in the scene file.
+        dir.write("m.obj", "v 0 0 0\nv 1 1e-400 0\nv 0 1 0\nf 1 2 3\n");
+        CHECK(loadScene(scenePath).meshes[0].triangles[0].p[1] == vec3(1, 0, 0));
         dir.write("m.obj", "v 0 0 0\nv 1 0\nv 0 1 0\nf 1 2 3\n");
         CHECK_THROWS_WITH(loadScene(scenePath),
                           scenePath + ":9: meshes[0].file: mesh " + objPath + ":2: vertex 2: expected 3 coordinates, got 2");

@@ -67,10 +67,11 @@ namespace {
 
 bool isDigit(char c) { return c >= '0' && c <= '9'; }
 
-// Whether an out-of-range decimal number (the grammar already checked) is too large rather than too small.
-bool overflows(std::string_view number)
+}  // namespace
+
+bool decimalOverflows(std::string_view number)
 {
-    std::size_t i = number[0] == '-' ? 1 : 0;
+    std::size_t i = !number.empty() && number[0] == '-' ? 1 : 0;
     long magnitude = 0;  // the power of ten of the first significant digit, before the exponent
     bool significant = false;
     long intDigits = 0;
@@ -89,13 +90,15 @@ bool overflows(std::string_view number)
     long exponent = 0;
     if (i < number.size() && (number[i] == 'e' || number[i] == 'E')) {
         ++i;
-        const bool negative = number[i] == '-';
-        if (number[i] == '+' || number[i] == '-') ++i;
-        for (; i < number.size(); ++i) exponent = std::min(exponent * 10 + (number[i] - '0'), 1'000'000'000L);
+        const bool negative = i < number.size() && number[i] == '-';
+        if (i < number.size() && (number[i] == '+' || number[i] == '-')) ++i;
+        for (; i < number.size() && isDigit(number[i]); ++i) exponent = std::min(exponent * 10 + (number[i] - '0'), 1'000'000'000L);
         if (negative) exponent = -exponent;
     }
     return magnitude + exponent > 0;
 }
+
+namespace {
 
 class Parser {
 public:
@@ -445,7 +448,7 @@ private:
         const std::string_view token = text_.substr(start, n.size);
         const auto [ptr, ec] = std::from_chars(token.data(), token.data() + token.size(), n.number);
         if (ec == std::errc::result_out_of_range) {
-            if (overflows(token))
+            if (decimalOverflows(token))
                 throw JsonError(start, field(node), false,
                                 "expected " + options_.numberRange + ", got " + std::string(token));
             n.number = negative ? -0.0 : 0.0;

@@ -99,6 +99,10 @@ public:
 // `element` throws pass through.
 std::vector<JsonNode> readJson(std::string_view text, const JsonReadOptions& options);
 
+// Whether a decimal number that does not fit a double ([-]digits[.digits][e[+-]digits]) is too
+// large rather than too small.
+bool decimalOverflows(std::string_view number);
+
 // The 1-based line and column (in bytes) of a byte offset.
 std::pair<int, int> lineColumn(std::string_view text, std::size_t offset);
 

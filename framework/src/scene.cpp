@@ -8,8 +8,12 @@
 #include <cstring>
 #include <filesystem>
 #include <limits>
+#include <optional>
+#include <string>
+#include <string_view>
 #include <type_traits>
 #include <utility>
+#include <vector>
 
 #include <fcntl.h>
 #include <sys/mman.h>
@@ -386,19 +390,20 @@ std::optional<std::string> badVertex(const std::string& obj, const std::string& 
             continue;
         ++vertex;
         line.remove_prefix(start + 1);
-        const std::string where = "mesh " + file + ":" + std::to_string(lineNumber) + ": vertex " + std::to_string(vertex);
+        const auto where = [&] { return "mesh " + file + ":" + std::to_string(lineNumber) + ": vertex " + std::to_string(vertex); };
         for (int axis = 0; axis < 3; ++axis) {
             const std::size_t b = line.find_first_not_of(" \t\r");
-            if (b == std::string_view::npos) return where + ": expected 3 coordinates, got " + std::to_string(axis);
+            if (b == std::string_view::npos) return where() + ": expected 3 coordinates, got " + std::to_string(axis);
             line.remove_prefix(b);
             const std::string_view token = line.substr(0, line.find_first_of(" \t\r"));
             line.remove_prefix(token.size());
             std::string_view digits = token;
             if (!digits.empty() && digits[0] == '+') digits.remove_prefix(1);
             double d = 0;
-            const auto [end, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), d);
+            auto [end, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), d);
+            if (ec == std::errc::result_out_of_range && !detail::decimalOverflows(digits)) ec = std::errc();  // too small: 0
             if (ec != std::errc() || end != digits.data() + digits.size() || !std::isfinite(d) || !inRange(d))
-                return where + ": expected " + numberRange() + ", got " + std::string(token);
+                return where() + ": expected " + numberRange() + ", got " + std::string(token);
         }
     }
     return std::nullopt;
