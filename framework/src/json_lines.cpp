@@ -201,8 +201,7 @@ private:
         }
         if (frames_.size() == 1 || (frames_.size() == 2 && frames_.back().streamed)) entryStart_ = index;
         if (!frames_.empty() && index - entryStart_ >= options_.maxEntryValues) {
-            const std::string entry = frames_.size() == 1 ? field(index) : fieldOfEntry();
-            throw JsonError(n.at, entry, false,
+            throw JsonError(n.at, fieldOfEntry(), false,
                             "expected at most " + std::to_string(options_.maxEntryValues) +
                                 " values in one entry, got more (a triangle, as large as a scene's entries get, has 18)");
         }

@@ -6,9 +6,11 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <iterator>
 #include <filesystem>
 #include <limits>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <string_view>
 #include <type_traits>
@@ -214,7 +216,8 @@ public:
     void object(const JsonValue& v, const Field& f, std::initializer_list<const char*> allowed) const
     {
         if (!v.isObject()) fail(v, f, "expected an object, got " + describe(v));
-        std::size_t first[8];
+        std::size_t first[8];  // where each allowed field was given; no object of the format allows more
+        if (allowed.size() > std::size(first)) throw std::logic_error("Reader::object: too many fields allowed");
         std::fill(std::begin(first), std::end(first), detail::kNoOffset);
         for (const JsonValue m : v) {
             std::size_t k = 0;
