@@ -9,7 +9,7 @@ function(rt_add_framework PRECISION)
   set_target_properties(${lib} PROPERTIES EXPORT_NAME framework_${PRECISION})
   target_include_directories(${lib} PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
   target_link_libraries(${lib} PUBLIC glm::glm Threads::Threads
-                               PRIVATE nlohmann_json::nlohmann_json tinyobjloader::tinyobjloader)
+                               PRIVATE tinyobjloader::tinyobjloader)
   rt_warnings(${lib})
   if(PRECISION STREQUAL "double")
     target_compile_definitions(${lib} PUBLIC RT_REAL_DOUBLE)
@@ -57,3 +57,9 @@ endif()
 if(RT_BUILD_PREVIEW AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/apps/preview/CMakeLists.txt)
   add_subdirectory(apps/preview)
 endif()
+
+# Load times and peak memory of the scene loader on large and hostile files it writes itself.
+add_executable(rt-load-bench apps/load_bench.cpp)
+target_link_libraries(rt-load-bench PRIVATE rt::framework_float CLI11::CLI11)
+rt_warnings(rt-load-bench)
+set_target_properties(rt-load-bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

@@ -203,7 +203,7 @@ std::vector<DiagnosisEntry> diagnose(const DiagnosisInput& in)
 
     std::map<std::string, Comparison> subSol;  // by scene tag
     for (const SceneJob& job : in.scenes) {
-        const std::string tag = (job.kind == "hidden scene" ? "hidden_" : "") + job.name;
+        const std::string tag = (job.kind == SceneKind::Hidden ? "hidden_" : "") + job.name;
         if (in.subImages->count(tag) && in.solImages->count(tag))
             subSol[tag] = compareImages(in.subImages->at(tag), in.solImages->at(tag), in.threshold);
     }
@@ -221,9 +221,7 @@ std::vector<DiagnosisEntry> diagnose(const DiagnosisInput& in)
         BuildRequest req;
         req.name = "the mistake " + m.id;
         req.sourceDir = treeDir;
-        req.supportDir = in.support;
-        req.repoRoot = in.root;
-        req.frameworkBuild = in.frameworkBuild;
+        req.sdkDir = in.support;
         req.seconds = 300;
         const TreeBuild build = buildCachedTree(req, in.cacheDir + "/trees", in.binDir, "mistake-" + m.id);
         if (!build.ok) continue;
@@ -233,7 +231,7 @@ std::vector<DiagnosisEntry> diagnose(const DiagnosisInput& in)
         c.mistake = &m;
         c.group = group;
         for (const SceneJob& job : in.scenes) {
-            const std::string tag = (job.kind == "hidden scene" ? "hidden_" : "") + job.name;
+            const std::string tag = (job.kind == SceneKind::Hidden ? "hidden_" : "") + job.name;
             if (!subSol.count(tag)) continue;
             Image image;
             ObjectKinds kinds;

@@ -27,7 +27,8 @@ using ObjectKinds = std::vector<std::uint8_t>;
 ObjectKinds readObjectKinds(const std::string& path, int width, int height);
 
 struct DiagnosisInput {
-    std::string root, cacheDir, binDir, trustedDir, support, frameworkBuild, logsDir;
+    std::string root, cacheDir, binDir, trustedDir, frameworkBuild, logsDir;
+    std::string support;  // the framework SDK the mistakes build against
     float threshold = 0.02f;
     double minAgreement = 0.9, querySeconds = 2;
     int threads = 1;

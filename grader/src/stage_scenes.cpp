@@ -1,0 +1,404 @@
+// Stage 3: every scene rendered by the solution (the truth) and by the submission, each render a
+// child of its own, compared in the grader and scored by the share of object pixels that differ.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <stdexcept>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include "compare.hpp"
+#include "differential.hpp"
+#include "diagnosis.hpp"
+#include "rt/image_io.hpp"
+#include "rt/scene.hpp"
+#include "stages.hpp"
+#include "text.hpp"
+#include "worker_protocol.hpp"
+
+namespace rt::grading {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Rendered {
+    bool ok = false;
+    Image image;
+    ObjectKinds kinds;     // what each pixel shows, by the tree's own closestHit (for the diagnosis)
+    ChildResult child;     // of the render that failed, or of the first
+    std::string problem;   // why there is no image, in words (no output quoted)
+    EventKind kind = EventKind::Note;
+    double seconds = 0;
+};
+
+// Renders `job` with `worker` in a job folder of its own: the scene's file, the public meshes,
+// and one file to write. `sandbox` null: a trusted worker.
+Rendered renderOnce(Run& run, const std::string& worker, const SceneJob& job, const Sandbox* sandbox, double limit)
+{
+    Rendered out;
+    RunFolder& folder = *run.folder;
+    const std::string dir = folder.newJob("render", sandbox);
+    struct Remove {
+        std::string dir;
+        ~Remove()
+        {
+            std::error_code ec;
+            fs::remove_all(dir, ec);
+        }
+    } remove{dir};
+    writeNewFile(dir + "/scene.json", readFile(job.path), 0644);
+    const std::string meshes = folder.publicDir() + "/meshes";
+    if (fs::exists(meshes)) fs::create_directory_symlink(meshes, dir + "/meshes");
+    const std::string image = folder.newOutput(dir, "image.raw", sandbox);
+    const std::string ids = folder.newOutput(dir, "image.raw.ids", sandbox);
+
+    ChildSpec spec;
+    spec.argv = {worker, "render", "scene.json", "image.raw", "--threads", std::to_string(run.threads)};
+    spec.workDir = dir;
+    spec.logPath = folder.newLog("render-" + sceneTag(job));
+    spec.sandbox = sandbox;
+    spec.readOnly = {folder.publicDir(), folder.binDir(), dir};
+    spec.writable = {image, ids};
+    spec.limits.wallSeconds = limit;
+    spec.limits.cpuSeconds = limit * run.threads + 1;
+    spec.limits.addressSpace = run.rubric.memoryBytes;
+    spec.limits.fileSize = std::size_t(64) << 20;
+    spec.limits.processes = sandbox ? 256 : 0;
+    out.child = runChild(spec);
+    out.seconds = out.child.wallSeconds;
+    if (!out.child.ok()) {
+        out.kind = eventKindOf(out.child);
+        out.problem = out.child.describe();
+        return out;
+    }
+    try {
+        out.image = readWorkerImage(image, job.width, job.height, sandbox ? sandbox->uid() : -1);
+        out.kinds = readObjectKinds(ids, job.width, job.height);
+        out.ok = true;
+    } catch (const std::exception& e) {
+        out.kind = EventKind::BadImage;
+        out.problem = std::string("exited with status 0 but ") + e.what();
+    }
+    return out;
+}
+
+// `repeats` renders, the median time, the first image kept.
+Rendered render(Run& run, const std::string& worker, const SceneJob& job, const Sandbox* sandbox, int repeats, double limit)
+{
+    Rendered first = renderOnce(run, worker, job, sandbox, limit);
+    if (!first.ok || repeats <= 1) return first;
+    std::vector<double> times = {first.seconds};
+    for (int k = 1; k < repeats; ++k) {
+        const Rendered again = renderOnce(run, worker, job, sandbox, limit);
+        if (!again.ok) return again;
+        times.push_back(again.seconds);
+    }
+    std::sort(times.begin(), times.end());
+    first.seconds = times[times.size() / 2];
+    return first;
+}
+
+// The solution's render of a fixed scene, from the cache when it was rendered before (rt-grade
+// prepare fills it): keyed by the worker and the scene file.
+Rendered solutionRender(Run& run, const std::string& worker, const SceneJob& job, int repeats)
+{
+    const bool cacheable = job.kind != SceneKind::Variation;
+    const std::string key = hashText(readFile(worker) + '\0' + job.contentHash);
+    const std::string dir = run.cacheDir + "/solution-renders";
+    const std::string file = dir + "/" + key + ".raw", seconds = dir + "/" + key + ".seconds";
+    if (cacheable && fs::exists(file) && fs::exists(seconds)) {
+        try {
+            Rendered r;
+            r.image = readWorkerImage(file, job.width, job.height, -1);
+            r.kinds = readObjectKinds(file + ".ids", job.width, job.height);
+            r.seconds = std::stod(readFile(seconds));
+            r.ok = true;
+            return r;
+        } catch (const std::exception&) {
+            // A damaged entry is rendered again.
+        }
+    }
+    Rendered r = render(run, worker, job, nullptr, repeats, 600);
+    if (!r.ok) throw std::runtime_error("the solution cannot render " + job.path + ": " + r.problem + "\n" + r.child.output);
+    if (cacheable) {
+        fs::create_directories(dir);
+        Image copy = r.image;
+        std::string raw(sizeof(protocol::ImageHeader), '\0');
+        protocol::ImageHeader header{protocol::kImageMagic, std::int32_t(job.width), std::int32_t(job.height)};
+        std::memcpy(raw.data(), &header, sizeof header);
+        raw.append(reinterpret_cast<const char*>(copy.pixels().data()), copy.pixels().size() * sizeof(Color));
+        writeFile(file + ".ids", std::string(r.kinds.begin(), r.kinds.end()));
+        writeFile(file, raw);
+        writeFile(seconds, format("%.6f", r.seconds));
+    }
+    return r;
+}
+
+void writePng(const std::string& path, const Image& image)
+{
+    Image clamped = image;
+    for (Color& c : clamped.pixels())
+        for (int k = 0; k < 3; ++k)
+            if (!std::isfinite(c[k])) c[k] = k == 1 ? 0.0f : 1.0f;  // NaN and infinity show magenta
+    writeImage(path, clamped);
+}
+
+double pointsFor(const Rubric& rubric, const SceneJob& job)
+{
+    if (job.group == "stability") return rubric.stabilityScenePoints;
+    if (job.kind == SceneKind::Public && rubric.sceneOverrides.count(job.name)) return rubric.sceneOverrides.at(job.name);
+    return job.kind == SceneKind::Hidden ? rubric.hiddenScenePoints
+           : job.kind == SceneKind::Variation ? rubric.variationPoints
+                                              : rubric.scenePoints;
+}
+
+// A public scene's reference image is in every student's hands and could be replayed: a public
+// scene earns its points only in the proportion its fresh variation earns (drawn from this run's
+// seed, it cannot be known before). A public scene without a variation of its own (a precision
+// scene) is held to the variations of scenes with the same kind of shapes.
+void holdPublicScenesToVariations(GradeResult& result, const std::vector<SceneJob>& jobs)
+{
+    auto share = [](const SceneEntry& s) { return s.maxScore > 0 ? s.score / s.maxScore : 1.0; };
+    auto jobOf = [&](const SceneEntry& s) -> const SceneJob* {
+        for (const SceneJob& j : jobs)
+            if (j.name == s.name && j.kind == s.kind) return &j;
+        return nullptr;
+    };
+    for (SceneEntry& s : result.scenes) {
+        if (s.kind != SceneKind::Public || s.score <= 0) continue;
+        const SceneJob* job = jobOf(s);
+        double gate = -1;
+        for (const SceneEntry& v : result.scenes)
+            if (v.kind == SceneKind::Variation && v.name == s.name) gate = share(v);
+        if (gate < 0 && job) {
+            // The variations of scenes made of the same kinds of shapes (spheres only, say): a
+            // mistake in the other routine does not reach the precision scene either.
+            double sum = 0;
+            int n = 0;
+            for (const SceneEntry& v : result.scenes) {
+                const SceneJob* vj = v.kind == SceneKind::Variation ? jobOf(v) : nullptr;
+                if (vj && vj->hasSpheres == job->hasSpheres && vj->hasTriangles == job->hasTriangles) {
+                    sum += share(v);
+                    ++n;
+                }
+            }
+            gate = n > 0 ? sum / n : 1.0;
+        }
+        if (gate >= 0 && gate < 1 - 1e-9) {
+            s.score *= gate;
+            s.problem = format("held to its variation: %.0f%% of the points (a public scene scores only as far as the "
+                               "same scene drawn afresh for this run does)", 100 * gate);
+        }
+    }
+}
+
+}  // namespace
+
+std::string sceneTag(const SceneJob& job)
+{
+    return (job.kind == SceneKind::Variation ? "variation_" : job.kind == SceneKind::Hidden ? "hidden_" : "") + job.name;
+}
+
+namespace {
+
+std::vector<SceneJob> writeScenes(Run& run)
+{
+    std::vector<SceneJob> jobs = prepareScenes(run.root, run.folder->scenesDir(), run.result.seed, run.rubric.variationSize,
+                                               run.rubric.stabilityScenes);
+    // The meshes are public: a copy the children may read. The scene files stay in trusted/.
+    if (fs::exists(run.folder->scenesDir() + "/meshes")) copyTree(run.folder->scenesDir() + "/meshes", run.folder->publicDir() + "/meshes");
+    return jobs;
+}
+
+}  // namespace
+
+void renderSolutionScenes(Run& run, const TreeBuild& solution)
+{
+    for (const SceneJob& job : writeScenes(run)) {
+        if (job.kind == SceneKind::Variation) continue;
+        solutionRender(run, solution.worker, job, 1);
+        if (job.group == "stability") solutionRender(run, solution.workerDouble, job, 1);
+    }
+}
+
+// Renders one scene with both trees, compares and scores it, and adds its entry to the result.
+void renderJob(Run& run, const Builds& builds, const SceneJob& job, SceneOutcome& outcome, int& renderTimeouts,
+               int& hiddenCount)
+{
+    GradeResult& result = run.result;
+    const Rubric& rubric = run.rubric;
+    SceneEntry e;
+    e.name = job.name;
+    e.kind = job.kind;
+    e.group = job.group;
+    e.description = job.description;
+    if (job.kind == SceneKind::Hidden) e.hiddenNumber = ++hiddenCount;
+    e.maxScore = pointsFor(rubric, job);
+    const bool stability = job.group == "stability";
+    const std::string tag = sceneTag(job);
+    const std::string where = job.kind == SceneKind::Hidden ? "hidden scene " + std::to_string(e.hiddenNumber)
+                                                             : toString(job.kind) + " " + job.name;
+    if (!builds.submission.ok) {  // nothing to compare with: the solution's renders would only cost time
+        e.problem = "not rendered: the submission does not compile";
+        result.scenes.push_back(e);
+        outcome.allWithin = false;
+        return;
+    }
+    const Scene scene = loadScene(job.path);
+    const Color background(scene.background);
+    // The speed is timed in the worker on the speed scene (stage_speed.cpp): one render each.
+    const int repeats = 1;
+    const Rendered sol = solutionRender(run, builds.solution.worker, job, repeats);
+    Image truth = sol.image;
+    Comparison floatVsTruth;
+    if (stability) {
+        const Rendered dbl = solutionRender(run, builds.solution.workerDouble, job, 1);
+        truth = dbl.image;
+        e.truthName = "the solution in double";
+        floatVsTruth = compareImages(sol.image, truth, rubric.pixelThreshold);
+        e.floatVsDouble = objectFraction(floatVsTruth, sol.image, truth, background, rubric.pixelThreshold);
+    }
+    e.solSeconds = sol.seconds;
+    e.imageSol = "images/" + tag + "_solution.png";
+    writePng(result.outDir + "/" + e.imageSol, truth);
+
+    if (!job.reference.empty()) {
+        try {
+            const Comparison rc = compareImages(sol.image, readImage(job.reference), rubric.referenceThreshold);
+            if (!rc.sizesMatch)
+                e.referenceNote = "reference_images/" + job.name + ".png has another size than the scene: regenerate it with ./rt references";
+            else if (rc.differing > 0)
+                e.referenceNote = "reference_images/" + job.name + ".png disagrees with the solution rendered now on " +
+                                  std::to_string(rc.differing) + " pixels: regenerate it with ./rt references";
+        } catch (const std::exception& ex) {
+            e.referenceNote = std::string("reference image unreadable: ") + ex.what();
+        }
+        if (!e.referenceNote.empty()) run.event(EventKind::Note, "reference image of " + job.name, e.referenceNote);
+    }
+
+    // After two renders ran into their limit the submission most likely loops: the rest get a
+    // shorter one, so that grading it does not take minutes.
+    const double limit = renderTimeouts >= 2 ? std::max(0.5, 2 * sol.seconds)
+                                             : std::max(rubric.renderMinSeconds, rubric.renderFactor * sol.seconds);
+    const Rendered mine = render(run, builds.subWorker, job, run.sandbox.get(), repeats, limit);
+    if (!mine.ok) {
+        // What it printed helps to find a crash; after a render that worked it is only noise.
+        if (mine.child.outputBytes > 0) e.output = quoteOutput(mine.child.output, mine.child.outputBytes);
+        e.problem = "your program " + mine.problem;
+        if (mine.kind == EventKind::Timeout) ++renderTimeouts;
+        run.event(mine.kind, where, e.problem + (e.output.empty() ? "" : "; " + e.output), job.kind == SceneKind::Hidden);
+    } else {
+        e.rendered = true;
+        e.subSeconds = mine.seconds;
+        const Comparison c = compareImages(mine.image, truth, rubric.pixelThreshold);
+        e.fraction = objectFraction(c, mine.image, truth, background, rubric.pixelThreshold);
+        e.maxDifference = c.maxDifference;
+        if (c.nonFinite > 0)
+            run.event(EventKind::NonFinite, where,
+                      std::to_string(c.nonFinite) + " pixels are NaN or infinite (shown magenta): a t that is NaN "
+                      "or infinite reached the shading", job.kind == SceneKind::Hidden);
+        if (mine.child.outputBytes > 0)
+            run.event(EventKind::Output, where,
+                      "your program printed " + std::to_string(mine.child.outputBytes) +
+                          " bytes while rendering; the grader ignores what a submission prints",
+                      job.kind == SceneKind::Hidden);
+        // At the extremes float itself is far from the truth (small_sphere_far_away: rings over
+        // a third of the sphere): the outline and the shading are held to the float solution's
+        // own, and what a tree gets right beyond it earns a bonus (precisionScore, scenes.hpp).
+        if (stability) {
+            const PrecisionScore p =
+                precisionScore(c, floatVsTruth, mine.image, sol.image, truth, background, rubric, e.maxScore);
+            e.score = p.score + p.bonus;
+            e.bonus = p.bonus;
+            e.outline = p.outline;
+            e.floatOutline = p.floatOutline;
+            e.rightWhereFloatWrong = p.floatWrong > 0 ? p.rightWhereFloatWrong : -1;
+        } else {
+            e.score = rubric.imageScore(e.fraction, e.maxScore);
+        }
+        e.imageSub = "images/" + tag + "_yours.png";
+        e.imageDiff = "images/" + tag + "_difference.png";
+        writePng(result.outDir + "/" + e.imageSub, mine.image);
+        writePng(result.outDir + "/" + e.imageDiff, heatMap(truth, c, mine.image));
+        if (job.kind != SceneKind::Variation && !stability) {
+            outcome.subImages[tag] = mine.image;
+            outcome.solImages[tag] = sol.image;
+            outcome.subKinds[tag] = mine.kinds;
+            outcome.solKinds[tag] = sol.kinds;
+        }
+    }
+    result.scenes.push_back(e);
+}
+
+SceneOutcome renderScenes(Run& run, const Builds& builds)
+{
+    GradeResult& result = run.result;
+    SceneOutcome outcome;
+    const auto t0 = std::chrono::steady_clock::now();
+    outcome.jobs = writeScenes(run);
+    outcome.allWithin = builds.submission.ok;
+    const std::string imagesDir = result.outDir + "/images";
+    fs::create_directories(imagesDir);
+    int renderTimeouts = 0, hiddenCount = 0;
+    for (const SceneJob& job : outcome.jobs) renderJob(run, builds, job, outcome, renderTimeouts, hiddenCount);
+    holdPublicScenesToVariations(result, outcome.jobs);
+    double errorSum = 0;
+    for (const SceneEntry& s : result.scenes) {
+        if (s.score < s.maxScore - 1e-9) outcome.allWithin = false;
+        errorSum += s.rendered ? s.fraction : 1.0;
+    }
+    result.meanImageError = result.scenes.empty() ? 0 : errorSum / double(result.scenes.size());
+    result.renderSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return outcome;
+}
+
+void gradeSeeds(Run& run, const Builds& builds)
+{
+    const Rubric& rubric = run.rubric;
+    GradeResult& result = run.result;
+    fs::create_directories(result.outDir + "/images");
+    const std::uint64_t first = result.seed;
+    std::vector<SceneEntry> fixed;
+    int renderTimeouts = 0;
+    for (int k = 0; k < run.opts.seeds; ++k) {
+        result.seed = first + std::uint64_t(k);
+        SceneOutcome outcome;
+        outcome.jobs = writeScenes(run);
+        int hiddenCount = 0;
+        result.scenes.clear();
+        // The fixed scenes do not change with the seed: rendered once, their points then held to
+        // each seed's variations as in a full grading.
+        for (const SceneJob& job : outcome.jobs)
+            if (job.kind == SceneKind::Variation || k == 0) renderJob(run, builds, job, outcome, renderTimeouts, hiddenCount);
+        if (k == 0) {
+            for (const SceneEntry& e : result.scenes)
+                if (e.kind != SceneKind::Variation) fixed.push_back(e);
+        } else {
+            result.scenes.insert(result.scenes.begin(), fixed.begin(), fixed.end());
+        }
+        holdPublicScenesToVariations(result, outcome.jobs);
+        double points = 0, maxPoints = 0;
+        for (const SceneEntry& e : result.scenes) {
+            points += e.score;
+            maxPoints += e.maxScore;
+        }
+        maxPoints += rubric.differentialPoints.at("sphere") + rubric.differentialPoints.at("triangle");
+        if (builds.submission.ok) {
+            RemoteTree solutionTree("the solution", serverSpec(run, builds.solution.worker, nullptr, "solution"),
+                                    rubric.querySeconds);
+            RemoteTree subTree("your submission", serverSpec(run, builds.subWorker, run.sandbox.get(), "submission"),
+                               rubric.querySeconds);
+            points += differentialEntry(differentialSpheres(subTree, solutionTree, result.seed, rubric), "sphere", rubric).score;
+            points += differentialEntry(differentialTriangles(subTree, solutionTree, result.seed + 1, rubric), "triangle",
+                                        rubric).score;
+        }
+        result.seedScores.push_back({result.seed, points});
+        result.seededMaxScore = maxPoints;
+    }
+    result.seed = first;
+}
+
+}  // namespace rt::grading

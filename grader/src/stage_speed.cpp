@@ -1,0 +1,89 @@
+// Stage 5: the speed. The worker's `time` command renders the rubric's speed scene on one thread
+// and times the render call alone, in CPU time (the fastest of a few samples, each repeating the
+// render for at least speed.min_seconds); the solution is timed the same way in the same run, and
+// the ratio is the speed. The rubric may give it points when every image is within tolerance.
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+
+#include "stages.hpp"
+#include "text.hpp"
+
+namespace rt::grading {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+SpeedTiming timeRender(Run& run, const std::string& worker, const SceneJob& job, const Sandbox* sandbox, double limit)
+{
+    RunFolder& folder = *run.folder;
+    const std::string dir = folder.newJob("time", sandbox);
+    struct Remove {
+        std::string dir;
+        ~Remove()
+        {
+            std::error_code ec;
+            fs::remove_all(dir, ec);
+        }
+    } remove{dir};
+    writeNewFile(dir + "/scene.json", readFile(job.path), 0644);
+    const std::string meshes = folder.publicDir() + "/meshes";
+    if (fs::exists(meshes)) fs::create_directory_symlink(meshes, dir + "/meshes");
+    const std::string timing = folder.newOutput(dir, "timing.txt", sandbox);
+    ChildSpec spec;
+    spec.argv = {worker, "time", "scene.json", "timing.txt", format("%g", run.rubric.speedMinSeconds),
+                 std::to_string(run.rubric.speedSamples)};
+    spec.workDir = dir;
+    spec.logPath = folder.newLog("time");
+    spec.sandbox = sandbox;
+    spec.readOnly = {folder.publicDir(), folder.binDir(), dir};
+    spec.writable = {timing};
+    // The limit is on CPU time, which is what is measured; the wall clock only catches a child
+    // that sleeps, with room for a busy machine.
+    spec.limits.cpuSeconds = limit;
+    spec.limits.wallSeconds = 4 * limit + 10;
+    spec.limits.addressSpace = run.rubric.memoryBytes;
+    spec.limits.fileSize = std::size_t(1) << 20;
+    spec.limits.processes = sandbox ? 256 : 0;
+    const ChildResult r = runChild(spec);
+    if (!r.ok()) {
+        SpeedTiming t;
+        t.problem = r.describe();
+        return t;
+    }
+    return readSpeedTiming(timing);
+}
+
+}  // namespace
+
+void scoreSpeed(Run& run, const Builds& builds, const SceneOutcome& scenes)
+{
+    const Rubric& rubric = run.rubric;
+    if (builds.submission.ok) {
+        const SceneJob job = prepareSpeedScene(run.root, run.folder->scenesDir(), rubric.speedScene);
+        const SpeedTiming sol = timeRender(run, builds.solution.worker, job, nullptr, 600);
+        if (!sol.ok) throw std::runtime_error("the solution cannot be timed on " + job.path + ": " + sol.problem);
+        const double limit = std::max(rubric.renderMinSeconds,
+                                      rubric.renderFactor * (rubric.speedSamples + 1) * std::max(rubric.speedMinSeconds, sol.seconds));
+        const SpeedTiming mine = timeRender(run, builds.subWorker, job, run.sandbox.get(), limit);
+        if (mine.ok) run.result.speedRatio = mine.seconds / sol.seconds;
+        else run.event(mine.problem.find("limit") != std::string::npos ? EventKind::Timeout : EventKind::Note,
+                       "speed scene " + job.name, "your program could not be timed: " + mine.problem);
+    }
+    if (rubric.speedPoints > 0) {
+        TestEntry e;
+        e.group = "speed";
+        e.name = "speed: render time against the solution";
+        e.maxScore = rubric.speedPoints;
+        e.passed = scenes.allWithin && run.result.speedRatio > 0 && run.result.speedRatio <= rubric.speedMaxRatio;
+        e.score = e.passed ? e.maxScore : 0;
+        char buf[200];
+        std::snprintf(buf, sizeof buf, "your render call takes %.2f times the solution's (at most %.2f earns the points%s)",
+                      run.result.speedRatio, rubric.speedMaxRatio, scenes.allWithin ? "" : "; not every image is within tolerance");
+        e.output = buf;
+        run.result.tests.push_back(e);
+    }
+}
+
+}  // namespace rt::grading
