@@ -209,7 +209,9 @@ std::vector<SceneJob> writeScenes(Run& run)
     std::vector<SceneJob> jobs = prepareScenes(run.root, run.folder->scenesDir(), run.result.seed, run.rubric.variationSize,
                                                run.rubric.stabilityScenes);
     // The meshes are public: a copy the children may read. The scene files stay in trusted/.
-    if (fs::exists(run.folder->scenesDir() + "/meshes")) copyTree(run.folder->scenesDir() + "/meshes", run.folder->publicDir() + "/meshes");
+    // (Once per run: with Options::seeds the scenes are written again for each seed.)
+    if (fs::exists(run.folder->scenesDir() + "/meshes") && !fs::exists(run.folder->publicDir() + "/meshes"))
+        copyTree(run.folder->scenesDir() + "/meshes", run.folder->publicDir() + "/meshes");
     return jobs;
 }
 
