@@ -161,7 +161,10 @@ double pointsFor(const Rubric& rubric, const SceneJob& job)
 // scene) is held to the variations of scenes with the same kind of shapes.
 void holdPublicScenesToVariations(GradeResult& result, const std::vector<SceneJob>& jobs)
 {
-    auto share = [](const SceneEntry& s) { return s.maxScore > 0 ? s.score / s.maxScore : 1.0; };
+    // A variation that earns at least half its points leaves the public scene its own: the gate is
+    // there for a replayed image (a variation's share near 0), and a tree that is nearly right
+    // must not see each seed's variation moved twice into its points.
+    auto share = [](const SceneEntry& s) { return s.maxScore > 0 ? std::min(1.0, 2 * s.score / s.maxScore) : 1.0; };
     auto jobOf = [&](const SceneEntry& s) -> const SceneJob* {
         for (const SceneJob& j : jobs)
             if (j.name == s.name && j.kind == s.kind) return &j;

@@ -252,6 +252,9 @@ def check_mistake(args, kinds, mistake_id, mistake):
         score, max_score = groups.get(g, (0, 0))
         c.check(score < max_score - FULL_TOLERANCE, f"loses no points in its group {g} ({score:g}/{max_score:g})")
     by_name = {t["name"]: t for t in results.get("tests", [])}
+    for t in results.get("tests", []):
+        if t.get("name", "").startswith("hidden scene: "):
+            by_name[f"hidden scene: {entry_scene(t, kinds)}"] = t
     for scene in mistake.get("scenes", []):
         t = (by_name.get(f"scene: {scene}") or by_name.get(f"stability: {scene}")
              or by_name.get(f"hidden scene: {scene}"))
