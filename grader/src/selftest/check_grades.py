@@ -41,7 +41,7 @@ def check_gradescope_fields(name, r):
         hidden = t["name"].startswith("hidden scene: ")
         if hidden:
             check(t["visibility"] == "after_published", f"{name}: hidden {t['name']!r} is {t['visibility']}")
-        check(re.match(r"^(sphere|triangle|stability|scene|hidden scene|variation|speed): ", t["name"]) is not None,
+        check(re.match(r"^(sphere|triangle|robustness|stability|scene|hidden scene|variation|speed): ", t["name"]) is not None,
               f"{name}: test name {t['name']!r} does not start with its kind")
     for entry in r.get("leaderboard", []):
         check({"name", "value"} <= set(entry), f"{name}: leaderboard entry {entry} lacks name/value")
