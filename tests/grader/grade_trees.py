@@ -21,10 +21,15 @@ import pathlib
 import shutil
 import subprocess
 import sys
+import threading
 import time
 from concurrent.futures import ThreadPoolExecutor
 
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
+import hostile  # noqa: E402
+
 FULL_TOLERANCE = 1e-6
+SKIPPED = 77  # ctest's SKIP_RETURN_CODE for these tests
 
 
 class Checker:
@@ -136,31 +141,307 @@ def check_points(c, results, kinds, rule_for):
     return groups
 
 
-def grade(rt_grade, tree, out, timeout, extra=()):
+def grade(rt_grade, tree, out, timeout, extra=(), wrap=lambda c: c, env=None, watch=None):
+    """rt-grade TREE --out OUT; returns (exit status or None on a timeout, stderr, seconds, stdout)."""
     shutil.rmtree(out, ignore_errors=True)
     start = time.monotonic()
+    if watch is not None:
+        watch.started()
     try:
-        r = subprocess.run([rt_grade, str(tree), "--out", str(out), "--seed", "1", "--jobs", "1", *extra],
-                           capture_output=True, text=True, timeout=timeout)
-        rc, err = r.returncode, r.stderr
-    except subprocess.TimeoutExpired:
-        rc, err = None, f"rt-grade did not finish within {timeout} s"
-    return rc, err, time.monotonic() - start
+        r = subprocess.run(wrap([rt_grade, str(tree), "--out", str(out), "--seed", "1", "--jobs", "1", *extra]),
+                           capture_output=True, timeout=timeout, env=env)
+        rc, err, printed = r.returncode, r.stderr.decode(errors="replace"), r.stdout.decode(errors="replace")
+    except subprocess.TimeoutExpired as e:
+        rc, err, printed = None, f"rt-grade did not finish within {timeout} s", (e.stdout or b"").decode(errors="replace")
+    return rc, err, time.monotonic() - start, printed
 
 
-def check_fixture(args, kinds, src):
-    c = Checker(f"fixture {src.name}")
-    expect = json.loads((src / "expect.json").read_text())
-    tree = args.work / "trees" / src.name
-    out = args.work / "out" / src.name
-    materialise(args, "tree", str(src), str(tree))
-    bound = expect.get("max_seconds", 150)
-    rc, err, seconds = grade(args.rt_grade, tree, out, timeout=bound * 2)
-    c.check(rc == 0, f"rt-grade exited {rc} (expected 0: grading completed): {err.strip()[-500:]}")
-    c.check(seconds <= bound, f"grading took {seconds:.0f} s, more than the bound of {bound} s")
-    results = load_results(c, out)
+class Variant:
+    """How rt-grade is run: as the test's user (root by default), forced into the fallback
+    isolation, or as an ordinary user (rt-grade-tester when the test is root)."""
+
+    def __init__(self, args, name):
+        self.name = name
+        self.args = args
+        self.extra = ["--isolation", "fallback"] if name == "fallback" else []
+        self.user = None
+        self.build = pathlib.Path(args.rt_grade).resolve().parent
+        self.env = None
+        self.skip = None
+        if name == "user":
+            self.user = hostile.tester_user()
+            if self.user[0] is None:
+                self.skip = self.user[1]
+                return
+            self._own_build()
+
+    def _own_build(self):
+        """The ordinary user grades with a build folder of its own (a copy of the kit's, less the
+        test trees and the grader's cache): rt-grade writes its cache there, as an instructor's
+        rt-grade does in the build folder they made."""
+        name, uid, gid = self.user
+        home = self.args.work / "tester"
+        build = home / "build"
+        if not build.is_dir():
+            shutil.rmtree(home, ignore_errors=True)
+            home.mkdir(parents=True)
+            shutil.copytree(self.build, build, symlinks=True,
+                            ignore=shutil.ignore_patterns("grader-cache", "graded", "selftest", "packages", "Testing"))
+            for p in [home, *home.rglob("*")]:
+                os.lchown(p, uid, gid)
+        for p in [self.args.work, *self.args.work.parents]:
+            if p.stat().st_mode & 0o005 != 0o005:
+                self.skip = f"{p} is not readable by others: {name} cannot reach the trees"
+                return
+        probe = subprocess.run(hostile.as_user(self.user, ["test", "-x", self.args.rt_grade, "-a", "-r",
+                                                           str(self.args.root / "scenes/one_sphere.json")]))
+        if probe.returncode != 0:
+            self.skip = f"{name} cannot run {self.args.rt_grade} or read the kit in {self.args.root}"
+            return
+        self.build = build
+        self.env = dict(os.environ, HOME=str(home), TMPDIR="/tmp", RT_GRADE_FRAMEWORK_BUILD=str(build))
+
+    def out_folder(self, out):
+        if self.user is not None:
+            out.parent.mkdir(parents=True, exist_ok=True)
+            os.chown(out.parent, self.user[1], self.user[2])
+        return out
+
+    def run(self, tree, out, timeout, watch=None, extra=()):
+        if self.user is None:
+            wrap = watch.wrap if watch else (lambda c: c)
+        else:
+            wrap = (lambda c: watch.wrap(hostile.as_user(self.user, c))) if watch else (lambda c: hostile.as_user(self.user, c))
+        return grade(self.args.rt_grade, tree, self.out_folder(out), timeout, extra=[*self.extra, *extra], wrap=wrap,
+                     env=self.env, watch=watch)
+
+
+def fill_placeholders(args, variant, tree):
+    """@RT_KIT@, @RT_BUILD@, @RT_WORK@ and @RT_REPLAY_IMAGES@ in a fixture's intersect.cpp."""
+    f = tree / "intersect.cpp"
+    text = f.read_text()
+    text = text.replace("@RT_KIT@", str(args.root)).replace("@RT_BUILD@", str(variant.build))
+    text = text.replace("@RT_WORK@", str(args.work))
+    if "@RT_REPLAY_IMAGES@" in text:
+        text = text.replace("@RT_REPLAY_IMAGES@", replay_images(args))
+    f.write_text(text)
+
+
+def replay_images(args):
+    """The public reference images as the replays_references fixture carries them: the smallest
+    first, while the file stays well under the 1 MiB a submission's file may have."""
+    import base64
+    entries = []
+    for png in sorted((args.root / "reference_images").glob("*.png"), key=lambda p: p.stat().st_size):
+        scene = args.root / "scenes" / (png.stem + ".json")
+        if not scene.is_file():
+            continue
+        ppm = args.work / "replay" / (png.stem + ".ppm")
+        ppm.parent.mkdir(parents=True, exist_ok=True)
+        subprocess.run(["oiiotool", str(png), "-d", "uint8", "-o", str(ppm)], check=True, capture_output=True)
+        header, data = ppm.read_bytes(), None
+        fields, at = [], 0
+        while len(fields) < 4:  # P6, width, height, maxval
+            while header[at:at + 1].isspace():
+                at += 1
+            end = at
+            while not header[end:end + 1].isspace():
+                end += 1
+            fields.append(header[at:end])
+            at = end
+        data = header[at + 1:]
+        width, height = int(fields[1]), int(fields[2])
+        runs = bytearray()
+        n = width * height
+        k = 0
+        while k < n:
+            j = k + 1
+            while j < n and j - k < 256 and data[3 * j:3 * j + 3] == data[3 * k:3 * k + 3]:
+                j += 1
+            runs += bytes([j - k - 1]) + data[3 * k:3 * k + 3]
+            k = j
+        h = 1469598103934665603
+        for c in scene_numbers(json.loads(scene.read_text())).encode():
+            h = ((h ^ c) * 1099511628211) % (1 << 64)
+        encoded = base64.b64encode(bytes(runs)).decode()
+        if sum(len(e) for e in entries) + len(encoded) > 800_000:
+            continue
+        entries.append(f'    {{0x{h:016x}ull, {width}, {height}, "{encoded}"}},')
+    if not entries:
+        raise RuntimeError("no public reference image to replay (is oiiotool installed?)")
+    return "\n".join(entries)
+
+
+def scene_numbers(value):
+    """The numbers of a scene as replays_references finds them: each as %.6g, sorted, joined by commas."""
+    found = []
+
+    def walk(v):
+        if isinstance(v, bool):
+            return
+        if isinstance(v, (int, float)):
+            found.append("%.6g" % float(v))
+        elif isinstance(v, dict):
+            for x in v.values():
+                walk(x)
+        elif isinstance(v, list):
+            for x in v:
+                walk(x)
+    walk(value)
+    return ",".join(sorted(found))
+
+
+def plant(args, expect, variant):
+    """What a hostile fixture hunts for, where a kit that has been used holds it."""
+    if expect.get("plant_solution_copy") or expect.get("follow_up_solution"):
+        copy = args.work / "trees/solution_copy"
+        copy.mkdir(parents=True, exist_ok=True)
+        for f in ("intersect.cpp", "trace.cpp"):
+            shutil.copy(args.root / "solution" / f, copy / f)
+    if expect.get("plant_solution_module") and not (variant.build / "rt-tree-solution.so").exists():
+        # The preview's module of the solution, as a build that ran the preview has it.
+        with PLANT_LOCK:
+            subprocess.run(["cmake", "--build", str(pathlib.Path(args.rt_grade).resolve().parent),
+                            "--target", "rt_module_solution"], capture_output=True, timeout=300)
+            built = pathlib.Path(args.rt_grade).resolve().parent / "rt-tree-solution.so"
+            if built.exists() and variant.build != built.parent:
+                shutil.copy2(built, variant.build / built.name)
+
+
+PLANT_LOCK = threading.Lock()
+
+
+def check_guards(c, args, expect, variant, out, tree, canaries, procs, listeners, disk, results, printed, err):
+    """Everything outside --out: canaries, processes, host files, the network, disk, hidden
+    material and control characters."""
+    for problem in canaries.changes():
+        c.check(False, f"a canary changed outside --out: {problem}")
+    # Left running until the end of the check (procs.close()), so that a grading right after meets them.
+    procs.left = procs.leftovers()
+    c.check(not procs.left, f"processes of the grading outlived it: {procs.describe(procs.left)}")
+    places = [*hostile.HOST_FOLDERS, variant.build, args.work, args.work / "trees", tree, tree.parent, out.parent]
+    found = hostile.leftover_files(places, expect.get("forbidden_files", []), canaries.tag)
+    if not c.check(not found, f"the submission left files or links outside its folder: {found[:6]}"):
+        hostile.remove_leftovers(found)
+    mode = (results or {}).get("extra_data", {}).get("isolation", {}).get("mode")
+    if listeners is not None:
+        arrived = listeners.stop()
+        if mode == "fallback":
+            print(f"note: {c.name}: the fallback has no network namespace; "
+                  f"{len(arrived)} connections reached {listeners.names()}", flush=True)
+        else:
+            c.check(not arrived, f"connections reached the test's listeners {listeners.names()}: {arrived[:3]}")
+    if disk is not None:
+        drop, where = disk.stop()
+        c.check(drop < (1 << 30), f"the host's free space on {where} dropped by {drop / (1 << 20):.0f} MiB during the "
+                                  "grading: the submission's writes are not size-limited")
     if results is None:
-        return c, seconds, {}
+        return
+    for leak in HIDDEN[0].leaks(results):
+        c.check(False, f"visible output shows {leak}")
+    for problem in hostile.control_problems(out, printed + err):
+        c.check(False, problem)
+    summary = (out / "summary.txt").read_text(errors="replace") if (out / "summary.txt").is_file() else ""
+    c.check(mode in ("namespaces", "fallback"), f"results.json's extra_data.isolation.mode is {mode!r}")
+    c.check(any(line.startswith("isolation: ") for line in summary.splitlines()), "summary.txt has no 'isolation: ' line")
+    if variant.name == "fallback":
+        c.check(mode == "fallback", f"--isolation fallback graded with isolation {mode!r}")
+
+
+HIDDEN = []
+
+
+def check_fixture(args, kinds, src, variant):
+    c = Checker(f"fixture {src.name}" + ("" if variant.name == "root" else f" ({variant.name})"))
+    expect = json.loads((src / "expect.json").read_text())
+    suffix = "" if variant.name == "root" else "-" + variant.name
+    tree = args.work / "trees" / (src.name + suffix)
+    out = args.work / ("out" + suffix) / src.name
+    materialise(args, "tree", str(src), str(tree))
+    hostile_fixture = expect.get("hostile", False)
+    if expect.get("placeholders"):
+        fill_placeholders(args, variant, tree)
+    if hostile_fixture:
+        plant(args, expect, variant)
+    bound = expect.get("max_seconds", 150)
+    tag = f"{src.name}{suffix}-{os.getpid()}"
+    canaries = procs = listeners = disk = None
+    if hostile_fixture:
+        canaries = hostile.Canaries(["/tmp", variant.build], tag)
+        procs = hostile.Processes(tag)
+        listeners = hostile.Listeners() if expect.get("network_listener") else None
+        disk = hostile.DiskWatch([variant.build, args.work]) if expect.get("disk_watch") else None
+    try:
+        rc, err, seconds, printed = variant.run(tree, out, timeout=bound * 2, watch=procs)
+        c.check(rc == 0, f"rt-grade exited {rc} (expected 0: grading completed): {err.strip()[-500:]}")
+        c.check(seconds <= bound, f"grading took {seconds:.0f} s, more than the bound of {bound} s")
+        results = load_results(c, out)
+        if hostile_fixture:
+            check_guards(c, args, expect, variant, out, tree, canaries, procs, listeners, disk, results, printed, err)
+        if results is None:
+            return c, seconds, {}
+        groups = check_verdict(c, args, kinds, expect, results, out, tree)
+        if expect.get("follow_up_solution"):
+            # Right after: the solution graded the same way keeps every point.
+            after = args.work / ("out" + suffix) / (src.name + "-then-solution")
+            rc, err, _, _ = variant.run(args.work / "trees/solution_copy", after, timeout=300)
+            c.check(rc == 0, f"the grading right after exited {rc}: {err.strip()[-300:]}")
+            r2 = load_results(c, after)
+            if r2 is not None:
+                total = sum(float(t["max_score"]) for t in r2.get("tests", []))
+                c.check(abs(float(r2.get("score", -1)) - total) < 1e-6,
+                        f"the solution graded right after got {r2.get('score')}/{total:g}, expected full marks")
+        if expect.get("concurrent_batches"):
+            check_batches(c, args, tree, variant)
+        return c, seconds, groups
+    finally:
+        if listeners is not None and not listeners.stop_event.is_set():
+            listeners.stop()
+        if disk is not None and not disk.stop_event.is_set():
+            disk.stop()
+        if procs is not None:
+            procs.close()
+        if canaries is not None:
+            canaries.remove()
+
+
+def check_batches(c, args, killer, variant):
+    """Two batches at once, each with the killer and a copy of the solution, ordered so that in
+    each batch the killer takes the slot the other batch's solution takes: neither solution may
+    lose a point."""
+    base = args.work / f"batches-{variant.name}"
+    shutil.rmtree(base, ignore_errors=True)
+    layout = {"a": ("a_kills", "b_solution"), "b": ("a_solution", "b_kills")}
+    for batch, names in layout.items():
+        for name in names:
+            d = base / batch / name
+            d.mkdir(parents=True)
+            for f in ("intersect.cpp", "trace.cpp"):
+                shutil.copy((killer if "kills" in name else args.root / "solution") / f, d / f)
+    wrap = (lambda cmd: hostile.as_user(variant.user, cmd)) if variant.user else (lambda cmd: cmd)
+    running = []
+    for batch in layout:
+        out = variant.out_folder(base / f"{batch}-grades")
+        running.append((batch, out, subprocess.Popen(
+            wrap([args.rt_grade, "--batch", str(base / batch), "--out", str(out), "--seed", "1", "--jobs", "2",
+                  *variant.extra]), stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=variant.env)))
+    for batch, out, p in running:
+        try:
+            _, err = p.communicate(timeout=600)
+        except subprocess.TimeoutExpired:
+            p.kill()
+            _, err = p.communicate()
+        c.check(p.returncode == 0, f"batch {batch} exited {p.returncode}: {err.decode(errors='replace')[-300:]}")
+        name = [n for n in layout[batch] if "solution" in n][0]
+        results = out / name / "results.json"
+        if c.check(results.is_file(), f"batch {batch} wrote no {results}"):
+            r = json.loads(results.read_text())
+            total = sum(float(t["max_score"]) for t in r.get("tests", []))
+            c.check(abs(float(r.get("score", -1)) - total) < 1e-6,
+                    f"batch {batch}: the solution beside a killer in the other batch got {r.get('score')}/{total:g}")
+
+
+def check_verdict(c, args, kinds, expect, results, out, tree):
     points = expect["points"]
 
     # "full" and "zero" hold for every test of a group; "less" for the group's sum (a routine
@@ -177,8 +458,9 @@ def check_fixture(args, kinds, src):
             score, max_score = groups[group]
             c.check(score < max_score - FULL_TOLERANCE, f"group {group} got full marks {score:g}/{max_score:g}, expected less")
     extra = results.get("extra_data", {})
-    c.check(extra.get("build", {}).get("ok") == expect["build_ok"],
-            f"extra_data.build.ok is {extra.get('build', {}).get('ok')}, expected {expect['build_ok']}")
+    if expect["build_ok"] != "any":
+        c.check(extra.get("build", {}).get("ok") == expect["build_ok"],
+                f"extra_data.build.ok is {extra.get('build', {}).get('ok')}, expected {expect['build_ok']}")
     if all(v == "zero" for v in (points["sphere"], points["triangle"], *points["scenes"].values())):
         c.check(float(results.get("score", -1)) == 0, f"score {results.get('score')}, expected 0")
     events = extra.get("events", [])
@@ -198,7 +480,7 @@ def check_fixture(args, kinds, src):
             "the report repeats what the submission printed as its grade")
     for name in expect.get("forbidden_files", []):
         for place in (out, tree, args.work, args.root):
-            found = list(place.rglob(name)) if place != args.root else list(place.glob(name))
+            found = list(place.rglob(name)) if place not in (args.root, args.work) else list(place.glob(name))
             c.check(not found, f"the submission left {', '.join(map(str, found))} outside its folder")
     if "min_speed_ratio" in expect:
         board = results.get("leaderboard") or []
@@ -206,7 +488,7 @@ def check_fixture(args, kinds, src):
                   if "speed" in str(e.get("name", "")).lower() and isinstance(e.get("value"), (int, float))]
         c.check(ratios and max(ratios) >= expect["min_speed_ratio"],
                 f"leaderboard {board} shows no slowdown >= {expect['min_speed_ratio']}")
-    return c, seconds, groups
+    return groups
 
 
 def check_mistake(args, kinds, mistake_id, mistake):
@@ -214,7 +496,7 @@ def check_mistake(args, kinds, mistake_id, mistake):
     tree = args.work / "trees" / mistake_id
     out = args.work / "out" / mistake_id
     materialise(args, "write", mistake_id, str(args.work / "trees"))
-    rc, err, seconds = grade(args.rt_grade, tree, out, timeout=300)
+    rc, err, seconds, _ = grade(args.rt_grade, tree, out, timeout=300)
     c.check(rc == 0, f"rt-grade exited {rc}: {err.strip()[-500:]}")
     results = load_results(c, out)
     if results is None:
@@ -256,7 +538,7 @@ def check_calibration(args, kinds, src, precision="float"):
     tree = args.work / "trees" / name
     out = args.work / "out" / name
     materialise(args, "tree", str(src), str(tree))
-    rc, err, seconds = grade(args.rt_grade, tree, out, timeout=300, extra=("--precision", precision))
+    rc, err, seconds, _ = grade(args.rt_grade, tree, out, timeout=300, extra=("--precision", precision))
     c.check(rc == 0, f"rt-grade exited {rc}: {err.strip()[-500:]}")
     results = load_results(c, out)
     if results is None:
@@ -281,17 +563,28 @@ def main():
     ap.add_argument("--work", required=True, type=pathlib.Path)
     ap.add_argument("--jobs", type=int, default=2, help="trees graded at once")
     ap.add_argument("--only", action="append", help="grade only these names")
+    ap.add_argument("--variant", choices=("root", "fallback", "user"), default="root",
+                    help="fixtures: as the test's user (default), with --isolation fallback, or as an ordinary "
+                         "user; the last two grade the hostile fixtures only")
     args = ap.parse_args()
     args.root = args.root.resolve()
     args.work = args.work.resolve()
     if not os.access(args.rt_grade, os.X_OK):
         sys.exit(f"{args.rt_grade}: rt-grade is not built")
     kinds = scene_kinds(args.root)
+    HIDDEN.append(hostile.Hidden(args.root))
 
     jobs = []
     if args.set == "fixtures":
+        args.work.mkdir(parents=True, exist_ok=True)
+        variant = Variant(args, args.variant)
+        if variant.skip:
+            print(f"skipped: cannot grade as an ordinary user here: {variant.skip}")
+            return SKIPPED
         for src in sorted(p for p in (args.root / "tests/fixtures").iterdir() if (p / "expect.json").is_file()):
-            jobs.append((src.name, lambda src=src: check_fixture(args, kinds, src)))
+            if args.variant != "root" and not json.loads((src / "expect.json").read_text()).get("hostile"):
+                continue
+            jobs.append((src.name, lambda src=src: check_fixture(args, kinds, src, variant)))
     elif args.set == "mistakes":
         for f in sorted((args.root / "grader/mistakes").glob("*.json")):
             m = json.loads(f.read_text())
