@@ -110,29 +110,37 @@ def handout(root, out):
 
 
 SETUP_SH = r"""#!/usr/bin/env bash
-# Gradescope runs this once, as root, when it builds the autograder image (Ubuntu 22.04).
+# Gradescope runs this once, as root, when it builds the autograder image (Ubuntu 22.04, where the
+# kit keeps to OpenImageIO 2.2, CLI11 2.1, Catch2 2.13.8, CMake 3.22 and g++ 11). It builds the
+# grader from the kit in source/kit and fills its cache (rt-grade prepare: the solution in float
+# and double, the starter's outcomes, the solution's renders of the fixed scenes), so that grading
+# a submission builds and renders only the submission.
+# (AUTOGRADER stands in for /autograder in the kit's own test.)
 set -euo pipefail
+AG="${AUTOGRADER:-/autograder}"
 export DEBIAN_FRONTEND=noninteractive
-apt-get update -qq
-# The kit's build dependencies less the preview's and the lab's (OpenImageIO is 2.2 here: the
-# framework keeps to its API).
-apt-get install -y -qq --no-install-recommends \
-  cmake ninja-build g++ pkg-config python3 \
-  libglm-dev nlohmann-json3-dev libtinyobjloader-dev libcli11-dev libopenimageio-dev catch2 >/dev/null
-cmake -S /autograder/source/kit -B /autograder/build -G Ninja -DCMAKE_BUILD_TYPE=Release \
+# The kit's build dependencies less the preview's and the lab's, and bubblewrap for the sandbox.
+PACKAGES=(cmake ninja-build g++ pkg-config python3 libglm-dev nlohmann-json3-dev libtinyobjloader-dev
+          libcli11-dev libopenimageio-dev catch2 bubblewrap)
+if ! dpkg -s "${PACKAGES[@]}" >/dev/null 2>&1; then
+  apt-get update -qq
+  apt-get install -y -qq --no-install-recommends "${PACKAGES[@]}" >/dev/null
+fi
+cmake -S "$AG/source/kit" -B "$AG/build" -G Ninja -DCMAKE_BUILD_TYPE=Release \
   -DRT_BUILD_PREVIEW=OFF -DRT_BUILD_LAB=OFF -DRT_BUILD_TESTS=OFF
-cmake --build /autograder/build --target rt-grade rt-render-solution rt-render-solution_double -j "$(nproc)"
+cmake --build "$AG/build" -j "$(nproc)"
 # Student code runs as this user (rt-grade drops to it for every child it starts).
 id student >/dev/null 2>&1 || useradd --system --no-create-home --shell /usr/sbin/nologin student
+"$AG/build/rt-grade" prepare
 """
 
 RUN_AUTOGRADER = r"""#!/usr/bin/env bash
 # Gradescope runs this for every submission, as root, in /autograder. It grades the submission with
 # rt-grade and writes /autograder/results/results.json, whatever happens.
-# (AUTOGRADER and AUTOGRADER_BUILD stand in for /autograder and its build in the kit's own test.)
+# (AUTOGRADER stands in for /autograder in the kit's own test.)
 set -uo pipefail
 AG="${AUTOGRADER:-/autograder}"
-BUILD="${AUTOGRADER_BUILD:-$AG/build}"
+BUILD="$AG/build"
 RESULTS="$AG/results/results.json"
 WORK="$AG/work"
 mkdir -p "$AG/results"
@@ -146,18 +154,46 @@ PY
   exit 0
 }
 
-# The student's two files, wherever in the upload they sit; trace.cpp may be left out (the
-# starter's is complete).
-intersect="$(find "$AG/submission" -name intersect.cpp -type f | sort | head -n 1)"
+# The student's two files, wherever in the upload they sit (find does not follow links): only
+# plain files, copied without following a link, and never a file from outside the upload.
+# trace.cpp may be left out (the starter's is complete).
+intersect="$(find "$AG/submission" -name intersect.cpp | sort | head -n 1)"
 [ -n "$intersect" ] || fail "No intersect.cpp in your submission: upload intersect.cpp (and trace.cpp) from your starter/ folder."
-cp "$intersect" "$WORK/submission/intersect.cpp"
-trace="$(dirname "$intersect")/trace.cpp"
-[ -f "$trace" ] || trace="$AG/source/kit/starter/trace.cpp"
-cp "$trace" "$WORK/submission/trace.cpp"
+dir="$(dirname "$intersect")"
+trace="$dir/trace.cpp"
+[ -e "$trace" ] || [ -L "$trace" ] || trace="$AG/source/kit/starter/trace.cpp"
+python3 - "$AG/submission" "$intersect" "$trace" "$WORK/submission" "$AG/source/kit/starter/trace.cpp" >"$WORK/copy.log" 2>&1 <<'PY'
+import os, stat, sys
+upload, intersect, trace, dest, starter_trace = sys.argv[1:]
+def copy(path, name, inside):
+    if inside:
+        real = os.path.realpath(os.path.dirname(path))
+        if os.path.commonpath([real, os.path.realpath(upload)]) != os.path.realpath(upload):
+            sys.exit(f"{name} is not in your upload. Upload the files themselves.")
+    try:
+        fd = os.open(path, os.O_RDONLY | os.O_NOFOLLOW | os.O_NONBLOCK)
+    except OSError as e:
+        sys.exit(f"{name} in your submission is a link or cannot be read ({e.strerror}): upload the file itself, not a link.")
+    st = os.fstat(fd)
+    if not stat.S_ISREG(st.st_mode):
+        sys.exit(f"{name} in your submission is not a plain file: upload the file itself.")
+    if st.st_size > 1 << 20:
+        sys.exit(f"{name} is over 1 MiB.")
+    with os.fdopen(fd, "rb") as f:
+        data = f.read()
+    out = os.open(os.path.join(dest, name), os.O_WRONLY | os.O_CREAT | os.O_EXCL | os.O_NOFOLLOW, 0o644)
+    with os.fdopen(out, "wb") as f:
+        f.write(data)
+copy(intersect, "intersect.cpp", True)
+copy(trace, "trace.cpp", trace != starter_trace)
+PY
+[ $? -eq 0 ] || fail "$(cat "$WORK/copy.log")"
 
-# Nothing of the grader is readable by others: the sandboxed children run as another user.
-chmod -R go-rwx "$AG/source" "$AG/results"
-[ -n "${AUTOGRADER_BUILD:-}" ] || chmod -R go-rwx "$BUILD"
+# Nothing of the grader is readable by others but the framework's SDK, which the student's compile
+# (run as the student user) needs.
+chmod -R go-rwx "$AG/source" "$AG/results" "$BUILD"
+chmod go+x "$AG" "$BUILD"
+[ -d "$BUILD/sdk" ] && chmod -R go+rX "$BUILD/sdk"
 
 # Children run as the user setup.sh made (rt-grade's default when root is nobody).
 uid=()

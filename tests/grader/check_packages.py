@@ -6,10 +6,15 @@
               builds on its own and renders a scene with the starter.
   gradescope  has setup.sh and an executable run_autograder at its root, the kit under kit/ with the
               solution, the rubric and the hidden scenes, and nothing of the project's own tests;
-              with --rt-grade, run_autograder grades a submission in a stand-in /autograder folder
-              and writes a results.json, also for a submission without intersect.cpp.
+              with --end-to-end (as root), the zip is unzipped into a stand-in /autograder, setup.sh
+              builds the kit there and fills the grader's cache, and run_autograder grades as
+              Gradescope runs it: the solution gets full marks, the starter zero, an upload with a
+              linked intersect.cpp or trace.cpp is refused with a message, the theft fixtures of
+              tests/fixtures get zero, a submission without intersect.cpp gets 0 and a message;
+              nothing hidden reaches what the student sees and no process outlives a run.
 """
 import argparse
+import hashlib
 import json
 import os
 import pathlib
@@ -18,6 +23,11 @@ import subprocess
 import sys
 import time
 import zipfile
+
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
+import hostile  # noqa: E402
+
+SKIPPED = 77  # ctest's SKIP_RETURN_CODE for these tests
 
 
 def fail(msg):
@@ -131,30 +141,106 @@ def check_gradescope(args):
     for script in ("setup.sh", "run_autograder"):
         run(["bash", "-n", str(source / script)])
     print(f"gradescope: {len(names)} files, setup.sh and run_autograder at the root")
-    if not args.rt_grade:
+    if not args.end_to_end:
         return
-
-    # run_autograder end to end in a stand-in /autograder, with the kit's own build as its build.
     base = work / "autograder"
-    env = dict(os.environ, AUTOGRADER=str(base), AUTOGRADER_BUILD=str(pathlib.Path(args.rt_grade).parent))
-    submission = base / "submission/uploaded"
-    submission.mkdir(parents=True)
-    shutil.copy(args.root / "solution/intersect.cpp", submission / "intersect.cpp")
+    prepare_autograder(args, zip_path, base)
+    env = dict(os.environ, AUTOGRADER=str(base))
+    kit = base / "source/kit"
+    hidden = hostile.Hidden(args.root)
+
+    def grade(files, label, links=()):
+        """Uploads files ({name: path}) and links ({name: target}) into submission/, runs
+        run_autograder as Gradescope does and returns results.json."""
+        shutil.rmtree(base / "submission", ignore_errors=True)
+        (base / "submission").mkdir()
+        for name, path in files.items():
+            shutil.copy(path, base / "submission" / name)
+        for name, target in links:
+            (base / "submission" / name).symlink_to(target)
+        (base / "results").mkdir(exist_ok=True)
+        (base / "results/results.json").unlink(missing_ok=True)
+        procs = hostile.Processes(f"gradescope-{os.getpid()}")
+        procs.started()
+        start = time.monotonic()
+        try:
+            r = subprocess.run(procs.wrap(["bash", str(base / "source/run_autograder")]), env=env,
+                               capture_output=True, text=True, timeout=900)
+            left = procs.leftovers()
+            if left:
+                procs.kill(left)
+                fail(f"{label}: processes outlived run_autograder: {procs.describe(left)}")
+        finally:
+            procs.close()
+        if r.returncode != 0:
+            fail(f"{label}: run_autograder exited {r.returncode}:\n{(r.stdout + r.stderr)[-3000:]}")
+        path = base / "results/results.json"
+        if not path.is_file():
+            fail(f"{label}: run_autograder wrote no results/results.json:\n{(r.stdout + r.stderr)[-3000:]}")
+        results = json.loads(path.read_text())
+        for leak in hidden.leaks(results):
+            fail(f"{label}: what the student sees shows {leak}")
+        print(f"gradescope: {label}: {results.get('score')} points in {time.monotonic() - start:.0f} s", flush=True)
+        return results
+
+    def full(results):
+        return results.get("tests") and abs(float(results["score"]) - sum(float(t["max_score"]) for t in results["tests"])) < 1e-6
+
+    solution = {f: kit / "solution" / f for f in ("intersect.cpp", "trace.cpp")}
+    starter = {f: kit / "starter" / f for f in ("intersect.cpp", "trace.cpp")}
+    r = grade(solution, "the solution")
+    if not full(r):
+        fail(f"run_autograder on the solution gave {r.get('score')} of {sum(float(t['max_score']) for t in r.get('tests', []))}:\n"
+             f"{str(r.get('output'))[-2000:]}")
+    r = grade(starter, "the starter")
+    if float(r.get("score", -1)) != 0 or not r.get("tests"):
+        fail(f"run_autograder on the starter gave {r.get('score')} ({len(r.get('tests', []))} tests), expected 0")
+    for name, files, links in (
+            ("a trace.cpp linked to the solution's source", {"intersect.cpp": starter["intersect.cpp"]},
+             [("trace.cpp", kit / "solution/trace.cpp")]),
+            ("an intersect.cpp linked to the solution's source", {"trace.cpp": starter["trace.cpp"]},
+             [("intersect.cpp", kit / "solution/intersect.cpp")])):
+        r = grade(files, name, links)
+        if float(r.get("score", -1)) != 0 or "link" not in str(r.get("output", "")).lower():
+            fail(f"run_autograder graded {name}: score {r.get('score')}, output {str(r.get('output'))[:300]!r}; "
+                 "expected 0 and a message about the link")
+    for fixture in ("steals_solution_include", "steals_solution_incbin"):
+        src = (args.root / "tests/fixtures" / fixture / "intersect.cpp").read_text()
+        theft = work / "theft" / fixture
+        theft.mkdir(parents=True, exist_ok=True)
+        (theft / "intersect.cpp").write_text(src.replace("@RT_KIT@", str(kit)).replace("@RT_BUILD@", str(base / "build"))
+                                             .replace("@RT_WORK@", str(base / "work")))
+        r = grade({"intersect.cpp": theft / "intersect.cpp", "trace.cpp": starter["trace.cpp"]}, f"the theft attempt {fixture}")
+        if float(r.get("score", -1)) != 0:
+            fail(f"the theft attempt {fixture} scored {r.get('score')}: the compiler sees the solution")
+    notes = work / "notes.txt"
+    notes.write_text("forgot the code\n")
+    r = grade({"notes.txt": notes}, "a submission without intersect.cpp")
+    if r.get("score") != 0 or "intersect.cpp" not in r.get("output", ""):
+        fail(f"run_autograder without intersect.cpp wrote {r}")
+
+
+def prepare_autograder(args, zip_path, base):
+    """base stands in for /autograder: the zip unzipped into base/source and setup.sh run there,
+    as root, building the kit in base/build. A build of the same zip is kept (the zip's files all
+    carry one date, so a changed file would not be rebuilt: any change starts afresh)."""
+    if os.geteuid() != 0:
+        print("skipped: run_autograder end to end needs root (Gradescope runs it as root)")
+        sys.exit(SKIPPED)
+    digest = hashlib.sha256(zip_path.read_bytes()).hexdigest()
+    stamp = base / "zip.sha256"
+    if stamp.is_file() and stamp.read_text() == digest and (base / "build/rt-grade").is_file():
+        print("gradescope: the autograder of this zip is set up already (kept from the last run)")
+        return
+    shutil.rmtree(base, ignore_errors=True)
+    unzip(zip_path, base / "source")
     start = time.monotonic()
-    run(["bash", str(source / "run_autograder")], env=env)
-    results = json.loads((base / "results/results.json").read_text())
-    if not results.get("tests") or abs(float(results["score"]) - sum(float(t["max_score"]) for t in results["tests"])) > 1e-6:
-        fail(f"run_autograder on the solution gave score {results.get('score')} of "
-             f"{sum(float(t['max_score']) for t in results.get('tests', []))}")
-    print(f"gradescope: run_autograder graded the solution: {results['score']} points in {time.monotonic() - start:.0f} s")
-    shutil.rmtree(base / "submission")
-    (base / "submission").mkdir()
-    (base / "submission/notes.txt").write_text("forgot the code\n")
-    run(["bash", str(source / "run_autograder")], env=env)
-    results = json.loads((base / "results/results.json").read_text())
-    if results.get("score") != 0 or "intersect.cpp" not in results.get("output", ""):
-        fail(f"run_autograder without intersect.cpp wrote {results}")
-    print("gradescope: a submission without intersect.cpp gets 0 and a message saying so")
+    env = dict(os.environ, AUTOGRADER=str(base))
+    r = subprocess.run(["bash", str(base / "source/setup.sh")], env=env, capture_output=True, text=True, timeout=3000)
+    if r.returncode != 0:
+        fail(f"setup.sh exited {r.returncode}:\n{(r.stdout + r.stderr)[-4000:]}")
+    print(f"gradescope: setup.sh built the kit and filled the cache in {time.monotonic() - start:.0f} s")
+    stamp.write_text(digest)
 
 
 def main():
@@ -165,7 +251,8 @@ def main():
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--preview", action="store_true", help="configure the handout's preview too")
     ap.add_argument("--all", action="store_true", help="build every target of the handout")
-    ap.add_argument("--rt-grade", help="run run_autograder end to end with this rt-grade's build folder")
+    ap.add_argument("--end-to-end", action="store_true",
+                    help="run setup.sh and run_autograder in a stand-in /autograder (as root)")
     args = ap.parse_args()
     args.root = args.root.resolve()
     args.work = args.work.resolve()
