@@ -25,10 +25,19 @@ endif()
 # of each set, for a quicker loop while working on the grader.
 option(RT_GRADER_FULL_TESTS "Grade every fixture, mistake and calibration tree in the test suite" ON)
 if(EXISTS ${CMAKE_SOURCE_DIR}/grader/CMakeLists.txt AND RT_HAVE_SOLUTION)
-  set(quick_fixtures crash_in_triangle does_not_compile fake_output writes_outside)
+  set(quick_fixtures crash_in_triangle does_not_compile fake_output writes_outside steals_solution_incbin leaves_daemon)
   set(quick_mistakes farther_root d_wrong_sign)
   set(quick_calibration stable_moller_trumbore)
-  foreach(set fixtures mistakes calibration)
+  # The hostile fixtures (expect.json: "hostile") again, forced into the fallback isolation and
+  # graded by an ordinary user (rt-grade-tester, made when the suite runs as root).
+  set(quick_fallback steals_solution_include leaves_daemon)
+  set(quick_user plants_links)
+  set(title_fixtures "rt-grade gives %s the points they deserve, and nothing outside --out changes")
+  set(title_mistakes "rt-grade gives %s the points they deserve")
+  set(title_calibration "rt-grade gives %s the points they deserve")
+  set(title_fallback "under --isolation fallback, rt-grade gives %s of the hostile fixtures their points, and nothing outside --out changes")
+  set(title_user "graded by an ordinary user, rt-grade gives %s of the hostile fixtures their points, and nothing outside --out changes")
+  foreach(set fixtures mistakes calibration fallback user)
     set(only)
     set(what "a few trees")
     if(NOT RT_GRADER_FULL_TESTS)
@@ -38,14 +47,34 @@ if(EXISTS ${CMAKE_SOURCE_DIR}/grader/CMakeLists.txt AND RT_HAVE_SOLUTION)
     else()
       set(what "every tree")
     endif()
-    set(name "grader.${set}: rt-grade gives ${what} the points they deserve")
+    set(graded ${set})
+    set(variant)
+    if(set STREQUAL "fallback" OR set STREQUAL "user")
+      set(graded fixtures)
+      set(variant --variant ${set})
+    endif()
+    string(REPLACE "%s" "${what}" title "${title_${set}}")
+    set(name "grader.${set}: ${title}")
     add_test(NAME "${name}"
-             COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/grade_trees.py ${set} ${only}
+             COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/grade_trees.py ${graded} ${only} ${variant}
                      --root ${CMAKE_SOURCE_DIR} --rt-grade ${CMAKE_BINARY_DIR}/rt-grade
                      --mistakes-bin $<TARGET_FILE:rt-mistakes> --work ${CMAKE_CURRENT_BINARY_DIR}/graded/${set} --jobs 2)
-    # Each grades its trees two at a time: it takes both cores of a ctest -j2.
-    set_tests_properties("${name}" PROPERTIES LABELS grader TIMEOUT 1200 PROCESSORS 2)
+    # Each grades its trees two at a time: it takes both cores of a ctest -j2. 77: no ordinary
+    # user can be had here (said why).
+    set_tests_properties("${name}" PROPERTIES LABELS grader TIMEOUT 1200 PROCESSORS 2 SKIP_RETURN_CODE 77)
   endforeach()
+endif()
+
+# The grader and the framework built with g++ 11, the compiler of Gradescope's Ubuntu 22.04 (a
+# build only, in a folder of its own: several minutes; ctest -LE slow leaves it out).
+find_program(RT_GXX11 g++-11)
+find_program(RT_GCC11 gcc-11)
+if(RT_GXX11 AND RT_GCC11 AND EXISTS ${CMAKE_SOURCE_DIR}/grader/CMakeLists.txt)
+  add_test(NAME "grader.gxx11: rt-grade and the framework build with g++ 11"
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/build_with_compiler.py
+                   --root ${CMAKE_SOURCE_DIR} --cc ${RT_GCC11} --cxx ${RT_GXX11} --work ${CMAKE_CURRENT_BINARY_DIR}/gxx11)
+  set_tests_properties("grader.gxx11: rt-grade and the framework build with g++ 11"
+                       PROPERTIES LABELS "grader;slow" TIMEOUT 1800 PROCESSORS 2)
 endif()
 
 # The zips: the handout builds on its own and holds no solution code; the autograder zip is
@@ -57,11 +86,17 @@ if(RT_HAVE_SOLUTION)
   set_tests_properties("grader.package: the handout unzips, builds on its own and holds no solution code"
                        PROPERTIES LABELS grader TIMEOUT 900 PROCESSORS 2)
   if(EXISTS ${CMAKE_SOURCE_DIR}/grader/CMakeLists.txt)
-    add_test(NAME "grader.package: the autograder zip is complete and run_autograder grades"
+    add_test(NAME "grader.package: the autograder zip holds setup.sh, run_autograder and the kit, not the project's tests"
              COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_packages.py gradescope
-                     --root ${CMAKE_SOURCE_DIR} --work ${CMAKE_CURRENT_BINARY_DIR}/packages
-                     --rt-grade ${CMAKE_BINARY_DIR}/rt-grade)
-    set_tests_properties("grader.package: the autograder zip is complete and run_autograder grades"
-                         PROPERTIES LABELS grader TIMEOUT 600 PROCESSORS 2)
+                     --root ${CMAKE_SOURCE_DIR} --work ${CMAKE_CURRENT_BINARY_DIR}/packages-zip)
+    set_tests_properties("grader.package: the autograder zip holds setup.sh, run_autograder and the kit, not the project's tests"
+                         PROPERTIES LABELS grader TIMEOUT 120)
+    # setup.sh builds the unzipped kit (several minutes the first time; kept while the zip is the
+    # same), then run_autograder grades as Gradescope runs it, as root. 77: not root.
+    set(name "grader.package: the autograder zip sets up in a stand-in /autograder and run_autograder grades as Gradescope runs it")
+    add_test(NAME "${name}"
+             COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_packages.py gradescope --end-to-end
+                     --root ${CMAKE_SOURCE_DIR} --work ${CMAKE_CURRENT_BINARY_DIR}/packages)
+    set_tests_properties("${name}" PROPERTIES LABELS "grader;slow" TIMEOUT 3000 PROCESSORS 2 SKIP_RETURN_CODE 77)
   endif()
 endif()

@@ -336,8 +336,12 @@ def check_guards(c, args, expect, variant, out, tree, canaries, procs, listeners
             c.check(not arrived, f"connections reached the test's listeners {listeners.names()}: {arrived[:3]}")
     if disk is not None:
         drop, where = disk.stop()
-        c.check(drop < (1 << 30), f"the host's free space on {where} dropped by {drop / (1 << 20):.0f} MiB during the "
-                                  "grading: the submission's writes are not size-limited")
+        if mode == "fallback":
+            print(f"note: {c.name}: the fallback has no size-limited folder; the host's free space on {where} "
+                  f"dropped by up to {drop / (1 << 20):.0f} MiB during the grading", flush=True)
+        else:
+            c.check(drop < (1 << 30), f"the host's free space on {where} dropped by {drop / (1 << 20):.0f} MiB during "
+                                      "the grading: the submission's writes are not size-limited")
     if results is None:
         return
     for leak in HIDDEN[0].leaks(results):
