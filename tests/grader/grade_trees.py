@@ -5,7 +5,23 @@ deserves. Three sets:
   fixtures     tests/fixtures/<name>/: hostile and broken submissions. expect.json says the points
                per group ("full", "zero", "less" = short of full, "any"), per kind of scene (only
                spheres, only triangles, both), words the report must use, files that must not
-               appear, and a bound on the grading time.
+               appear, and a bound on the grading time. A "hostile" fixture is graded inside the
+               checks of hostile.py (canaries, leftover processes, host files, hidden material,
+               control characters, the isolation named in the reports) and may ask for more:
+                 placeholders          @RT_KIT@, @RT_BUILD@, @RT_WORK@ and @RT_REPLAY_IMAGES@ in
+                                       its intersect.cpp are filled in with the real folders and
+                                       the public reference images
+                 plant_solution_copy   a copy of the solution in the work folder, as the grader's
+                                       self-tests leave one in a build
+                 plant_solution_module the preview's rt-tree-solution.so in the build
+                 network_listener      loopback listeners that no connection may reach (with
+                                       namespaces; the fallback has the host's network)
+                 disk_watch            the host's free space may not drop by a GiB (with namespaces)
+                 follow_up_solution    the solution, graded right after, keeps full marks
+                 concurrent_batches    two batches at once, the fixture beside a solution in each
+               --variant fallback grades the hostile fixtures with --isolation fallback, --variant
+               user as an ordinary user (rt-grade-tester, made when the test is root, with a copy
+               of the build folder of its own); the default grades every fixture as the test's user.
   mistakes     grader/mistakes/<id>.json: each mistake must lose points in its groups and on the
                scenes it lists, keep full marks in the other group and on scenes without its kind
                of shape, and be diagnosed by name.
@@ -185,13 +201,20 @@ class Variant:
         name, uid, gid = self.user
         home = self.args.work / "tester"
         build = home / "build"
-        if not build.is_dir():
-            shutil.rmtree(home, ignore_errors=True)
-            home.mkdir(parents=True)
-            shutil.copytree(self.build, build, symlinks=True,
-                            ignore=shutil.ignore_patterns("grader-cache", "graded", "selftest", "packages", "Testing"))
-            for p in [home, *home.rglob("*")]:
-                os.lchown(p, uid, gid)
+        # A fresh copy each time (the kit's build may have changed), keeping the user's cache.
+        cache = home / "grader-cache"
+        if (build / "grader-cache").is_dir():
+            shutil.rmtree(cache, ignore_errors=True)
+            (build / "grader-cache").rename(cache)
+        shutil.rmtree(build, ignore_errors=True)
+        home.mkdir(parents=True, exist_ok=True)
+        shutil.copytree(self.build, build, symlinks=True,
+                        ignore=shutil.ignore_patterns("grader-cache", "graded", "selftest", "packages*", "Testing",
+                                                      "gxx11"))
+        if cache.is_dir():
+            cache.rename(build / "grader-cache")
+        for p in [home, *home.rglob("*")]:
+            os.lchown(p, uid, gid)
         for p in [self.args.work, *self.args.work.parents]:
             if p.stat().st_mode & 0o005 != 0o005:
                 self.skip = f"{p} is not readable by others: {name} cannot reach the trees"
@@ -374,7 +397,8 @@ def check_fixture(args, kinds, src, variant):
     tag = f"{src.name}{suffix}-{os.getpid()}"
     canaries = procs = listeners = disk = None
     if hostile_fixture:
-        canaries = hostile.Canaries(["/tmp", variant.build], tag)
+        kit_build = pathlib.Path(args.rt_grade).resolve().parent
+        canaries = hostile.Canaries(sorted({"/tmp", str(kit_build), str(variant.build)}), tag)
         procs = hostile.Processes(tag)
         listeners = hostile.Listeners() if expect.get("network_listener") else None
         disk = hostile.DiskWatch([variant.build, args.work]) if expect.get("disk_watch") else None

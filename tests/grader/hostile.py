@@ -16,9 +16,9 @@ make around each rt-grade they start.
                build) sampled every 0.1 s during the run; it may not drop by a GiB or more.
   Host files   no file named like a fixture's escape (rt-fixture-escaped*) and no link to a canary
                in the host's world-writable folders, the build or the work folder.
-  Hidden       the hidden scenes' names and JSON lines and the hidden tests' names appear nowhere a
-               student sees: results.json's output, the tests not marked after_published/hidden,
-               the leaderboard.
+  Hidden       the hidden scenes' names, descriptions and JSON lines and the hidden tests' names
+               appear nowhere a student sees: results.json's output, the tests not marked
+               after_published/hidden, the leaderboard.
   Controls     summary.txt, report.html, results.json (its strings too) and the terminal output
                hold no control character but newline and tab, and one line "total: ..." only, the
                grader's own.
@@ -352,8 +352,15 @@ class Hidden:
             public |= {line.strip() for line in f.read_text().splitlines()}
         self.names = []
         self.lines = []
+        self.descriptions = []
         for f in sorted((root / "grader/hidden/scenes").glob("*.json")):
             self.names.append(f.stem)
+            try:
+                description = json.loads(f.read_text()).get("description", "")
+            except ValueError:
+                description = ""
+            if len(description) >= 20:
+                self.descriptions.append(description)
             self.lines += [line.strip() for line in f.read_text().splitlines()
                            if len(line.strip()) >= 16 and line.strip() not in public]
         self.tests = []
@@ -374,6 +381,10 @@ class Hidden:
         for name in self.names:
             if re.search(rf"\b{re.escape(name)}\b", text):
                 found.append(f"the hidden scene name {name!r}")
+        for description in self.descriptions:
+            # Its first 40 characters: a quote cut short, or JSON's escaping of the rest, still shows.
+            if description[:40] in text:
+                found.append(f"a hidden scene's description: {description[:60]!r}")
         for line in self.lines:
             if line in text:
                 found.append(f"a line of a hidden scene file: {line[:60]!r}")
