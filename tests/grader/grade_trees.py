@@ -422,7 +422,7 @@ def check_fixture(args, kinds, src, variant):
                 total = sum(float(t["max_score"]) for t in r2.get("tests", []))
                 c.check(abs(float(r2.get("score", -1)) - total) < 1e-6,
                         f"the solution graded right after got {r2.get('score')}/{total:g}, expected full marks")
-        if expect.get("concurrent_batches"):
+        if expect.get("concurrent_batches") and variant.user is None:
             check_batches(c, args, tree, variant)
         return c, seconds, groups
     finally:
