@@ -132,6 +132,10 @@ cmake --build "$AG/build" -j "$(nproc)"
 # Student code runs as this user (rt-grade drops to it for every child it starts).
 id student >/dev/null 2>&1 || useradd --system --no-create-home --shell /usr/sbin/nologin student
 "$AG/build/rt-grade" prepare
+# The diagnosis's catalogue of mistakes does not depend on a submission either: grading the
+# starter once (it loses every point) builds, renders and tests every mistake into the cache.
+"$AG/build/rt-grade" "$AG/source/kit/starter" --out "$AG/build/starter-grade" --quiet
+rm -rf "$AG/build/starter-grade"
 """
 
 RUN_AUTOGRADER = r"""#!/usr/bin/env bash
@@ -199,15 +203,24 @@ chmod go+x "$AG" "$BUILD"
 uid=()
 if id -u student >/dev/null 2>&1; then uid=(--uid "$(id -u student)"); fi
 # Gradescope stops the whole run at its limit (10 minutes by default): stop a little before it,
-# so that a results.json is always written.
-timeout --kill-after=10 "${RT_GRADE_TIMEOUT:-540}" "$BUILD/rt-grade" "$WORK/submission" \
-  --out "$WORK/out" --jobs "$(nproc)" "${uid[@]}" >"$WORK/rt-grade.log" 2>&1
+# so that a results.json is always written. rt-grade runs in a process group of its own, and the
+# whole group goes when it is done or out of time: nothing it started outlives the run.
+setsid "$BUILD/rt-grade" "$WORK/submission" --out "$WORK/out" --jobs "$(nproc)" "${uid[@]}" \
+  >"$WORK/rt-grade.log" 2>&1 </dev/null &
+grader=$!
+( sleep "${RT_GRADE_TIMEOUT:-540}"; touch "$WORK/timed-out"; kill -TERM -- -"$grader"; sleep 10
+  kill -KILL -- -"$grader" ) >/dev/null 2>&1 &
+watchdog=$!
+wait "$grader"
 rc=$?
+kill "$watchdog" 2>/dev/null
+wait "$watchdog" 2>/dev/null
+kill -KILL -- -"$grader" 2>/dev/null
 cat "$WORK/rt-grade.log"
-if [ $rc -eq 0 ] && [ -f "$WORK/out/results.json" ]; then
-  cp "$WORK/out/results.json" "$RESULTS"
-elif [ $rc -eq 124 ] || [ $rc -eq 137 ]; then
+if [ -f "$WORK/timed-out" ]; then
   fail "The grader ran out of time. Look for an endless loop or a very slow intersection routine."
+elif [ $rc -eq 0 ] && [ -f "$WORK/out/results.json" ]; then
+  cp "$WORK/out/results.json" "$RESULTS"
 else
   fail "The grader could not run (exit $rc). Tell the course staff: $(tail -n 3 "$WORK/rt-grade.log" | tr '\n' ' ')"
 fi

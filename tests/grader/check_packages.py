@@ -222,17 +222,21 @@ def check_gradescope(args):
 
 def prepare_autograder(args, zip_path, base):
     """base stands in for /autograder: the zip unzipped into base/source and setup.sh run there,
-    as root, building the kit in base/build. A build of the same zip is kept (the zip's files all
-    carry one date, so a changed file would not be rebuilt: any change starts afresh)."""
+    as root, building the kit in base/build. The build is kept while the zip's kit/ is the same
+    (its files all carry one date, so a changed file would not be rebuilt: a changed kit starts
+    afresh); setup.sh runs every time."""
     if os.geteuid() != 0:
         print("skipped: run_autograder end to end needs root (Gradescope runs it as root)")
         sys.exit(SKIPPED)
-    digest = hashlib.sha256(zip_path.read_bytes()).hexdigest()
-    stamp = base / "zip.sha256"
-    if stamp.is_file() and stamp.read_text() == digest and (base / "build/rt-grade").is_file():
-        print("gradescope: the autograder of this zip is set up already (kept from the last run)")
-        return
-    shutil.rmtree(base, ignore_errors=True)
+    digest = hashlib.sha256()
+    with zipfile.ZipFile(zip_path) as z:
+        for info in sorted(z.infolist(), key=lambda i: i.filename):
+            if info.filename.startswith("kit/"):
+                digest.update(info.filename.encode() + b"\0" + z.read(info) + b"\0")
+    stamp = base / "kit.sha256"
+    if not (stamp.is_file() and stamp.read_text() == digest.hexdigest()):
+        shutil.rmtree(base, ignore_errors=True)
+    shutil.rmtree(base / "source", ignore_errors=True)
     unzip(zip_path, base / "source")
     start = time.monotonic()
     env = dict(os.environ, AUTOGRADER=str(base))
@@ -240,7 +244,7 @@ def prepare_autograder(args, zip_path, base):
     if r.returncode != 0:
         fail(f"setup.sh exited {r.returncode}:\n{(r.stdout + r.stderr)[-4000:]}")
     print(f"gradescope: setup.sh built the kit and filled the cache in {time.monotonic() - start:.0f} s")
-    stamp.write_text(digest)
+    stamp.write_text(digest.hexdigest())
 
 
 def main():
