@@ -38,7 +38,11 @@ function(rt_add_tree NAME DIR)
     target_link_libraries(rt_module_${NAME} PRIVATE rt::framework_${ARG_PRECISION})
     target_compile_options(rt_module_${NAME} PRIVATE -Wall -Wextra -Wno-unused-parameter)
     # The framework inside is a static library: keep its symbols out of the module's exports too.
-    target_link_options(rt_module_${NAME} PRIVATE -Wl,--exclude-libs,ALL)
+    # The tree's calls of its intersection routines go through tree_module.cpp, which records
+    # them for the preview's crash and hang reports.
+    target_link_options(rt_module_${NAME} PRIVATE -Wl,--exclude-libs,ALL
+      -Wl,--wrap=_ZN2rt15intersectSphereERKNS_3RayERKNS_6SphereE
+      -Wl,--wrap=_ZN2rt17intersectTriangleERKNS_3RayERKNS_8TriangleE)
     set_target_properties(rt_module_${NAME} PROPERTIES PREFIX "" OUTPUT_NAME rt-tree-${NAME}
       LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR} CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
   endif()

@@ -72,6 +72,31 @@ Comparison compareImages(const Image& image, const Image& truth, float threshold
     return result;
 }
 
+// Foreground: the pixels where either image shows something other than the background.
+long foreground(const Image& a, const Image& b, Color background, float threshold)
+{
+    long n = 0;
+    for (std::size_t i = 0; i < a.pixels().size() && i < b.pixels().size(); ++i) {
+        const Color x = a.pixels()[i], y = b.pixels()[i];
+        const auto off = [&](Color c) {
+            return !(std::fabs(c.r - background.r) <= threshold && std::fabs(c.g - background.g) <= threshold &&
+                     std::fabs(c.b - background.b) <= threshold);
+        };
+        if (off(x) || off(y)) ++n;
+    }
+    return n;
+}
+
+// The share of the scene's object pixels that differ: a small object missing costs as much as a
+// large one (a floor of 1% of the image keeps a few stray pixels from counting for everything).
+double objectFraction(const Comparison& c, const Image& image, const Image& truth, Color background, float threshold)
+{
+    if (!c.sizesMatch) return 1;
+    const long fg = foreground(image, truth, background, threshold);
+    const double denominator = std::max(double(fg), 0.01 * double(c.total));
+    return std::min(1.0, double(c.differing) / denominator);
+}
+
 Image heatMap(const Image& truth, const Comparison& comparison, const Image& image)
 {
     Image map(truth.width(), truth.height());

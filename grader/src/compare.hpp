@@ -27,6 +27,13 @@ struct Comparison {
 
 Comparison compareImages(const Image& image, const Image& truth, float threshold);
 
+// The pixels where either image shows something other than the background (within threshold).
+long foreground(const Image& a, const Image& b, Color background, float threshold);
+
+// The share of the scene's object pixels that differ, as a scene's image is scored: differing
+// pixels over the foreground, with a floor of 1% of the image.
+double objectFraction(const Comparison& c, const Image& image, const Image& truth, Color background, float threshold);
+
 // The truth in dim grey, forgiven pixels in blue, differing pixels from red to yellow by how far off.
 Image heatMap(const Image& truth, const Comparison& comparison, const Image& image);
 

@@ -13,18 +13,42 @@ add_custom_command(
 add_library(rt_glad STATIC ${glad_dir}/src/gl.c)
 target_include_directories(rt_glad PUBLIC ${glad_dir}/include)
 
-add_executable(rt-preview
-  preview.cpp session.cpp canvas.cpp gl_context.cpp tree_plugin.cpp render_job.cpp orbit.cpp bench.cpp)
+pkg_check_modules(imgui REQUIRED IMPORTED_TARGET imgui)
+
+# The parts of the window that need no GL: the render servers' management, the frame policy,
+# the trees' builds and the session. The unit tests link them too.
+add_library(rt_preview_core STATIC render_process.cpp frame_policy.cpp tree_plugin.cpp session.cpp orbit.cpp)
+target_include_directories(rt_preview_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(rt_preview_core PUBLIC rt::framework_float rt::imageio glm::glm Threads::Threads
+                                      PRIVATE nlohmann_json::nlohmann_json)
+# The heat map's count is the grader's own comparison (grader/src/compare.cpp), where the
+# checkout has the grader's sources (a handout has neither them nor a solution to compare with).
+if(EXISTS ${CMAKE_SOURCE_DIR}/grader/src/compare.cpp)
+  target_sources(rt_preview_core PRIVATE ${CMAKE_SOURCE_DIR}/grader/src/compare.cpp)
+  target_include_directories(rt_preview_core PRIVATE ${CMAKE_SOURCE_DIR}/grader/src)
+  target_compile_definitions(rt_preview_core PRIVATE RT_PREVIEW_HAVE_GRADER=1)
+endif()
+rt_warnings(rt_preview_core)
+
+# The render server: the process that runs a tree's code (render_server.cpp).
+add_executable(rt-preview-server render_server.cpp)
+target_include_directories(rt-preview-server PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(rt-preview-server PRIVATE rt::framework_float Threads::Threads ${CMAKE_DL_LIBS})
+rt_warnings(rt-preview-server)
+set_target_properties(rt-preview-server PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
+add_executable(rt-preview preview.cpp canvas.cpp gl_context.cpp interface.cpp imgui_gl.cpp bench.cpp)
 target_include_directories(rt-preview PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(rt-preview PRIVATE rt::framework_float rt::imageio rt_glad glfw PkgConfig::OSMesa
+target_link_libraries(rt-preview PRIVATE rt_preview_core rt_glad glfw PkgConfig::OSMesa PkgConfig::imgui
                                          CLI11::CLI11 Threads::Threads ${CMAKE_DL_LIBS})
 target_compile_definitions(rt-preview PRIVATE RT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 rt_warnings(rt-preview)
 set_target_properties(rt-preview PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+add_dependencies(rt-preview rt-preview-server)
 
 # The trees the preview loads at run time (rt_module_NAME, cmake/RtTree.cmake). The trees are
 # defined after the framework, so name them rather than test for the targets.
 add_dependencies(rt-preview rt_module_starter)
 if(EXISTS ${CMAKE_SOURCE_DIR}/solution/intersect.cpp)
-  add_dependencies(rt-preview rt_module_solution)
+  add_dependencies(rt-preview rt_module_solution rt_module_solution_double)
 endif()

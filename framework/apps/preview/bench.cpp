@@ -1,16 +1,23 @@
 // rt-preview --bench: what a person at the window would wait for, measured on the OSMesa path
-// with the same render, upload and draw code. A full frame is the render of every row by
-// rt::forEachBand plus its upload and draw; a moving frame is the same at the coarse scale.
+// with the same render servers, upload and draw code. A full frame is the request to the
+// server, its render of every row by rt::forEachBand, the rows' upload and the draw; a moving
+// frame is the same at the coarse scale.
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <ctime>
 #include <fstream>
+#include <iterator>
+#include <sstream>
+#include <stdexcept>
+
+#include <unistd.h>
 #include <string>
 
 #include <glad/gl.h>
 
 #include "canvas.hpp"
+#include "frame_policy.hpp"
 #include "preview.hpp"
 #include "rt/schedule.hpp"
 #include "session.hpp"
@@ -32,20 +39,38 @@ FrameTime frame(Session& session, Canvas& canvas, int scale)
 {
     const auto start = std::chrono::steady_clock::now();
     session.startFrame(canvas, scale);
-    session.job().wait();
-    session.pump(canvas);
-    session.draw(canvas, session.height());
+    session.waitFrame(canvas);
+    if (!session.frameDone()) throw std::runtime_error(session.failure());
+    session.draw(canvas, Canvas::Area{0, 0, session.width(), session.height()}, session.height());
     glFinish();
-    return {secondsSince(start), session.job().seconds()};
+    return {secondsSince(start), session.renderSeconds()};
 }
 
-// CPU time of the whole process (workers, GL threads): on a shared machine the wall clock
-// measures the neighbours too, while CPU time per frame / cores says what an idle machine gives.
-double processCpuSeconds()
+// CPU time of a process by its /proc/PID/stat (utime + stime), in seconds.
+double cpuSecondsOf(pid_t pid)
+{
+    std::ifstream in("/proc/" + std::to_string(pid) + "/stat");
+    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const std::size_t close = text.rfind(')');
+    if (close == std::string::npos) return 0;
+    std::istringstream fields(text.substr(close + 2));
+    std::string field;
+    double ticks = 0;
+    for (int i = 3; i <= 15 && fields >> field; ++i)
+        if (i == 14 || i == 15) ticks += std::stod(field);
+    return ticks / double(sysconf(_SC_CLK_TCK));
+}
+
+// CPU time of the window's process (GL) and of the render servers (the rendering): on a shared
+// machine the wall clock measures the neighbours too, while CPU time per frame / cores says
+// what an idle machine gives.
+double processCpuSeconds(Session& session)
 {
     timespec t{};
     clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
-    return double(t.tv_sec) + double(t.tv_nsec) * 1e-9;
+    double cpu = double(t.tv_sec) + double(t.tv_nsec) * 1e-9;
+    for (pid_t pid : session.serverPids()) cpu += cpuSecondsOf(pid);
+    return cpu;
 }
 
 std::string loadAverage()
@@ -64,7 +89,7 @@ int runBench(Session& session, Canvas& canvas, const std::vector<std::filesystem
     const int cores = rt::hardwareThreads();
     std::printf("rt-preview --bench: tree %s, %d hardware threads, load average %s, GL %s\n", session.treeLabel().c_str(),
                 cores, loadAverage().c_str(), renderer.c_str());
-    std::printf("(cpu: CPU time per full frame of all threads; idle: cores / cpu, the frames per second of an idle machine)\n");
+    std::printf("(cpu: CPU time per full frame of the window's process and its render servers; idle: cores / cpu, the frames per second of an idle machine)\n");
     std::printf("%-22s %7s %7s %8s %8s %8s %8s %6s %6s | %-24s %s\n", "scene", "size", "objects", "render", "frame", "max",
                 "cpu", "fps", "idle", "moving: longest (scale)", "target");
     std::printf("%-22s %7s %7s %8s %8s %8s %8s %6s %6s |\n", "", "", "", "(median)", "(median)", "", "", "", "(est.)");
@@ -78,28 +103,36 @@ int runBench(Session& session, Canvas& canvas, const std::vector<std::filesystem
             continue;
         }
         const bool mesh = session.info().triangles > 100;
-        frame(session, canvas, 1);  // warm-up: first touch of the textures and the scene
+        try {
+            frame(session, canvas, 1);  // warm-up: the server starts, loads the scene, first touch of the textures
+        } catch (const std::exception& e) {
+            std::printf("%-24s error: %s\n", path.stem().string().c_str(), e.what());
+            allMet = false;
+            continue;
+        }
         std::vector<double> times, renders;
         const auto start = std::chrono::steady_clock::now();
-        const double cpuStart = processCpuSeconds();
+        const double cpuStart = processCpuSeconds(session);
         for (int k = 0; k < frames; ++k) {
             const FrameTime t = frame(session, canvas, 1);
             times.push_back(t.total);
             renders.push_back(t.render);
         }
         const double total = secondsSince(start);
-        const double cpu = (processCpuSeconds() - cpuStart) / frames;
+        const double cpu = (processCpuSeconds(session) - cpuStart) / frames;
         std::sort(times.begin(), times.end());
         std::sort(renders.begin(), renders.end());
 
         // A drag: 40 mouse moves of 6 pixels, each answered by a coarse frame.
-        int scale = nextCoarseScale(0, 0);
+        FramePolicy policy;
         double longest = 0;
+        int scale = policy.coarseScale();
         for (int k = 0; k < 40; ++k) {
             session.orbit.rotate(6, k % 2 ? 2 : -2, session.height());
+            scale = policy.coarseScale();
             const double t = frame(session, canvas, scale).total;
             longest = std::max(longest, t);
-            scale = nextCoarseScale(scale, t);
+            policy.finished(scale, t);
         }
         session.resetCamera();
 

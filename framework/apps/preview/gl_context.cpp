@@ -1,5 +1,6 @@
 #include "gl_context.hpp"
 
+#include <algorithm>
 #include <cstdlib>
 
 #include <glad/gl.h>
@@ -45,9 +46,10 @@ WindowContext::WindowContext(int width, int height, const std::string& title)
     glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 3);
     glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
     glfwWindowHint(GLFW_OPENGL_FORWARD_COMPAT, GLFW_TRUE);
-    // 1:1 pixels: the window is the image's size, and its size follows the scene's.
-    glfwWindowHint(GLFW_RESIZABLE, GLFW_FALSE);
+    // The image is shown 1:1 where the window has room for it, smaller where it has not.
+    glfwWindowHint(GLFW_RESIZABLE, GLFW_TRUE);
     glfwWindowHint(GLFW_SCALE_TO_MONITOR, GLFW_FALSE);
+    fit(width, height);
     window_ = glfwCreateWindow(width, height, title.c_str(), nullptr, nullptr);
     if (!window_) {
         glfwTerminate();
@@ -69,8 +71,22 @@ WindowContext::~WindowContext()
     glfwTerminate();
 }
 
+void WindowContext::fit(int& width, int& height)
+{
+    // A window larger than the screen would run off it: fit it to the monitor's work area.
+    if (GLFWmonitor* monitor = glfwGetPrimaryMonitor()) {
+        int x = 0, y = 0, w = 0, h = 0;
+        glfwGetMonitorWorkarea(monitor, &x, &y, &w, &h);
+        if (w > 0 && h > 0) {
+            width = std::min(width, w);
+            height = std::min(height, h - 32);  // the window manager's title bar
+        }
+    }
+}
+
 void WindowContext::resize(int width, int height)
 {
+    fit(width, height);
     int w = 0, h = 0;
     glfwGetWindowSize(window_, &w, &h);
     if (w != width || h != height) glfwSetWindowSize(window_, width, height);

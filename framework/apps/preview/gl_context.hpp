@@ -22,7 +22,8 @@ std::string missingDisplay();
 
 class WindowContext {
 public:
-    // Opens a window of width x height pixels and makes its context current. Throws DisplayError
+    // Opens a resizable window of width x height pixels (fitted to the screen) and makes its
+    // context current. Throws DisplayError
     // naming the display that is missing or refused, and pointing at --headless.
     WindowContext(int width, int height, const std::string& title);
     ~WindowContext();
@@ -30,7 +31,10 @@ public:
     WindowContext& operator=(const WindowContext&) = delete;
 
     GLFWwindow* window() const { return window_; }
+    // Resizes the window, fitted to the screen.
     void resize(int width, int height);
+    // Shrinks width x height to what the screen has room for.
+    static void fit(int& width, int& height);
 
 private:
     GLFWwindow* window_ = nullptr;

@@ -1,39 +1,46 @@
-// rt-preview: the live preview. Renders a scene with a tree, band by band on every core through
-// the same rt::render and rt::forEachBand as ./rt render, and shows it 1:1 in a GLFW window, beside
-// the solution, the reference image or a heat map of their difference.
+// rt-preview: the live preview. Renders a scene with a tree in a render server (a child process
+// that runs the tree's code, row by row on every core through the same rt::render and
+// rt::forEachBand as ./rt render), and shows it 1:1 in a GLFW window, beside the solution, the
+// reference image or a heat map of their difference, with an interface drawn by Dear ImGui.
 //
 //   rt-preview [SCENE] [--tree starter|solution|PATH] [--view V] [--size N] [--threads N]
-//   rt-preview SCENE --screenshot FILE.png [--headless]    render until complete, save, exit
-//   rt-preview --bench [SCENE...] [--frames N]              frame times, through OSMesa
+//   rt-preview SCENE --screenshot FILE.png [--headless]     render until complete, save the image, exit
+//   rt-preview SCENE --screenshot-ui FILE.png [--headless]  the same with the interface
+//   rt-preview --bench [SCENE...] [--frames N]               frame times, through OSMesa
 //
 // Exit status: 0 done, 1 bad command line, 2 bad scene, 3 screenshot not written,
-// 4 the tree does not build or load, 5 no display, 6 a benchmark target not met.
+// 4 the tree does not build or render, 5 no display, 6 a benchmark target not met.
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <future>
 #include <iostream>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <thread>
 #include <vector>
 
 #include <csignal>
-#include <unistd.h>
 
 #include <CLI/CLI.hpp>
 #include <glad/gl.h>
 #define GLFW_INCLUDE_NONE
 #include <GLFW/glfw3.h>
+#include <imgui.h>
+#include <backends/imgui_impl_glfw.h>
 
 #include "canvas.hpp"
+#include "frame_policy.hpp"
 #include "gl_context.hpp"
+#include "imgui_gl.hpp"
+#include "interface.hpp"
 #include "preview.hpp"
+#include "render_process.hpp"
 #include "rt/image_io.hpp"
-#include "rt/schedule.hpp"
 #include "session.hpp"
 #include "tree_plugin.hpp"
 
@@ -42,37 +49,30 @@ using Clock = std::chrono::steady_clock;
 
 namespace rt::preview {
 
-int nextCoarseScale(int scale, double lastMovingFrameSeconds)
-{
-    if (scale <= 0) return 4;  // a quarter of the size each way: 1/16 of the rays
-    if (lastMovingFrameSeconds > 0.040 && scale < 16) return scale * 2;
-    if (lastMovingFrameSeconds < 0.008 && scale > 4) return scale / 2;
-    return scale;
-}
-
 namespace {
 
 const char* const kHelp = R"(rt-preview controls
   H              this help
   N / P          next / previous scene of the scene's folder (the scene reloads by itself when its file changes)
-  R              rebuild the tree and load it again, in place
+  R              rebuild the tree and restart its render server
   1              the tree's image          2  the solution's image      3  the reference image
   4              heat map tree vs solution 5  heat map tree vs reference
-                 (heat map: black = the same 8-bit value, dark red = one level apart, yellow to white = far apart)
+                 (heat map: black = the same bytes, blue = within the grader's 0.02, red to white = over it)
   left drag      orbit about the scene     right or middle drag (or shift + left)  pan
   scroll         zoom                      C  back to the scene's camera
   click          inspect the pixel: the ray, the object hit and t, for the tree and the solution
-  S              save a screenshot (preview-SCENE-N.png in the current folder)
+  S              save a screenshot (preview-SCENE-N.png, and -window.png with the interface)
   Q / Esc        quit
 )";
 
 struct Options {
     std::vector<std::string> scenes;
     std::string tree;
-    std::string screenshot;
+    std::string screenshot, screenshotUi;
     std::string view = "tree";
     bool headless = false, bench = false;
     int size = 0, threads = 0, frames = 30;
+    double timeLimit = 3;
 };
 
 std::vector<fs::path> scenesBeside(const fs::path& scene)
@@ -105,109 +105,132 @@ bool save(const std::string& path, const Image& image)
     }
 }
 
-// The window: the session on screen, and the mouse and keys that steer it.
-class Window {
+// Builds a tree on a thread of its own, so that the window keeps drawing its progress.
+class Builder {
 public:
-    Window(Session& session, TreePlugin& tree, const Options& options) :
-        session_(session), tree_(tree), options_(options),
-        context_(session.width(), session.height(), "rt-preview"), canvas_()
+    ~Builder()
     {
-        GLFWwindow* w = context_.window();
-        glfwSetWindowUserPointer(w, this);
-        glfwSetKeyCallback(w, [](GLFWwindow* win, int key, int, int action, int) {
-            if (action == GLFW_PRESS) self(win).onKey(key);
-        });
-        glfwSetMouseButtonCallback(w, [](GLFWwindow* win, int button, int action, int mods) {
-            self(win).onButton(button, action, mods);
-        });
-        glfwSetCursorPosCallback(w, [](GLFWwindow* win, double x, double y) { self(win).onCursor(x, y); });
-        glfwSetScrollCallback(w, [](GLFWwindow* win, double, double dy) { self(win).onScroll(dy); });
+        if (thread_.joinable()) thread_.join();
     }
-
-    // Runs until the window closes, or with a screenshot path, until the first full frame is on
-    // screen and saved. Returns the exit status.
-    int run()
+    bool running() const { return thread_.joinable(); }
+    void start(TreePlugin& tree)
     {
-        GLFWwindow* w = context_.window();
-        sceneTime_ = modified(session_.scenePath());
-        session_.startFrame(canvas_, 1);
-        if (options_.screenshot.empty()) std::fputs("rt-preview: press H for the controls\n", stdout);
-        auto lastSceneCheck = Clock::now();
-        while (!glfwWindowShouldClose(w)) {
-            glfwWaitEventsTimeout(session_.job().running() || moving_ ? 0.005 : 0.1);
-            const auto now = Clock::now();
-            finishRebuild();
-
-            if (now - lastSceneCheck > std::chrono::milliseconds(400)) {
-                lastSceneCheck = now;
-                const auto t = modified(session_.scenePath());
-                if (t && t != sceneTime_) {
-                    sceneTime_ = t;
-                    std::fprintf(stderr, "rt-preview: %s changed, reloading\n", session_.scenePath().c_str());
-                    openScene(session_.scenePath(), true);
-                }
-            }
-
-            // While the camera moves: one coarse frame at a time, each with the newest camera.
-            if (cameraMoved_ && !(session_.job().running() && session_.scale() > 1)) {
-                cameraMoved_ = false;
-                session_.startFrame(canvas_, coarseScale_);
-            }
-            bool redraw = session_.pump(canvas_) || dirty_;
-            if (session_.frameDone() && session_.scale() > 1 && !coarseTimed_) {
-                coarseTimed_ = true;
-                coarseScale_ = nextCoarseScale(coarseScale_, session_.lastFrameSeconds());
-            }
-            // Refine once the camera has rested for a moment.
-            if (moving_ && !cameraMoved_ && !session_.job().running() && now - lastMove_ > std::chrono::milliseconds(150)) {
-                moving_ = false;
-                session_.startFrame(canvas_, 1);
-            }
-            if (redraw) {
-                dirty_ = false;
-                int fw = 0, fh = 0;
-                glfwGetFramebufferSize(w, &fw, &fh);
-                session_.draw(canvas_, fh);
-                if (!options_.screenshot.empty() && session_.frameDone() && session_.scale() == 1) {
-                    glReadBuffer(GL_BACK);
-                    const bool ok = save(options_.screenshot, canvas_.readBack(session_.width(), session_.height(), fh));
-                    glfwSwapBuffers(w);
-                    return ok ? 0 : 3;
-                }
-                glfwSwapBuffers(w);
-                updateTitle();
-            }
-            if (!options_.screenshot.empty() && session_.job().finished() && !session_.frameDone() &&
-                !session_.job().error().empty())
-                return 4;
+        if (running()) return;
+        done_ = false;
+        {
+            std::lock_guard<std::mutex> lock(mutex_);
+            progress_ = BuildProgress{};
+            error_.clear();
         }
-        return 0;
+        thread_ = std::thread([this, &tree] {
+            std::string error;
+            try {
+                tree.build([this](const std::string& line) {
+                    std::lock_guard<std::mutex> lock(mutex_);
+                    progress_.read(line);
+                });
+            } catch (const std::exception& e) {
+                error = e.what();
+            }
+            std::lock_guard<std::mutex> lock(mutex_);
+            error_ = error;
+            done_ = true;
+        });
+    }
+    // When the build has finished: true, with the error (empty when it built).
+    bool finished(std::string& error)
+    {
+        if (!running() || !done_.load()) return false;
+        thread_.join();
+        std::lock_guard<std::mutex> lock(mutex_);
+        error = error_;
+        return true;
+    }
+    BuildProgress progress()
+    {
+        std::lock_guard<std::mutex> lock(mutex_);
+        return progress_;
     }
 
 private:
-    static Window& self(GLFWwindow* w) { return *static_cast<Window*>(glfwGetWindowUserPointer(w)); }
+    std::thread thread_;
+    std::atomic<bool> done_{false};
+    std::mutex mutex_;
+    BuildProgress progress_;
+    std::string error_;
+};
 
-    void updateTitle()
+// The preview without its window: what it shows and what the keys and the interface do to it.
+// The window and --headless both drive one.
+class Preview {
+public:
+    Preview(Session& session, TreePlugin& tree, const Options& options) : session_(session), tree_(tree), options_(options)
     {
-        char title[512];
-        std::snprintf(title, sizeof title, "%s | tree %s | %s | %s", session_.sceneName().c_str(),
-                      session_.treeLabel().c_str(), viewName(session_.view()),
-                      session_.lastFullFrameSeconds() > 0 ? "" : "rendering");
-        std::string t = title;
-        if (session_.lastFullFrameSeconds() > 0) {
-            char timing[128];
-            std::snprintf(timing, sizeof timing, "%.1f ms, %.1f Mrays/s", session_.lastFullFrameSeconds() * 1e3,
-                          session_.lastFullFrameMrays());
-            t += timing;
+        scenes_ = scenesBeside(session_.scenePath());
+    }
+
+    Session& session() { return session_; }
+    Canvas& canvas() { return *canvas_; }
+    void setCanvas(Canvas& canvas) { canvas_ = &canvas; }
+    BuildState& build() { return build_; }
+    Builder& builder() { return builder_; }
+    const std::vector<fs::path>& scenes() const { return scenes_; }
+    bool busy() const { return session_.rendering() || builder_.running() || policy_.moving() || session_.inspection().active; }
+
+    void startFull()
+    {
+        session_.startFrame(*canvas_, 1);
+    }
+
+    // One step: the build, the scene file, the frame policy, the servers' rows. Returns true
+    // when the window should redraw.
+    void update()
+    {
+        const auto now = Clock::now();
+        finishBuild();
+        if (now - lastSceneCheck_ > std::chrono::milliseconds(400)) {
+            lastSceneCheck_ = now;
+            const auto t = modified(session_.scenePath());
+            if (t && t != sceneTime_) {
+                if (sceneTime_) {
+                    std::fprintf(stderr, "rt-preview: %s changed, reloading\n", session_.scenePath().c_str());
+                    openScene(session_.scenePath(), true);
+                }
+                sceneTime_ = t;
+            }
         }
-        if (session_.scale() > 1) {
-            char moving[64];
-            std::snprintf(moving, sizeof moving, " (moving: 1/%d, %.0f ms a frame)", session_.scale(),
-                          session_.lastFrameSeconds() * 1e3);
-            t += moving;
+        const int scale = policy_.next(now, session_.rendering(), session_.scale(), session_.frameSeconds());
+        if (scale > 0) session_.startFrame(*canvas_, scale);
+        const bool wasRendering = session_.rendering();
+        session_.pump(*canvas_);
+        if (wasRendering && !session_.rendering() && session_.frameDone()) policy_.finished(session_.scale(), session_.frameSeconds());
+        report();
+    }
+
+    void apply(const Actions& a)
+    {
+        if (a.view) selectView(*a.view);
+        if (a.scene) openScene(*a.scene, false);
+        if (a.rebuild) rebuild();
+        if (a.resetCamera) {
+            session_.resetCamera();
+            startFull();
         }
-        if (rebuilding_.valid()) t += " | rebuilding the tree...";
-        glfwSetWindowTitle(context_.window(), t.c_str());
+    }
+
+    void selectView(View v)
+    {
+        const std::string why = session_.select(v);
+        if (!why.empty()) {
+            std::fprintf(stderr, "rt-preview: no %s view: %s\n", viewName(v), why.c_str());
+            return;
+        }
+        if (v == View::DiffReference || v == View::Reference) {
+            const Orbit home = Orbit::fromScene(session_.info());
+            if (session_.orbit.eye != home.eye || session_.orbit.look != home.look)
+                std::fprintf(stderr, "rt-preview: the reference image is of the scene's own camera (C goes back to it)\n");
+        }
+        startFull();
     }
 
     void openScene(const fs::path& path, bool keepCamera)
@@ -216,115 +239,293 @@ private:
             session_.open(path, keepCamera);
         } catch (const std::exception& e) {
             std::fprintf(stderr, "rt-preview: %s\n", e.what());
-            // The old scene stays; its frame was cancelled only if loading got that far.
         }
         sceneTime_ = modified(session_.scenePath());
-        context_.resize(session_.width(), session_.height());
-        moving_ = cameraMoved_ = false;
-        session_.startFrame(canvas_, 1);
-        dirty_ = true;
+        startFull();
     }
 
     void nextScene(int step)
     {
-        const auto all = scenesBeside(session_.scenePath());
-        if (all.empty()) return;
-        auto it = std::find(all.begin(), all.end(), session_.scenePath());
-        long i = it == all.end() ? 0 : long(it - all.begin());
-        i = (i + step + long(all.size())) % long(all.size());
-        std::fprintf(stderr, "rt-preview: %s\n", all[std::size_t(i)].c_str());
-        openScene(all[std::size_t(i)], false);
+        if (scenes_.empty()) return;
+        auto it = std::find(scenes_.begin(), scenes_.end(), session_.scenePath());
+        long i = it == scenes_.end() ? 0 : long(it - scenes_.begin());
+        i = (i + step + long(scenes_.size())) % long(scenes_.size());
+        std::fprintf(stderr, "rt-preview: %s\n", scenes_[std::size_t(i)].c_str());
+        openScene(scenes_[std::size_t(i)], false);
     }
 
-    // R: the build runs on its own thread while the old tree keeps rendering and the window
-    // keeps answering; the new module is swapped in when the build is done (finishRebuild).
+    // R: the build runs on its own thread while the old server keeps rendering; the new
+    // module's server takes over when the build is done (finishBuild).
     void rebuild()
     {
-        if (rebuilding_.valid()) {
+        if (builder_.running()) {
             std::fprintf(stderr, "rt-preview: a rebuild is already running\n");
             return;
         }
         std::fprintf(stderr, "rt-preview: rebuilding %s ...\n", tree_.label().c_str());
-        rebuilding_ = std::async(std::launch::async, [this]() -> std::string {
-            try {
-                tree_.build();
-                return {};
-            } catch (const std::exception& e) {
-                return e.what();
-            }
-        });
-        updateTitle();
+        builder_.start(tree_);
+        build_.building = true;
     }
 
-    void finishRebuild()
+    void finishBuild()
     {
-        if (!rebuilding_.valid() || rebuilding_.wait_for(std::chrono::seconds(0)) != std::future_status::ready) return;
-        const std::string error = rebuilding_.get();
+        if (builder_.running()) build_.progress = builder_.progress();
+        std::string error;
+        if (!builder_.finished(error)) return;
+        build_.building = false;
         if (!error.empty()) {
-            std::fprintf(stderr, "rt-preview: %s\n(the tree that was loaded stays)\n", error.c_str());
-            updateTitle();
+            build_.setError(error);
+            std::printf("rt-preview: %s\n(the tree that was loaded stays)\n", error.c_str());
+            std::fflush(stdout);
             return;
         }
-        // The old module's scenes must go before the module does.
-        const Orbit orbit = session_.orbit;
-        const View view = session_.view();
-        session_.close();
-        try {
-            tree_.load();
-            std::fprintf(stderr, "rt-preview: %s rebuilt and loaded\n", tree_.label().c_str());
-        } catch (const std::exception& e) {
-            std::fprintf(stderr, "rt-preview: %s\n(the tree that was loaded stays)\n", e.what());
+        build_.setError("");
+        std::fprintf(stderr, "rt-preview: %s built; its render server restarts\n", tree_.label().c_str());
+        session_.treeProcess().setModule(tree_.modulePath());
+        session_.restartTree();
+        startFull();
+    }
+
+    void moved() { policy_.moved(Clock::now()); }
+
+    void inspect(int x, int y) { session_.inspect(x, y); }
+
+    // What the panel reports, also printed, once each: a terminal (or a test) reads it there.
+    void report()
+    {
+        const std::string failure = session_.frameFailed() ? session_.failure() : std::string();
+        if (failure != lastFailure_) {
+            lastFailure_ = failure;
+            if (!failure.empty()) {
+                std::printf("rt-preview: %s\n", failure.c_str());
+                std::fflush(stdout);
+            }
         }
-        openScene(session_.scenePath(), false);
-        session_.orbit = orbit;
-        session_.select(view);
-        session_.startFrame(canvas_, 1);
+        if (session_.inspectionChanged()) {
+            std::printf("\n%s", Interface::inspectionText(session_).c_str());
+            std::fflush(stdout);
+        }
+    }
+
+    // The frame is complete at full size (or has failed): a screenshot may be taken.
+    bool settled() const
+    {
+        return !builder_.running() && !policy_.moving() && !session_.rendering() && session_.scale() == 1 &&
+               (session_.frameDone() || session_.frameFailed());
+    }
+
+private:
+    Session& session_;
+    TreePlugin& tree_;
+    const Options& options_;
+    Canvas* canvas_ = nullptr;
+    BuildState build_;
+    Builder builder_;
+    FramePolicy policy_;
+    std::vector<fs::path> scenes_;
+    std::optional<fs::file_time_type> sceneTime_;
+    Clock::time_point lastSceneCheck_ = Clock::now();
+    std::string lastFailure_;
+};
+
+// The interface over the image, one ImGui frame, into the current framebuffer.
+class Overlay {
+public:
+    Overlay()
+    {
+        IMGUI_CHECKVERSION();
+        ImGui::CreateContext();
+        ImGuiIO& io = ImGui::GetIO();
+        io.IniFilename = nullptr;  // no imgui.ini in the student's folder
+        ImGui::StyleColorsDark();
+        renderer_ = std::make_unique<ImGuiRenderer>();
+    }
+    ~Overlay()
+    {
+        renderer_.reset();
+        ImGui::DestroyContext();
+    }
+    Overlay(const Overlay&) = delete;
+    Overlay& operator=(const Overlay&) = delete;
+
+    // The image and the interface over it. Without a window, the mouse is nowhere.
+    Actions draw(Preview& preview, int fbWidth, int fbHeight, bool headless)
+    {
+        Session& session = preview.session();
+        area_ = Interface::imageArea(session.width(), session.height(), fbWidth, fbHeight, scale_);
+        glViewport(0, 0, fbWidth, fbHeight);
+        glClearColor(0.12f, 0.12f, 0.12f, 1.0f);
+        glClear(GL_COLOR_BUFFER_BIT);
+        session.draw(preview.canvas(), area_, fbHeight);
+        ImGuiIO& io = ImGui::GetIO();
+        if (headless || fixedMouse_) {
+            io.DisplaySize = ImVec2(float(fbWidth), float(fbHeight));
+            io.DeltaTime = 1.0f / 60.0f;
+            io.MousePos = ImVec2(-FLT_MAX, -FLT_MAX);
+        }
+        ImGui::NewFrame();
+        const Actions actions = interface_.build(session, preview.build(), preview.scenes(), area_, scale_, fbWidth, fbHeight);
+        ImGui::Render();
+        renderer_->draw(ImGui::GetDrawData(), fbWidth, fbHeight);
+        return actions;
+    }
+
+    const Canvas::Area& area() const { return area_; }
+    double scale() const { return scale_; }
+    // Screenshots of the interface: the same panel whatever the mouse does.
+    void fixMouse(bool fixed) { fixedMouse_ = fixed; }
+
+private:
+    std::unique_ptr<ImGuiRenderer> renderer_;
+    Interface interface_;
+    Canvas::Area area_;
+    double scale_ = 1;
+    bool fixedMouse_ = false;
+};
+
+// The window: the preview on screen, and the mouse and keys that steer it.
+class Window {
+public:
+    Window(Preview& preview, const Options& options) : preview_(preview), options_(options), context_(initialWidth(preview), initialHeight(preview), "rt-preview")
+    {
+        GLFWwindow* w = context_.window();
+        glfwSetWindowUserPointer(w, this);
+        // Installed before ImGui's, which call these after their own.
+        glfwSetKeyCallback(w, [](GLFWwindow* win, int key, int, int action, int) {
+            if (action == GLFW_PRESS) self(win).onKey(key);
+        });
+        glfwSetMouseButtonCallback(w, [](GLFWwindow* win, int button, int action, int mods) {
+            self(win).onButton(button, action, mods);
+        });
+        glfwSetCursorPosCallback(w, [](GLFWwindow* win, double x, double y) { self(win).onCursor(x, y); });
+        glfwSetScrollCallback(w, [](GLFWwindow* win, double, double dy) { self(win).onScroll(dy); });
+        canvas_ = std::make_unique<Canvas>();
+        overlay_ = std::make_unique<Overlay>();
+        ImGui_ImplGlfw_InitForOpenGL(w, true);
+        overlay_->fixMouse(!options_.screenshotUi.empty());
+        preview_.setCanvas(*canvas_);
+    }
+    ~Window()
+    {
+        ImGui_ImplGlfw_Shutdown();
+        overlay_.reset();
+        canvas_.reset();
+    }
+
+    // Runs until the window closes, or with a screenshot path, until the frame is complete
+    // and saved. Returns the exit status.
+    int run()
+    {
+        GLFWwindow* w = context_.window();
+        start();
+        if (options_.screenshot.empty() && options_.screenshotUi.empty()) std::fputs("rt-preview: press H for the controls\n", stdout);
+        int settledFrames = 0;
+        while (!glfwWindowShouldClose(w)) {
+            preview_.update();
+            int fw = 0, fh = 0;
+            glfwGetFramebufferSize(w, &fw, &fh);
+            ImGui_ImplGlfw_NewFrame();
+            preview_.apply(overlay_->draw(preview_, fw, fh, false));
+            // A screenshot once the frame is complete, and the interface has had a few frames to settle.
+            settledFrames = preview_.settled() ? settledFrames + 1 : 0;
+            if (settledFrames >= 3 && (!options_.screenshot.empty() || !options_.screenshotUi.empty())) return screenshotAndExit(fw, fh);
+            glfwSwapBuffers(w);
+            glfwWaitEventsTimeout(preview_.busy() ? 0.01 : 0.1);
+        }
+        return 0;
+    }
+
+private:
+    static Window& self(GLFWwindow* w) { return *static_cast<Window*>(glfwGetWindowUserPointer(w)); }
+    static int initialWidth(const Preview& p)
+    {
+        int w = 0, h = 0;
+        Interface::windowSize(const_cast<Preview&>(p).session().width(), const_cast<Preview&>(p).session().height(), w, h);
+        return w;
+    }
+    static int initialHeight(const Preview& p)
+    {
+        int w = 0, h = 0;
+        Interface::windowSize(const_cast<Preview&>(p).session().width(), const_cast<Preview&>(p).session().height(), w, h);
+        return h;
+    }
+
+    void start()
+    {
+        preview_.startFull();
+    }
+
+    int screenshotAndExit(int fw, int fh)
+    {
+        Session& session = preview_.session();
+        if (!options_.screenshotUi.empty()) {
+            glReadBuffer(GL_BACK);
+            if (!save(options_.screenshotUi, Canvas::readBack(Canvas::Area{0, 0, fw, fh}, fh))) return 3;
+        }
+        if (!options_.screenshot.empty()) {
+            if (!session.frameDone()) return 4;
+            if (!save(options_.screenshot, session.bareImage(*canvas_))) return 3;
+        }
+        return session.frameDone() ? 0 : 4;
+    }
+
+    void screenshot()
+    {
+        Session& session = preview_.session();
+        const std::string base = "preview-" + session.sceneName() + "-" + std::to_string(++shots_);
+        save(base + ".png", session.bareImage(*canvas_));
+        int fw = 0, fh = 0;
+        glfwGetFramebufferSize(context_.window(), &fw, &fh);
+        // What is on screen, drawn again into the back buffer and read there: reading the
+        // front buffer gave black under Xvfb. The drawing is the same, so are the pixels.
+        overlay_->draw(preview_, fw, fh, false);
+        glReadBuffer(GL_BACK);
+        save(base + "-window.png", Canvas::readBack(Canvas::Area{0, 0, fw, fh}, fh));
     }
 
     void onKey(int key)
     {
+        if (ImGui::GetIO().WantTextInput) return;
         switch (key) {
         case GLFW_KEY_H: std::fputs(kHelp, stdout); std::fflush(stdout); break;
-        case GLFW_KEY_N: nextScene(1); break;
-        case GLFW_KEY_P: nextScene(-1); break;
-        case GLFW_KEY_R: rebuild(); break;
+        case GLFW_KEY_N: preview_.nextScene(1); resizeToScene(); break;
+        case GLFW_KEY_P: preview_.nextScene(-1); resizeToScene(); break;
+        case GLFW_KEY_R: preview_.rebuild(); break;
         case GLFW_KEY_1: case GLFW_KEY_2: case GLFW_KEY_3: case GLFW_KEY_4: case GLFW_KEY_5: {
             static const View views[] = {View::Tree, View::Solution, View::Reference, View::DiffSolution, View::DiffReference};
-            const View v = views[key - GLFW_KEY_1];
-            const std::string why = session_.select(v);
-            if (!why.empty()) {
-                std::fprintf(stderr, "rt-preview: no %s view: %s\n", viewName(v), why.c_str());
-                break;
-            }
-            if (v == View::DiffReference || v == View::Reference) {
-                const Orbit home = Orbit::fromScene(session_.info());
-                if (session_.orbit.eye != home.eye || session_.orbit.look != home.look)
-                    std::fprintf(stderr, "rt-preview: the reference image is of the scene's own camera (C goes back to it)\n");
-            }
-            session_.startFrame(canvas_, 1);
-            dirty_ = true;
+            preview_.selectView(views[key - GLFW_KEY_1]);
             break;
         }
         case GLFW_KEY_C:
-            session_.resetCamera();
-            session_.startFrame(canvas_, 1);
+            preview_.session().resetCamera();
+            preview_.startFull();
             break;
-        case GLFW_KEY_S: {
-            int fw = 0, fh = 0;
-            glfwGetFramebufferSize(context_.window(), &fw, &fh);
-            // What is on screen, drawn again into the back buffer and read there: reading the
-            // front buffer gave black under Xvfb. The drawing is the same, so are the pixels.
-            session_.pump(canvas_);
-            session_.draw(canvas_, fh);
-            glReadBuffer(GL_BACK);
-            const std::string name = "preview-" + session_.sceneName() + "-" + std::to_string(++shots_) + ".png";
-            save(name, canvas_.readBack(session_.width(), session_.height(), fh));
-            glfwSwapBuffers(context_.window());
-            break;
-        }
+        case GLFW_KEY_S: screenshot(); break;
         case GLFW_KEY_Q: case GLFW_KEY_ESCAPE: glfwSetWindowShouldClose(context_.window(), GLFW_TRUE); break;
         default: break;
         }
+    }
+
+    void resizeToScene()
+    {
+        int w = 0, h = 0;
+        Interface::windowSize(preview_.session().width(), preview_.session().height(), w, h);
+        context_.resize(w, h);
+    }
+
+    // Window coordinates to the image's pixels.
+    bool toPixel(double x, double y, int& px, int& py) const
+    {
+        const Canvas::Area& a = overlay_->area();
+        int ww = 0, wh = 0, fw = 0, fh = 0;
+        glfwGetWindowSize(context_.window(), &ww, &wh);
+        glfwGetFramebufferSize(context_.window(), &fw, &fh);
+        const double sx = ww > 0 ? double(fw) / ww : 1, sy = wh > 0 ? double(fh) / wh : 1;
+        const double fx = x * sx - a.x, fy = y * sy - a.y;
+        if (fx < 0 || fy < 0 || fx >= a.width || fy >= a.height) return false;
+        px = int(std::floor(fx / overlay_->scale()));
+        py = int(std::floor(fy / overlay_->scale()));
+        return true;
     }
 
     void onButton(int button, int action, int mods)
@@ -332,14 +533,18 @@ private:
         double x = 0, y = 0;
         glfwGetCursorPos(context_.window(), &x, &y);
         if (action == GLFW_PRESS) {
+            int px = 0, py = 0;
+            if (!toPixel(x, y, px, py)) return;  // on the panel: ImGui's
             dragButton_ = (button == GLFW_MOUSE_BUTTON_LEFT && (mods & GLFW_MOD_SHIFT)) ? GLFW_MOUSE_BUTTON_RIGHT : button;
             pressX_ = lastX_ = x;
             pressY_ = lastY_ = y;
             dragged_ = false;
             return;
         }
-        if (action == GLFW_RELEASE && button == GLFW_MOUSE_BUTTON_LEFT && !dragged_ && dragButton_ == GLFW_MOUSE_BUTTON_LEFT)
-            session_.inspect(canvas_, int(std::floor(x)), int(std::floor(y)));
+        int px = 0, py = 0;
+        if (action == GLFW_RELEASE && button == GLFW_MOUSE_BUTTON_LEFT && !dragged_ && dragButton_ == GLFW_MOUSE_BUTTON_LEFT &&
+            toPixel(x, y, px, py))
+            preview_.inspect(px, py);
         dragButton_ = -1;
     }
 
@@ -351,65 +556,58 @@ private:
         const double dx = x - lastX_, dy = y - lastY_;
         lastX_ = x;
         lastY_ = y;
+        const int size = std::max(1, overlay_->area().height);
         if (dragButton_ == GLFW_MOUSE_BUTTON_LEFT)
-            session_.orbit.rotate(dx, dy, session_.height());
+            preview_.session().orbit.rotate(dx, dy, size);
         else
-            session_.orbit.pan(dx, dy, session_.height());
-        moved();
+            preview_.session().orbit.pan(dx, dy, size);
+        preview_.moved();
     }
 
     void onScroll(double dy)
     {
-        session_.orbit.zoom(dy);
-        moved();
+        if (ImGui::GetIO().WantCaptureMouse) return;
+        preview_.session().orbit.zoom(dy);
+        preview_.moved();
     }
 
-    void moved()
-    {
-        cameraMoved_ = moving_ = true;
-        coarseTimed_ = false;
-        lastMove_ = Clock::now();
-    }
-
-    Session& session_;
-    TreePlugin& tree_;
+    Preview& preview_;
     const Options& options_;
     WindowContext context_;
-    Canvas canvas_;
-    std::optional<fs::file_time_type> sceneTime_;
-    std::future<std::string> rebuilding_;
-    bool dirty_ = true, cameraMoved_ = false, moving_ = false, coarseTimed_ = false, dragged_ = false;
-    int coarseScale_ = nextCoarseScale(0, 0), dragButton_ = -1, shots_ = 0;
+    std::unique_ptr<Canvas> canvas_;
+    std::unique_ptr<Overlay> overlay_;
+    bool dragged_ = false;
+    int dragButton_ = -1, shots_ = 0;
     double pressX_ = 0, pressY_ = 0, lastX_ = 0, lastY_ = 0;
-    Clock::time_point lastMove_;
 };
 
-int runHeadless(Session& session, const Options& options, const std::vector<fs::path>& benchScenes)
+int runHeadless(Preview& preview, const Options& options, const std::vector<fs::path>& benchScenes)
 {
-    HeadlessContext context(session.width(), session.height());
+    Session& session = preview.session();
+    int width = session.width(), height = session.height();
+    if (!options.screenshotUi.empty()) Interface::windowSize(session.width(), session.height(), width, height);
+    HeadlessContext context(width, height);
     Canvas canvas;
+    preview.setCanvas(canvas);
     if (options.bench) return runBench(session, canvas, benchScenes, options.frames, context.renderer());
     session.startFrame(canvas, 1);
-    session.job().wait();
-    session.pump(canvas);
-    if (!session.frameDone()) return 4;
-    session.draw(canvas, session.height());
-    return save(options.screenshot, canvas.readBack(session.width(), session.height(), session.height())) ? 0 : 3;
-}
-
-// A tree's render() runs inside this process: when it crashes, say where the crash came from
-// before the process dies, rather than leave a student with a bare "Segmentation fault".
-// Only async-signal-safe calls here.
-void onCrash(int signal)
-{
-    static const char message[] =
-        "\nrt-preview: the process crashed while rendering (a fatal signal). The usual cause is the tree's own code:\n"
-        "  reading outside an array, or dividing an integer by zero, in intersect.cpp or trace.cpp.\n"
-        "  ./rt render SCENE --tree TREE renders the same scene outside the preview.\n";
-    const ssize_t ignored = ::write(STDERR_FILENO, message, sizeof message - 1);
-    static_cast<void>(ignored);
-    std::signal(signal, SIG_DFL);
-    std::raise(signal);
+    session.waitFrame(canvas);
+    preview.report();
+    if (!options.screenshotUi.empty()) {
+        Overlay overlay;
+        // The same few frames as the window draws before its screenshot: ImGui lays out a
+        // window in its first frames.
+        for (int k = 0; k < 4; ++k) {
+            preview.update();
+            overlay.draw(preview, width, height, true);
+        }
+        if (!save(options.screenshotUi, Canvas::readBack(Canvas::Area{0, 0, width, height}, height))) return 3;
+    }
+    if (!options.screenshot.empty()) {
+        if (!session.frameDone()) return 4;
+        if (!save(options.screenshot, session.bareImage(canvas))) return 3;
+    }
+    return session.frameDone() ? 0 : 4;
 }
 
 }  // namespace
@@ -419,7 +617,7 @@ int main(int argc, char** argv)
 {
     using namespace rt::preview;
     const fs::path sourceDir = RT_SOURCE_DIR;
-    // The build folder is where this binary lives: the tree modules are built beside it.
+    // The build folder is where this binary lives: the tree modules and the server are beside it.
     std::error_code ec;
     fs::path buildDir = fs::read_symlink("/proc/self/exe", ec).parent_path();
     if (ec) buildDir = fs::absolute(argv[0]).parent_path();
@@ -430,18 +628,22 @@ int main(int argc, char** argv)
     options.tree = haveSolution ? "solution" : "starter";
     app.add_option("scene", options.scenes, "scene file (JSON); default scenes/one_sphere.json; with --bench, the scenes to time (default all)");
     app.add_option("--tree", options.tree, "starter, solution or the folder of a tree (default: solution, or starter in a handout)");
-    app.add_option("--screenshot", options.screenshot, "render until complete, save what the window shows to this PNG, exit");
-    app.add_flag("--headless", options.headless, "draw off-screen through OSMesa, no window (needs --screenshot or --bench)");
+    app.add_option("--screenshot", options.screenshot, "render until complete, save the image as the window shows it (the bytes ./rt render writes) to this PNG, exit");
+    app.add_option("--screenshot-ui", options.screenshotUi, "the same with the interface: the whole window, panel included");
+    app.add_flag("--headless", options.headless, "draw off-screen through OSMesa, no window (needs --screenshot, --screenshot-ui or --bench)");
     app.add_option("--size", options.size, "override the scene's image size with SIZE x SIZE")->check(CLI::Range(2, 8192));
     app.add_option("--view", options.view, "tree, solution, reference, diff (tree vs solution) or diff-reference");
     app.add_option("-t,--threads", options.threads, "worker threads (default: all cores)")->check(CLI::Range(0, 1024));
+    app.add_option("--time-limit", options.timeLimit, "seconds a frame of the tree may take before it is stopped as a hang (at least; default 3, or 10 x the solution's time)")
+        ->check(CLI::Range(0.1, 3600.0));
     app.add_flag("--bench", options.bench, "print full and moving frame times of the scenes (OSMesa, no window needed)");
     app.add_option("--frames", options.frames, "full frames per scene in --bench")->check(CLI::Range(1, 10000));
     CLI11_PARSE(app, argc, argv);
-    for (int signal : {SIGSEGV, SIGBUS, SIGFPE, SIGILL}) std::signal(signal, onCrash);
+    std::signal(SIGPIPE, SIG_IGN);
 
-    if (options.headless && options.screenshot.empty() && !options.bench) {
-        std::cerr << "rt-preview: --headless has no window to show: give --screenshot FILE.png (or --bench)\n";
+    const bool screenshotting = !options.screenshot.empty() || !options.screenshotUi.empty();
+    if (options.headless && !screenshotting && !options.bench) {
+        std::cerr << "rt-preview: --headless has no window to show: give --screenshot FILE.png (or --screenshot-ui, or --bench)\n";
         return 1;
     }
     if (!options.bench && options.scenes.size() > 1) {
@@ -473,16 +675,43 @@ int main(int argc, char** argv)
             return 2;
         }
 
-    std::unique_ptr<TreePlugin> tree, solution;
+    // The trees: the window builds a student's tree itself, showing the progress; without a
+    // window the build runs here, printing it.
+    const bool windowBuilds = !options.headless && !options.bench;
+    std::unique_ptr<TreePlugin> tree, solution, solutionDouble;
+    const fs::path server = buildDir / "rt-preview-server";
+    std::unique_ptr<RenderProcess> treeProcess, solutionProcess, doubleProcess;
     try {
         tree = std::make_unique<TreePlugin>(options.tree, buildDir, sourceDir);
-        if (haveSolution) solution = std::make_unique<TreePlugin>("solution", buildDir, sourceDir);
+        const bool folder = options.tree != "starter" && options.tree != "solution" && options.tree != "solution_double";
+        if (!windowBuilds && (folder || tree->needsBuild()))
+            tree->build([](const std::string& line) {
+                BuildProgress p;
+                p.read(line);
+                if (p.total > 0) std::fprintf(stderr, "rt-preview: building the tree [%d/%d]\n", p.done, p.total);
+            });
+        treeProcess = std::make_unique<RenderProcess>(server, tree->label());
+        if (!tree->needsBuild()) treeProcess->setModule(tree->modulePath());
+        if (haveSolution) {
+            solution = std::make_unique<TreePlugin>("solution", buildDir, sourceDir);
+            solutionDouble = std::make_unique<TreePlugin>("solution_double", buildDir, sourceDir);
+            for (TreePlugin* t : {solution.get(), solutionDouble.get()})
+                if (t->needsBuild()) t->build();
+            solutionProcess = std::make_unique<RenderProcess>(server, "the solution");
+            solutionProcess->setModule(solution->modulePath());
+            doubleProcess = std::make_unique<RenderProcess>(server, "the solution in double");
+            doubleProcess->setModule(solutionDouble->modulePath());
+        }
     } catch (const std::exception& e) {
         std::cerr << "rt-preview: " << e.what() << '\n';
         return 4;
     }
+    treeProcess->setTimeLimit(options.timeLimit);
 
-    Session session(*tree, solution.get(), options.threads, options.size);
+    std::string rubricError;
+    ImageScoring scoring = loadImageScoring(sourceDir / "grader" / "rubric.json", rubricError);
+    if (!rubricError.empty()) std::cerr << "rt-preview: " << rubricError << " (no grades in the heat map)\n";
+    Session session(*treeProcess, solutionProcess.get(), doubleProcess.get(), scoring, options.threads, options.size);
     try {
         session.open(scenes.front());
     } catch (const std::exception& e) {
@@ -495,8 +724,11 @@ int main(int argc, char** argv)
     }
 
     try {
-        if (options.headless || options.bench) return runHeadless(session, options, scenes);
-        Window window(session, *tree, options);
+        Preview preview(session, *tree, options);
+        if (options.headless || options.bench) return runHeadless(preview, options, scenes);
+        Window window(preview, options);
+        const bool folder = options.tree != "starter" && options.tree != "solution" && options.tree != "solution_double";
+        if (folder || tree->needsBuild()) preview.rebuild();
         return window.run();
     } catch (const DisplayError& e) {
         std::cerr << "rt-preview: " << e.what() << '\n';

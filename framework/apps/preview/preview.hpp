@@ -9,12 +9,8 @@ namespace rt::preview {
 class Canvas;
 class Session;
 
-// The coarse scale for the next frame while the camera moves: coarser when the last moving
-// frame took too long, finer again when there is room, so that a moving frame stays well under
-// 100 ms (the frame a mouse drag waits for).
-int nextCoarseScale(int scale, double lastMovingFrameSeconds);
-
-// rt-preview --bench: full and moving frame times of each scene, through the headless path.
+// rt-preview --bench: full and moving frame times of each scene, through the headless path and
+// the render servers, with the CPU time of the window's process and of the servers.
 int runBench(Session& session, Canvas& canvas, const std::vector<std::filesystem::path>& scenes, int frames,
              const std::string& renderer);
 

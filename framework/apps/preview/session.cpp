@@ -4,8 +4,16 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <fstream>
+
+#include <nlohmann/json.hpp>
 
 #include "rt/image_io.hpp"
+#include "rt/scene.hpp"
+#include "scene_info.hpp"
+#if RT_PREVIEW_HAVE_GRADER
+#include "compare.hpp"
+#endif
 
 namespace rt::preview {
 
@@ -23,6 +31,18 @@ const char* viewName(View view)
     return "?";
 }
 
+const char* viewTitle(View view)
+{
+    switch (view) {
+    case View::Tree: return "the tree's image";
+    case View::Solution: return "the solution's image";
+    case View::Reference: return "the reference image";
+    case View::DiffSolution: return "heat map: tree vs solution";
+    case View::DiffReference: return "heat map: tree vs reference";
+    }
+    return "?";
+}
+
 std::optional<View> parseView(const std::string& name)
 {
     for (View v : {View::Tree, View::Solution, View::Reference, View::DiffSolution, View::DiffReference})
@@ -30,10 +50,60 @@ std::optional<View> parseView(const std::string& name)
     return std::nullopt;
 }
 
+bool ImageScoring::isStability(const std::string& scene) const
+{
+    return std::find(stabilityScenes.begin(), stabilityScenes.end(), scene) != stabilityScenes.end();
+}
+
+double ImageScoring::pointsOf(const std::string& scene) const
+{
+    if (isStability(scene)) return stabilityScenePoints;
+    for (const auto& [name, points] : sceneOverrides)
+        if (name == scene) return points;
+    return scenePoints;
+}
+
+// The rubric's own rule (grader/src/rubric.cpp, Rubric::imageScore), on the rubric's numbers.
+double ImageScoring::score(double share, double points) const
+{
+    if (share <= fullMarksAtMost) return points;
+    if (share >= zeroMarksFrom) return 0;
+    return points * (zeroMarksFrom - share) / (zeroMarksFrom - fullMarksAtMost);
+}
+
+ImageScoring loadImageScoring(const fs::path& rubric, std::string& error)
+{
+    ImageScoring s;
+    std::ifstream in(rubric);
+    if (!in) return s;
+    try {
+        const nlohmann::json j = nlohmann::json::parse(in);
+        const auto& c = j.at("comparison");
+        s.pixelThreshold = c.at("pixel_threshold").get<float>();
+        s.fullMarksAtMost = c.at("full_marks_at_most").get<double>();
+        s.zeroMarksFrom = c.at("zero_marks_from").get<double>();
+        s.stabilityAllowance = c.value("stability_allowance", 1.0);
+        const auto& groups = j.at("groups");
+        s.scenePoints = groups.at("scenes").at("scene").get<double>();
+        s.stabilityScenePoints = groups.at("stability").at("scene").get<double>();
+        const nlohmann::json& stability = groups.at("stability");
+        if (stability.contains("scenes"))
+            for (const nlohmann::json& name : stability.at("scenes")) s.stabilityScenes.push_back(name.get<std::string>());
+        if (j.contains("scenes"))
+            for (auto it = j.at("scenes").begin(); it != j.at("scenes").end(); ++it)
+                s.sceneOverrides.emplace_back(it.key(), it.value().get<double>());
+        s.available = true;
+    } catch (const std::exception& e) {
+        error = rubric.string() + ": " + e.what();
+        s = ImageScoring{};
+    }
+    return s;
+}
+
 namespace {
 
 // The last frame's image, nearest-sampled to the new size: what the screen shows until the new
-// frame's bands replace it.
+// frame's rows replace it.
 Image rescaled(const Image& from, int width, int height)
 {
     Image to(width, height);
@@ -50,54 +120,51 @@ bool sameCamera(const RtCameraState& a, const RtCameraState& b) { return std::me
 
 }  // namespace
 
-Session::Session(TreePlugin& tree, TreePlugin* solution, int threads, int size) :
-    tree_(tree), solution_(solution), threads_(threads), size_(size)
+Session::Session(RenderProcess& tree, RenderProcess* solution, RenderProcess* solutionDouble, ImageScoring scoring,
+                 int threads, int size) :
+    tree_(tree), solution_(solution), solutionDouble_(solutionDouble), scoring_(std::move(scoring)), threads_(threads),
+    size_(size)
 {
-    treeLayer_.plugin = &tree_;
+    treeLayer_.process = &tree_;
     treeLayer_.slot = Slot::Tree;
-    solutionLayer_.plugin = solution_;
     solutionLayer_.slot = Slot::Solution;
+    floatLayer_.process = solution_;
+    floatLayer_.shown = false;
 }
 
-Session::~Session() { close(); }
-
-void Session::close()
+RenderProcess* Session::solutionFor() const
 {
-    job_.cancel();
-    active_.clear();
-    for (Layer* layer : {&treeLayer_, &solutionLayer_})
-        if (layer->scene) {
-            layer->plugin->api().freeScene(layer->scene);
-            layer->scene = nullptr;
-        }
+    // The grader holds the precision scenes to the solution in double.
+    if (solutionDouble_ && scoring_.isStability(sceneName())) return solutionDouble_;
+    return solution_;
+}
+
+std::string Session::solutionName() const
+{
+    return solutionFor() && solutionFor() == solutionDouble_ ? "solution in double" : "solution";
 }
 
 void Session::open(const fs::path& scenePath, bool keepCamera)
 {
-    // Load into every tree first: a scene that fails to load leaves the open one untouched.
-    char error[1024] = "";
-    void* treeScene = tree_.api().loadScene(scenePath.c_str(), error, sizeof error);
-    if (!treeScene) throw std::runtime_error(error);
-    void* solutionScene = nullptr;
-    if (solution_) {
-        solutionScene = solution_->api().loadScene(scenePath.c_str(), error, sizeof error);
-        if (!solutionScene) {
-            tree_.api().freeScene(treeScene);
-            throw std::runtime_error(error);
-        }
-    }
+    // The window's own load, through the framework: a scene that fails to load leaves the
+    // open one untouched, and no tree code runs in the window.
+    const Scene scene = loadScene(scenePath.string());
     const RtSceneInfo previous = info_;
     const Orbit previousOrbit = orbit;
-    const bool hadScene = treeLayer_.scene != nullptr;
-    close();
-    treeLayer_.scene = treeScene;
-    solutionLayer_.scene = solutionScene;
+    const bool hadScene = !scenePath_.empty();
     scenePath_ = scenePath;
-    tree_.api().describeScene(treeScene, &info_);
+    describeLoadedScene(scene, &info_);
+    background_ = Color(scene.background);
     width_ = size_ > 0 ? size_ : info_.width;
     height_ = size_ > 0 ? size_ : info_.height;
     resetCamera();
     if (keepCamera && hadScene && sameCamera(previous.camera, info_.camera)) orbit = previousOrbit;
+    for (RenderProcess* p : {&tree_, solution_, solutionDouble_})
+        if (p) p->setScene(scenePath, sceneName());
+    solutionLayer_.process = solutionFor();
+    solutionFullSeconds_ = 0;
+    grading_ = Grading{};
+    inspection_ = Inspection{};
 
     // The reference image: reference_images/NAME.png beside the scenes' folder.
     reference_.reset();
@@ -114,17 +181,32 @@ void Session::open(const fs::path& scenePath, bool keepCamera)
         }
     }
     if ((view_ == View::Reference || view_ == View::DiffReference) && !reference_) view_ = View::Tree;
+    if ((view_ == View::Solution || view_ == View::DiffSolution) && !solutionFor()) view_ = View::Tree;
     treeLayer_.image = Image();
     solutionLayer_.image = Image();
+    floatLayer_.image = Image();
+}
+
+void Session::restartTree()
+{
+    // The new module: the server restarts at the next frame and loads the scene again.
+    tree_.setScene(scenePath_, sceneName());
+    grading_ = Grading{};
+}
+
+std::string Session::unavailable(View view) const
+{
+    if ((view == View::Solution || view == View::DiffSolution) && !solutionFor())
+        return "there is no solution in this checkout to compare with";
+    if ((view == View::Reference || view == View::DiffReference) && !reference_) return referenceWhy_;
+    return {};
 }
 
 std::string Session::select(View view)
 {
-    if ((view == View::Solution || view == View::DiffSolution) && !solution_)
-        return "there is no solution in this checkout to compare with";
-    if ((view == View::Reference || view == View::DiffReference) && !reference_) return referenceWhy_;
-    view_ = view;
-    return {};
+    const std::string why = unavailable(view);
+    if (why.empty()) view_ = view;
+    return why;
 }
 
 std::vector<Session::Layer*> Session::layersFor(View view)
@@ -133,7 +215,10 @@ std::vector<Session::Layer*> Session::layersFor(View view)
     case View::Tree: return {&treeLayer_};
     case View::Solution: return {&solutionLayer_};
     case View::Reference: return {};
-    case View::DiffSolution: return {&treeLayer_, &solutionLayer_};
+    case View::DiffSolution:
+        // The grader's allowance on the precision scenes needs the float solution too.
+        if (solutionLayer_.process == solutionDouble_ && solution_) return {&treeLayer_, &solutionLayer_, &floatLayer_};
+        return {&treeLayer_, &solutionLayer_};
     case View::DiffReference: return {&treeLayer_};
     }
     return {};
@@ -141,29 +226,89 @@ std::vector<Session::Layer*> Session::layersFor(View view)
 
 void Session::startFrame(Canvas& canvas, int scale)
 {
-    job_.cancel();
     scale_ = std::max(1, scale);
     // primaryRay divides by width - 1 and height - 1: keep at least two pixels each way.
     const int w = std::max(2, width_ / scale_), h = std::max(2, height_ / scale_);
     const RtCameraState camera = orbit.state();
     active_ = layersFor(view_);
-    std::vector<RenderTarget> targets;
-    // No scene (the reload after a rebuild failed): nothing to render until one loads.
-    active_.erase(std::remove_if(active_.begin(), active_.end(), [](Layer* l) { return !l->scene; }), active_.end());
+    active_.erase(std::remove_if(active_.begin(), active_.end(), [](Layer* l) { return !l->process; }), active_.end());
+    // A tree that hangs is stopped after a few seconds, or after many times the solution's own
+    // time where that is longer (a big mesh).
+    tree_.setTimeLimit(std::max(3.0, 10.0 * solutionFullSeconds_ / double(scale_ * scale_)));
     for (Layer* layer : active_) {
-        layer->plugin->api().setView(layer->scene, &camera, w, h);
         if (layer->image.width() != w || layer->image.height() != h) {
-            // A new size is a new texture: the rescaled image goes up whole now, before the
-            // workers write into it; after that only finished bands do.
+            // A new size is a new texture: the rescaled image goes up whole now, marked stale.
+            const bool fresh = layer->image.width() == 0;
             layer->image = rescaled(layer->image, w, h);
-            canvas.upload(layer->slot, layer->image);
+            if (layer->shown) canvas.upload(layer->slot, layer->image);
+            if (layer->shown && fresh) canvas.forget(layer->slot);
         }
-        targets.push_back({&layer->plugin->api(), layer->scene, &layer->image});
+        if (layer->shown) canvas.markStale(layer->slot);
+        layer->done = false;
+        layer->process->startFrame(camera, w, h, threads_);
     }
     frameDone_ = false;
     reported_ = false;
     frameStart_ = std::chrono::steady_clock::now();
-    if (!targets.empty()) job_.start(std::move(targets), h, threads_);
+    frameSeconds_ = 0;
+}
+
+bool Session::rendering() const
+{
+    for (const Layer* layer : active_)
+        if (layer->process->rendering()) return true;
+    return false;
+}
+
+bool Session::frameFailed() const
+{
+    for (const Layer* layer : active_)
+        if (layer->process->state() == RenderProcess::State::Failed) return true;
+    return false;
+}
+
+std::string Session::failure() const
+{
+    std::string text;
+    for (const Layer* layer : active_)
+        if (layer->process->state() == RenderProcess::State::Failed) {
+            if (!text.empty()) text += "\n";
+            text += layer->process->failure();
+        }
+    return text;
+}
+
+double Session::progress() const
+{
+    long done = 0, total = 0;
+    for (const Layer* layer : active_) {
+        done += layer->done ? layer->image.height() : layer->process->rowsDone();
+        total += layer->image.height();
+    }
+    return total > 0 ? double(done) / double(total) : 1.0;
+}
+
+double Session::frameSeconds() const
+{
+    if (!reported_) return std::chrono::duration<double>(std::chrono::steady_clock::now() - frameStart_).count();
+    return frameSeconds_;
+}
+
+double Session::renderSeconds() const
+{
+    double s = 0;
+    for (const Layer* layer : active_) s = std::max(s, layer->process->renderSeconds());
+    return s;
+}
+
+double Session::frameMrays() const
+{
+    // Primary rays of every tree of the view, over the servers' time for them.
+    double seconds = 0;
+    for (const Layer* layer : active_) seconds += layer->process->renderSeconds();
+    if (!frameDone_ || active_.empty() || seconds <= 0) return 0;
+    const double rays = double(std::max(2, width_ / scale_)) * double(std::max(2, height_ / scale_)) * double(active_.size());
+    return rays / seconds / 1e6;
 }
 
 bool Session::pump(Canvas& canvas)
@@ -174,124 +319,155 @@ bool Session::pump(Canvas& canvas)
         referenceUploaded_ = true;
         changed = true;
     }
-    const bool finished = job_.finished() || active_.empty();
-    const auto bands = job_.takeDoneBands();
+    for (RenderProcess* p : {&tree_, solution_, solutionDouble_})
+        if (p && p->poll()) changed = true;
     for (Layer* layer : active_) {
-        for (const auto& [begin, end] : bands) canvas.upload(layer->slot, layer->image, begin, end);
-        changed = changed || !bands.empty();
+        for (const auto& [begin, end] : layer->process->takeRows(layer->image)) {
+            if (layer->shown) canvas.upload(layer->slot, layer->image, begin, end);
+            changed = true;
+        }
+        if (!layer->done && layer->process->state() == RenderProcess::State::Done) layer->done = true;
     }
-    if (finished && !reported_) {
+    if (!reported_ && !rendering()) {
         reported_ = true;
         changed = true;
-        // A view with nothing to render (the reference image) is done at once.
-        frameDone_ = active_.empty() || (!job_.cancelled() && job_.error().empty());
-        lastFrameSeconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - frameStart_).count();
-        if (!job_.error().empty()) std::fprintf(stderr, "rt-preview: rendering %s failed: %s\n", sceneName().c_str(), job_.error().c_str());
-        if (frameDone_ && scale_ == 1 && !active_.empty()) {
-            lastFullSeconds_ = job_.seconds();
-            lastFullMrays_ = double(width_) * double(height_) * double(active_.size()) / job_.seconds() / 1e6;
+        finishFrame();
+    }
+    // The inspector's answers.
+    if (inspection_.active) {
+        std::vector<RenderProcess*> order{&tree_};
+        if (solutionFor()) order.push_back(solutionFor());
+        bool pending = false;
+        for (std::size_t i = 0; i < inspection_.columns.size() && i < order.size(); ++i) {
+            Inspection::Column& c = inspection_.columns[i];
+            if (c.pending)
+                if (auto answer = order[i]->takeProbe()) {
+                    c.pending = false;
+                    c.ok = answer->ok;
+                    c.probe = answer->probe;
+                    c.error = answer->error;
+                    changed = true;
+                    inspectionChanged_ = true;
+                }
+            pending = pending || c.pending;
+        }
+        if (!pending && inspectionChanged_ && inspection_.columns.size() == 2 && inspection_.columns[0].ok &&
+            inspection_.columns[1].ok) {
+            const RtPixelProbe &a = inspection_.columns[0].probe, &b = inspection_.columns[1].probe;
+            inspection_.verdict.clear();
+            if (a.hit != b.hit || (a.hit && (a.kind != b.kind || a.index != b.index)))
+                inspection_.verdict = "the tree and the solution hit different objects here";
+            else if (a.hit && a.t != b.t) {
+                char s[96];
+                std::snprintf(s, sizeof s, "same object, t differs by %.3g", a.t - b.t);
+                inspection_.verdict = s;
+            } else
+                inspection_.verdict = "the tree and the solution agree here";
         }
     }
     return changed;
 }
 
-void Session::draw(Canvas& canvas, int framebufferHeight) const
+void Session::finishFrame()
+{
+    frameSeconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - frameStart_).count();
+    frameDone_ = !frameFailed() && std::all_of(active_.begin(), active_.end(), [](const Layer* l) { return l->done; });
+    for (const Layer* layer : active_)
+        if (layer->process->state() == RenderProcess::State::Failed)
+            std::fprintf(stderr, "rt-preview: %s\n", layer->process->failure().c_str());
+    if (frameDone_ && scale_ == 1 && std::find(active_.begin(), active_.end(), &solutionLayer_) != active_.end())
+        solutionFullSeconds_ = solutionLayer_.process->renderSeconds();
+    if (frameDone_ && scale_ == 1 && view_ == View::DiffSolution) computeGrading();
+}
+
+void Session::computeGrading()
+{
+    grading_ = Grading{};
+#if RT_PREVIEW_HAVE_GRADER
+    if (!scoring_.available) return;
+    const Image& image = treeLayer_.image;
+    const Image& truth = solutionLayer_.image;
+    if (image.width() != width_ || truth.width() != width_) return;
+    // The grader's comparison (grader/src/compare.cpp), with the rubric's threshold.
+    const grading::Comparison c = grading::compareImages(image, truth, scoring_.pixelThreshold);
+    grading_.valid = true;
+    grading_.differing = c.differing;
+    grading_.total = c.total;
+    grading_.foreground = grading::foreground(image, truth, background_, scoring_.pixelThreshold);
+    grading_.share = grading::objectFraction(c, image, truth, background_, scoring_.pixelThreshold);
+    grading_.truth = solutionName() == "solution" ? "the solution" : "the solution in double";
+    grading_.scored = grading_.share;
+    if (std::find(active_.begin(), active_.end(), &floatLayer_) != active_.end() && floatLayer_.image.width() == width_) {
+        // At the extremes float itself is off: the grader holds a float tree to a multiple of
+        // the float solution's own share against double.
+        const grading::Comparison f = grading::compareImages(floatLayer_.image, truth, scoring_.pixelThreshold);
+        grading_.allowance = grading::objectFraction(f, floatLayer_.image, truth, background_, scoring_.pixelThreshold);
+        grading_.scored = std::max(0.0, grading_.share - scoring_.stabilityAllowance * grading_.allowance);
+    }
+    grading_.points = scoring_.pointsOf(sceneName());
+    grading_.score = scoring_.score(grading_.scored, grading_.points);
+#endif
+}
+
+void Session::draw(Canvas& canvas, const Canvas::Area& area, int framebufferHeight) const
 {
     switch (view_) {
-    case View::Tree: canvas.draw(width_, height_, framebufferHeight, Slot::Tree); break;
-    case View::Solution: canvas.draw(width_, height_, framebufferHeight, Slot::Solution); break;
-    case View::Reference: canvas.draw(width_, height_, framebufferHeight, Slot::Reference); break;
-    case View::DiffSolution: canvas.draw(width_, height_, framebufferHeight, Slot::Tree, true, Slot::Solution); break;
-    case View::DiffReference: canvas.draw(width_, height_, framebufferHeight, Slot::Tree, true, Slot::Reference); break;
+    case View::Tree: canvas.draw(area, framebufferHeight, Slot::Tree); break;
+    case View::Solution: canvas.draw(area, framebufferHeight, Slot::Solution); break;
+    case View::Reference: canvas.draw(area, framebufferHeight, Slot::Reference); break;
+    case View::DiffSolution: canvas.draw(area, framebufferHeight, Slot::Tree, true, Slot::Solution); break;
+    case View::DiffReference: canvas.draw(area, framebufferHeight, Slot::Tree, true, Slot::Reference); break;
     }
 }
 
-namespace {
-
-std::string vec(const double v[3])
+Image Session::bareImage(Canvas& canvas) const
 {
-    char s[96];
-    std::snprintf(s, sizeof s, "(%.6g, %.6g, %.6g)", v[0], v[1], v[2]);
-    return s;
+    return canvas.offscreen(width_, height_, [&](const Canvas::Area& area, int fbHeight) { draw(canvas, area, fbHeight); });
 }
 
-std::string hitText(const RtPixelProbe& p)
+void Session::inspect(int x, int y)
 {
-    if (!p.hit) return "nothing (background)";
-    static const char* kinds[] = {"sphere", "triangle", "mesh"};
-    char s[96];
-    if (p.kind == 2)
-        std::snprintf(s, sizeof s, "mesh %d, triangle %d", p.index, p.triangle);
-    else
-        std::snprintf(s, sizeof s, "%s %d", kinds[std::clamp(p.kind, 0, 2)], p.index);
-    return s;
-}
-
-std::string tText(const RtPixelProbe& p)
-{
-    if (!p.hit) return "-";
-    char s[48];
-    std::snprintf(s, sizeof s, "%.9g", p.t);
-    return s;
-}
-
-std::string colorText(const RtPixelProbe& p)
-{
-    char s[96];
-    auto level = [](float v) { return int(std::lround(std::clamp(std::isnan(v) ? 0.0f : v, 0.0f, 1.0f) * 255.0f)); };
-    std::snprintf(s, sizeof s, "(%.4f, %.4f, %.4f) = %d %d %d", p.color[0], p.color[1], p.color[2], level(p.color[0]),
-                  level(p.color[1]), level(p.color[2]));
-    return s;
-}
-
-}  // namespace
-
-void Session::inspect(Canvas& canvas, int x, int y)
-{
-    if (x < 0 || y < 0 || x >= width_ || y >= height_ || !treeLayer_.scene) return;
-    if (scale_ != 1) startFrame(canvas, 1);  // the probe needs the full-size view
+    if (x < 0 || y < 0 || x >= width_ || y >= height_) return;
     const RtCameraState camera = orbit.state();
-    struct Column {
-        std::string name;
-        RtPixelProbe probe{};
-        std::string error;
-    };
-    std::vector<Column> columns;
-    for (Layer* layer : {&treeLayer_, &solutionLayer_}) {
-        if (!layer->plugin || !layer->scene) continue;
-        // A view that did not render this tree left its scene at another size or camera.
-        if (std::find(active_.begin(), active_.end(), layer) == active_.end())
-            layer->plugin->api().setView(layer->scene, &camera, width_, height_);
-        Column c;
-        c.name = layer == &treeLayer_ ? "tree " + tree_.label() : "solution";
-        char error[512] = "";
-        if (layer->plugin->api().probe(layer->scene, x, y, &c.probe, error, sizeof error) != 0) c.error = error;
-        columns.push_back(std::move(c));
+    inspection_ = Inspection{};
+    inspection_.active = true;
+    inspection_.x = x;
+    inspection_.y = y;
+    inspectionChanged_ = false;
+    Inspection::Column tree;
+    tree.name = "tree " + tree_.label();
+    inspection_.columns.push_back(tree);
+    tree_.probe(camera, width_, height_, x, y);
+    if (RenderProcess* s = solutionFor()) {
+        Inspection::Column solution;
+        solution.name = solutionName();
+        inspection_.columns.push_back(solution);
+        s->probe(camera, width_, height_, x, y);
     }
-    std::printf("\npixel (%d, %d) of %s:\n", x, y, sceneName().c_str());
-    auto row = [&](const char* label, auto text) {
-        std::printf("  %-15s", label);
-        for (const Column& c : columns) std::printf(" %-44s", c.error.empty() ? text(c.probe).c_str() : "");
-        std::printf("\n");
-    };
-    std::printf("  %-15s", "");
-    for (const Column& c : columns) std::printf(" %-44s", c.name.c_str());
-    std::printf("\n");
-    row("ray origin", [](const RtPixelProbe& p) { return vec(p.origin); });
-    row("ray direction", [](const RtPixelProbe& p) { return vec(p.direction); });
-    row("hit", hitText);
-    row("t", tText);
-    row("colour", colorText);
-    for (const Column& c : columns)
-        if (!c.error.empty()) std::printf("  %s: %s\n", c.name.c_str(), c.error.c_str());
-    if (columns.size() == 2 && columns[0].error.empty() && columns[1].error.empty()) {
-        const RtPixelProbe &a = columns[0].probe, &b = columns[1].probe;
-        if (a.hit != b.hit || (a.hit && (a.kind != b.kind || a.index != b.index)))
-            std::printf("  -> the tree and the solution hit different objects here\n");
-        else if (a.hit && a.t != b.t)
-            std::printf("  -> same object, t differs by %.3g\n", a.t - b.t);
-    }
-    std::fflush(stdout);
+}
+
+bool Session::inspectionChanged()
+{
+    bool pending = false;
+    for (const auto& c : inspection_.columns) pending = pending || c.pending;
+    if (pending || !inspectionChanged_) return false;
+    inspectionChanged_ = false;
+    return true;
+}
+
+std::vector<pid_t> Session::serverPids() const
+{
+    std::vector<pid_t> pids;
+    const RenderProcess* processes[] = {&tree_, solution_, solutionDouble_};
+    for (const RenderProcess* p : processes)
+        if (p && p->pid() >= 0) pids.push_back(p->pid());
+    return pids;
+}
+
+void Session::waitFrame(Canvas& canvas)
+{
+    for (Layer* layer : active_) layer->process->waitFrame();
+    pump(canvas);
 }
 
 }  // namespace rt::preview

@@ -1,33 +1,75 @@
 #pragma once
-// What the preview shows, apart from where it shows it: the scene as the tree and the solution
-// each loaded it, the camera, the images being rendered, and which of them is on screen.
+// What the preview shows, apart from where it shows it: the scene, the camera, the images the
+// tree's and the solution's render servers send, which of them is on screen, the grader's
+// comparison of the two, and the pixel inspector.
 #include <chrono>
 #include <filesystem>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "canvas.hpp"
 #include "orbit.hpp"
-#include "render_job.hpp"
-#include "tree_plugin.hpp"
+#include "render_process.hpp"
 
 namespace rt::preview {
 
 enum class View { Tree, Solution, Reference, DiffSolution, DiffReference };
 const char* viewName(View view);
+const char* viewTitle(View view);  // for the window: "the tree", "heat map: tree vs solution", ...
 std::optional<View> parseView(const std::string& name);
+
+// The grader's scoring of an image (grader/rubric.json), where the checkout has it.
+struct ImageScoring {
+    bool available = false;
+    float pixelThreshold = 0.02f;
+    double fullMarksAtMost = 0.002, zeroMarksFrom = 0.04, stabilityAllowance = 1.25;
+    double scenePoints = 3, stabilityScenePoints = 3;
+    std::vector<std::string> stabilityScenes;
+    std::vector<std::pair<std::string, double>> sceneOverrides;
+    bool isStability(const std::string& scene) const;
+    double pointsOf(const std::string& scene) const;
+    double score(double share, double points) const;
+};
+// Reads grader/rubric.json; without one (a handout), scoring is not available.
+ImageScoring loadImageScoring(const std::filesystem::path& rubric, std::string& error);
+
+// The tree's full-size image against the solution's, as the grader compares them.
+struct Grading {
+    bool valid = false;
+    long differing = 0, total = 0, foreground = 0;
+    double share = 0;         // of the object pixels, as the grader counts them
+    double allowance = 0;     // stability scenes: the float solution's own share against double
+    double scored = 0;        // the share the grade is computed from
+    double score = 0, points = 0;
+    std::string truth;        // "the solution" or "the solution in double"
+};
+
+struct Inspection {
+    bool active = false;
+    int x = 0, y = 0;
+    struct Column {
+        std::string name;
+        bool pending = true, ok = false;
+        RtPixelProbe probe{};
+        std::string error;
+    };
+    std::vector<Column> columns;
+    std::string verdict;
+};
 
 class Session {
 public:
-    // solution may be null (a handout has none); threads 0: all cores; size 0: the scene's own.
-    Session(TreePlugin& tree, TreePlugin* solution, int threads, int size);
-    ~Session();
+    // solution and solutionDouble may be null (a handout has none); threads 0: all cores;
+    // size 0: the scene's own.
+    Session(RenderProcess& tree, RenderProcess* solution, RenderProcess* solutionDouble, ImageScoring scoring, int threads,
+            int size);
 
-    // Loads the scene into every tree. On failure throws std::runtime_error naming the file and
-    // keeps the scene that was open. keepCamera: keep the user's camera if the file's is unchanged.
+    // Loads the scene (the window's own copy, for its size and camera) and hands it to the
+    // render servers. On failure throws std::runtime_error naming the file and keeps the scene
+    // that was open. keepCamera: keep the user's camera if the file's is unchanged.
     void open(const std::filesystem::path& scenePath, bool keepCamera = false);
-    void close();  // frees the scenes (before a tree is rebuilt)
     const std::filesystem::path& scenePath() const { return scenePath_; }
     std::string sceneName() const { return scenePath_.stem().string(); }
     const RtSceneInfo& info() const { return info_; }
@@ -36,61 +78,82 @@ public:
 
     // Selects a view; returns an empty string, or why the view is unavailable.
     std::string select(View view);
+    std::string unavailable(View view) const;
     View view() const { return view_; }
 
     Orbit orbit;
     void resetCamera() { orbit = Orbit::fromScene(info_); }
 
-    // Starts a frame at 1/scale of the image size with the current camera, starting from the
-    // last frame's image (scaled) so that the screen never goes blank while bands arrive.
+    // Starts a frame at 1/scale of the image size with the current camera. The last frame's
+    // image stays on screen (scaled) until the new rows replace it.
     void startFrame(Canvas& canvas, int scale);
     int scale() const { return scale_; }
-    RenderJob& job() { return job_; }
 
-    // Uploads the bands done since the last call; true when anything new is on the canvas.
-    // When the frame has just finished, frameDone() is set until the next startFrame.
+    // Polls the render servers and uploads the rows they finished; true when anything changed.
     bool pump(Canvas& canvas);
+    void waitFrame(Canvas& canvas);  // until every server of the frame is done or failed
+
+    bool rendering() const;
     bool frameDone() const { return frameDone_; }
-    double lastFullFrameSeconds() const { return lastFullSeconds_; }
-    double lastFullFrameMrays() const { return lastFullMrays_; }
-    double lastFrameSeconds() const { return lastFrameSeconds_; }
+    bool frameFailed() const;
+    std::string failure() const;  // the crash, hang or error report of the frame, if any
+    double progress() const;      // rows done / rows, of the frame's servers together
+    double frameSeconds() const;  // this frame's time so far, or its length once done
+    double frameMrays() const;    // this frame's primary rays per second, once done (0 before)
+    double renderSeconds() const;  // the servers' own time of the finished frame
+    const Grading& grading() const { return grading_; }
 
-    void draw(Canvas& canvas, int framebufferHeight) const;
+    void draw(Canvas& canvas, const Canvas::Area& area, int framebufferHeight) const;
+    Image bareImage(Canvas& canvas) const;  // the view at 1:1, as ./rt render would write it
 
-    // Prints the ray, the object hit and t for the tree and the solution at pixel (x, y) of the
-    // full-size image. Stops a coarse frame first, as the probe needs the full-size view.
-    void inspect(Canvas& canvas, int x, int y);
+    // Asks the tree's and the solution's servers about the pixel (x, y) of the full-size image.
+    void inspect(int x, int y);
+    const Inspection& inspection() const { return inspection_; }
+    void clearInspection() { inspection_ = Inspection{}; }
+    bool inspectionChanged();  // once, after the answers came in
 
-    // The solution and the tree's labels, for the title.
     std::string treeLabel() const { return tree_.label(); }
     bool hasSolution() const { return solution_ != nullptr; }
+    std::string solutionName() const;  // "solution" or "solution in double"
+    RenderProcess& treeProcess() { return tree_; }
+    void restartTree();  // after the tree's module was rebuilt
+    std::vector<pid_t> serverPids() const;  // of the render servers running now
 
 private:
     struct Layer {
-        TreePlugin* plugin = nullptr;
-        void* scene = nullptr;
+        RenderProcess* process = nullptr;
         Image image;
         Slot slot = Slot::Tree;
+        bool done = false;
+        bool shown = true;  // on the canvas; the float solution beside double is for the grading only
     };
     std::vector<Layer*> layersFor(View view);
+    RenderProcess* solutionFor() const;
+    void finishFrame();
+    void computeGrading();
 
-    TreePlugin& tree_;
-    TreePlugin* solution_;
+    RenderProcess& tree_;
+    RenderProcess* solution_;
+    RenderProcess* solutionDouble_;
+    ImageScoring scoring_;
     int threads_, size_;
-    Layer treeLayer_, solutionLayer_;
+    Layer treeLayer_, solutionLayer_, floatLayer_;
     std::filesystem::path scenePath_;
     RtSceneInfo info_{};
+    Color background_{0};
     int width_ = 0, height_ = 0;
     std::optional<Image> reference_;
     std::string referenceWhy_;
     bool referenceUploaded_ = false;
     View view_ = View::Tree;
-    RenderJob job_;
     std::vector<Layer*> active_;
     int scale_ = 1;
-    bool frameDone_ = false, reported_ = false;
+    bool frameDone_ = false, reported_ = false, inspectionChanged_ = false;
     std::chrono::steady_clock::time_point frameStart_;
-    double lastFullSeconds_ = 0, lastFullMrays_ = 0, lastFrameSeconds_ = 0;
+    double frameSeconds_ = 0;
+    double solutionFullSeconds_ = 0;
+    Grading grading_;
+    Inspection inspection_;
 };
 
 }  // namespace rt::preview

@@ -4,12 +4,69 @@
 #include <cstdio>
 #include <exception>
 #include <string>
+#include <vector>
 
 #include "rt/scene.hpp"
 #include "rt/student.hpp"
+#include "scene_info.hpp"
 #include "tree_module.h"
 
 namespace {
+
+// Where this thread records the routine it is in (RtTreeModuleApi::recordCalls), and the scene
+// it renders, to name the object an intersection routine was asked about.
+thread_local RtCallSite* site = nullptr;
+thread_local const rt::Scene* siteScene = nullptr;
+
+// Marks the routine for the length of a call and restores the caller's on the way out.
+class Calling {
+public:
+    explicit Calling(int routine) : previous_(site ? site->routine : RT_ROUTINE_NONE)
+    {
+        if (!site) return;
+        site->outer = previous_;
+        site->routine = routine;
+        // The record must be in memory before the call: the call may never return.
+        asm volatile("" ::: "memory");
+    }
+    ~Calling()
+    {
+        if (!site) return;
+        site->routine = previous_;
+        site->outer = RT_ROUTINE_NONE;
+    }
+    Calling(const Calling&) = delete;
+    Calling& operator=(const Calling&) = delete;
+
+private:
+    int previous_;
+};
+
+// The index of the item whose member is shape, or -1: pointer arithmetic, as this runs on
+// every intersection call.
+template <typename Item, typename Shape>
+int indexIn(const std::vector<Item>& items, const Shape* shape, const Shape& (*member)(const Item&))
+{
+    if (items.empty()) return -1;
+    const char* first = reinterpret_cast<const char*>(&member(items.front()));
+    const char* p = reinterpret_cast<const char*>(shape);
+    if (p < first) return -1;
+    const std::size_t offset = std::size_t(p - first);
+    if (offset % sizeof(Item) != 0 || offset / sizeof(Item) >= items.size()) return -1;
+    return int(offset / sizeof(Item));
+}
+
+const rt::Sphere& sphereOf(const rt::SceneSphere& s) { return s.shape; }
+const rt::Triangle& triangleOf(const rt::SceneTriangle& t) { return t.shape; }
+const rt::Triangle& itself(const rt::Triangle& t) { return t; }
+
+void recordRay(const rt::Ray& ray)
+{
+    for (int a = 0; a < 3; ++a) {
+        site->ray[a] = float(ray.origin[a]);
+        site->ray[3 + a] = float(ray.direction[a]);
+    }
+}
 
 void copyMessage(const std::string& text, char* out, int size)
 {
@@ -26,6 +83,7 @@ rt::vec3 fromDoubles(const double v[3]) { return rt::vec3(rt::real(v[0]), rt::re
 
 void* loadScene(const char* path, char* error, int errorSize)
 {
+    const Calling calling(RT_ROUTINE_LOAD_SCENE);
     try {
         return new rt::Scene(rt::loadScene(path));
     } catch (const std::exception& e) {
@@ -40,29 +98,7 @@ void freeScene(void* scene) { delete static_cast<rt::Scene*>(scene); }
 
 void describeScene(const void* handle, RtSceneInfo* info)
 {
-    const rt::Scene& scene = *static_cast<const rt::Scene*>(handle);
-    *info = RtSceneInfo{};
-    info->width = scene.width;
-    info->height = scene.height;
-    toDoubles(scene.camera.eye, info->camera.eye);
-    toDoubles(scene.camera.right, info->camera.right);
-    toDoubles(scene.camera.up, info->camera.up);
-    toDoubles(scene.camera.look, info->camera.look);
-    info->camera.halfAngle = double(scene.camera.halfAngle);
-
-    rt::Aabb box;
-    for (const rt::SceneSphere& s : scene.spheres) {
-        box.grow(s.shape.center - rt::vec3(s.shape.radius));
-        box.grow(s.shape.center + rt::vec3(s.shape.radius));
-    }
-    for (const rt::SceneTriangle& t : scene.triangles)
-        for (const rt::vec3& p : t.shape.p) box.grow(p);
-    for (const rt::Mesh& m : scene.meshes)
-        if (!m.bvh.empty()) box.grow(m.bvh.nodes()[0].box);
-    toDoubles(box.lo, info->boundsLo);
-    toDoubles(box.hi, info->boundsHi);
-    info->spheres = long(scene.spheres.size());
-    info->triangles = long(scene.triangleCount());
+    rt::preview::describeLoadedScene(*static_cast<const rt::Scene*>(handle), info);
 }
 
 void setView(void* handle, const RtCameraState* camera, int width, int height)
@@ -79,6 +115,13 @@ void setView(void* handle, const RtCameraState* camera, int width, int height)
 
 int render(const void* handle, void* image, int rowBegin, int rowEnd, char* error, int errorSize)
 {
+    siteScene = static_cast<const rt::Scene*>(handle);
+    if (site) {
+        site->pixx = -1;
+        site->pixy = rowBegin;
+        site->object = site->mesh = -1;
+    }
+    const Calling calling(RT_ROUTINE_RENDER);
     try {
         rt::render(*static_cast<const rt::Scene*>(handle), *static_cast<rt::Image*>(image), rowBegin, rowEnd);
         return 0;
@@ -93,19 +136,35 @@ int render(const void* handle, void* image, int rowBegin, int rowEnd, char* erro
 int probe(const void* handle, int pixx, int pixy, RtPixelProbe* out, char* error, int errorSize)
 {
     const rt::Scene& scene = *static_cast<const rt::Scene*>(handle);
+    siteScene = &scene;
+    if (site) {
+        site->pixx = pixx;
+        site->pixy = pixy;
+        site->object = site->mesh = -1;
+    }
     try {
         *out = RtPixelProbe{};
-        const rt::Ray ray = rt::primaryRay(scene, pixx, pixy);
+        const rt::Ray ray = [&] {
+            const Calling calling(RT_ROUTINE_PRIMARY_RAY);
+            return rt::primaryRay(scene, pixx, pixy);
+        }();
         toDoubles(ray.origin, out->origin);
         toDoubles(ray.direction, out->direction);
-        if (const std::optional<rt::Hit> hit = rt::closestHit(scene, ray)) {
+        const std::optional<rt::Hit> hit = [&] {
+            const Calling calling(RT_ROUTINE_CLOSEST_HIT);
+            return rt::closestHit(scene, ray);
+        }();
+        if (hit) {
             out->hit = 1;
             out->t = double(hit->t);
             out->kind = int(hit->object.kind);
             out->index = hit->object.index;
             out->triangle = hit->object.triangle;
         }
-        const rt::vec3 color = rt::traceRay(scene, ray);
+        const rt::vec3 color = [&] {
+            const Calling calling(RT_ROUTINE_TRACE_RAY);
+            return rt::traceRay(scene, ray);
+        }();
         for (int a = 0; a < 3; ++a) out->color[a] = float(color[a]);
         return 0;
     } catch (const std::exception& e) {
@@ -116,10 +175,50 @@ int probe(const void* handle, int pixx, int pixy, RtPixelProbe* out, char* error
     return 1;
 }
 
+void recordCalls(RtCallSite* where) { site = where; }
+
 const RtTreeModuleApi kApi = {
     RT_TREE_MODULE_ABI, int(sizeof(rt::real) * 8), loadScene, freeScene, describeScene, setView, render, probe,
+    recordCalls,
 };
 
 }  // namespace
+
+// The tree's calls of its own intersection routines, from closestHit in trace.cpp, come here
+// first: the module is linked with --wrap of the two (cmake/RtTree.cmake), so each call is
+// recorded, with its ray and object, before the tree's routine runs.
+#define RT_SPHERE_SYMBOL _ZN2rt15intersectSphereERKNS_3RayERKNS_6SphereE
+#define RT_TRIANGLE_SYMBOL _ZN2rt17intersectTriangleERKNS_3RayERKNS_8TriangleE
+#define RT_GLUE(a, b) a##b
+#define RT_WRAPPED(prefix, symbol) RT_GLUE(prefix, symbol)
+
+extern "C" std::optional<rt::real> RT_WRAPPED(__real_, RT_SPHERE_SYMBOL)(const rt::Ray&, const rt::Sphere&);
+extern "C" std::optional<rt::real> RT_WRAPPED(__real_, RT_TRIANGLE_SYMBOL)(const rt::Ray&, const rt::Triangle&);
+
+extern "C" std::optional<rt::real> RT_WRAPPED(__wrap_, RT_SPHERE_SYMBOL)(const rt::Ray& ray, const rt::Sphere& sphere)
+{
+    if (site) {
+        recordRay(ray);
+        site->object = siteScene ? indexIn(siteScene->spheres, &sphere, sphereOf) : -1;
+        site->mesh = -1;
+    }
+    const Calling calling(RT_ROUTINE_INTERSECT_SPHERE);
+    return RT_WRAPPED(__real_, RT_SPHERE_SYMBOL)(ray, sphere);
+}
+
+extern "C" std::optional<rt::real> RT_WRAPPED(__wrap_, RT_TRIANGLE_SYMBOL)(const rt::Ray& ray, const rt::Triangle& triangle)
+{
+    if (site) {
+        recordRay(ray);
+        int object = siteScene ? indexIn(siteScene->triangles, &triangle, triangleOf) : -1, mesh = -1;
+        if (object < 0 && siteScene)
+            for (std::size_t m = 0; m < siteScene->meshes.size() && object < 0; ++m)
+                if ((object = indexIn(siteScene->meshes[m].triangles, &triangle, itself)) >= 0) mesh = int(m);
+        site->object = object;
+        site->mesh = mesh;
+    }
+    const Calling calling(RT_ROUTINE_INTERSECT_TRIANGLE);
+    return RT_WRAPPED(__real_, RT_TRIANGLE_SYMBOL)(ray, triangle);
+}
 
 extern "C" __attribute__((visibility("default"))) const RtTreeModuleApi* rtTreeModule(void) { return &kApi; }

@@ -13,7 +13,7 @@
 #ifndef RT_PREVIEW_TREE_MODULE_H
 #define RT_PREVIEW_TREE_MODULE_H
 
-#define RT_TREE_MODULE_ABI 1
+#define RT_TREE_MODULE_ABI 2
 #define RT_TREE_MODULE_SYMBOL "rtTreeModule"
 
 #ifdef __cplusplus
@@ -43,6 +43,29 @@ typedef struct RtPixelProbe {
     float color[3];                 /* traceRay() of the same ray */
 } RtPixelProbe;
 
+/* The tree routine a thread is in: the module writes it before it calls one, so that the render
+ * server can say where a crash or a hang happened. */
+enum {
+    RT_ROUTINE_NONE = 0,
+    RT_ROUTINE_LOAD_SCENE,
+    RT_ROUTINE_RENDER,
+    RT_ROUTINE_TRACE_RAY,
+    RT_ROUTINE_CLOSEST_HIT,
+    RT_ROUTINE_PRIMARY_RAY,
+    RT_ROUTINE_INTERSECT_SPHERE,
+    RT_ROUTINE_INTERSECT_TRIANGLE
+};
+
+/* One thread's record of what it is calling, in memory the render server shares with the
+ * window. ray: the last ray handed to intersectSphere or intersectTriangle; object: the index of
+ * its sphere or triangle in the scene's lists, or of the triangle in mesh `mesh` (else -1). */
+typedef struct RtCallSite {
+    volatile int routine, outer; /* outer: the routine that called routine */
+    volatile int pixx, pixy;     /* the pixel, or pixx = -1 when only the row is known */
+    volatile int object, mesh;
+    volatile float ray[6];
+} RtCallSite;
+
 typedef struct RtTreeModuleApi {
     int abi;      /* RT_TREE_MODULE_ABI */
     int realBits; /* 32 or 64: the tree's rt::real */
@@ -58,6 +81,8 @@ typedef struct RtTreeModuleApi {
     int (*render)(const void* scene, void* image, int rowBegin, int rowEnd, char* error, int errorSize);
     /* primaryRay, closestHit and traceRay for one pixel. Returns 0, or 1 with a message. */
     int (*probe)(const void* scene, int pixx, int pixy, RtPixelProbe* out, char* error, int errorSize);
+    /* Where the calling thread records what it calls from now on (null: nowhere). */
+    void (*recordCalls)(RtCallSite* site);
 } RtTreeModuleApi;
 
 typedef const RtTreeModuleApi* (*RtTreeModuleEntry)(void);

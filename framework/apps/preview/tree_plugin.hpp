@@ -1,12 +1,10 @@
 #pragma once
-// A tree loaded as a plug-in (tree_module.h): found or built, copied, dlopen'ed, and rebuilt and
-// loaded again on request.
+// A tree as the preview uses it: its module (tree_module.h), found or built, for a render
+// server to load. The window itself never loads a tree's code.
 #include <filesystem>
-#include <memory>
+#include <functional>
 #include <stdexcept>
 #include <string>
-
-#include "tree_module.h"
 
 namespace rt::preview {
 
@@ -17,33 +15,32 @@ public:
 
 class TreePlugin {
 public:
-    // tree: "starter", "solution" (modules of the kit's own build) or the folder of a tree, which
-    // is built against the kit's framework through cmake/tree, in the same build folder that
-    // `./rt render --tree PATH` uses. buildDir: the kit's build folder. Throws TreeError with the
-    // compiler's messages when the tree does not build.
+    // tree: "starter", "solution", "solution_double" (modules of the kit's own build) or the
+    // folder of a tree, which is built against the kit's framework through cmake/tree, in the
+    // same build folder that `./rt render --tree PATH` uses. buildDir: the kit's build folder.
+    // Throws TreeError when a folder is not a tree.
     TreePlugin(std::string tree, std::filesystem::path buildDir, std::filesystem::path sourceDir);
-    ~TreePlugin();
-    TreePlugin(const TreePlugin&) = delete;
-    TreePlugin& operator=(const TreePlugin&) = delete;
 
-    // Rebuilding, in two steps so that the first can run on another thread while the old module
-    // keeps rendering: build() compiles the module (TreeError with the compiler's messages on
-    // failure); load() replaces the loaded module with the new file, and needs every scene of the
-    // old one freed first. On failure of either, the old module stays loaded.
-    void build();
-    void load();
+    // Whether the module must be built before it can be used.
+    bool needsBuild() const { return !std::filesystem::exists(modulePath_); }
+    // Configures (the first time) and builds the module; every line the build prints goes to
+    // onLine as it comes. Throws TreeError with the build's output when it fails.
+    void build(const std::function<void(const std::string&)>& onLine = {});
 
-    const RtTreeModuleApi& api() const { return *api_; }
+    const std::filesystem::path& modulePath() const { return modulePath_; }
     const std::string& label() const { return label_; }  // "starter", "solution" or the folder
 
 private:
-
     std::string tree_, label_;
-    std::filesystem::path buildDir_, sourceDir_, treeBuildDir_, modulePath_;
+    std::filesystem::path buildDir_, sourceDir_, treeBuildDir_, modulePath_, treeDir_;
     std::string target_;
-    void* handle_ = nullptr;
-    const RtTreeModuleApi* api_ = nullptr;
-    int loads_ = 0;
+};
+
+// The progress of a build from the lines it printed: ninja's "[k/n]", or 0 while configuring.
+struct BuildProgress {
+    int done = 0, total = 0;
+    std::string line;  // the last line, without the "[k/n]"
+    void read(const std::string& line);
 };
 
 }  // namespace rt::preview

@@ -1,0 +1,346 @@
+#include "interface.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <regex>
+#include <sstream>
+
+#include <imgui.h>
+
+namespace rt::preview {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+const ImVec4 kRed(1.0f, 0.45f, 0.4f, 1.0f), kGreen(0.5f, 0.9f, 0.5f, 1.0f), kGrey(0.65f, 0.65f, 0.65f, 1.0f);
+
+ImU32 colourOf(Color c) { return ImGui::ColorConvertFloat4ToU32(ImVec4(c.r, c.g, c.b, 1.0f)); }
+
+std::string vec(const double v[3])
+{
+    char s[96];
+    std::snprintf(s, sizeof s, "(%.6g, %.6g, %.6g)", v[0], v[1], v[2]);
+    return s;
+}
+
+std::string hitText(const RtPixelProbe& p)
+{
+    if (!p.hit) return "nothing (background)";
+    static const char* kinds[] = {"sphere", "triangle", "mesh"};
+    char s[96];
+    if (p.kind == 2)
+        std::snprintf(s, sizeof s, "mesh %d, triangle %d", p.index, p.triangle);
+    else
+        std::snprintf(s, sizeof s, "%s %d", kinds[std::clamp(p.kind, 0, 2)], p.index);
+    return s;
+}
+
+std::string tText(const RtPixelProbe& p)
+{
+    if (!p.hit) return "-";
+    char s[48];
+    std::snprintf(s, sizeof s, "%.9g", p.t);
+    return s;
+}
+
+std::string colorText(const RtPixelProbe& p)
+{
+    char s[96];
+    auto level = [](float v) { return int(std::lround(std::clamp(std::isnan(v) ? 0.0f : v, 0.0f, 1.0f) * 255.0f)); };
+    std::snprintf(s, sizeof s, "(%.4f, %.4f, %.4f) = %d %d %d", p.color[0], p.color[1], p.color[2], level(p.color[0]),
+                  level(p.color[1]), level(p.color[2]));
+    return s;
+}
+
+void swatch(Color c, const char* text)
+{
+    ImDrawList* draw = ImGui::GetWindowDrawList();
+    const ImVec2 p = ImGui::GetCursorScreenPos();
+    const float h = ImGui::GetTextLineHeight();
+    draw->AddRectFilled(p, ImVec2(p.x + 2 * h, p.y + h), colourOf(c));
+    draw->AddRect(p, ImVec2(p.x + 2 * h, p.y + h), IM_COL32(128, 128, 128, 255));
+    ImGui::Dummy(ImVec2(2 * h, h));
+    ImGui::SameLine();
+    ImGui::TextUnformatted(text);
+}
+
+void hatchSwatch(const char* text)
+{
+    ImDrawList* draw = ImGui::GetWindowDrawList();
+    const ImVec2 p = ImGui::GetCursorScreenPos();
+    const float h = ImGui::GetTextLineHeight();
+    draw->AddRectFilled(p, ImVec2(p.x + 2 * h, p.y + h), IM_COL32(50, 50, 50, 255));
+    draw->PushClipRect(p, ImVec2(p.x + 2 * h, p.y + h), true);
+    for (float x = -h; x < 2 * h; x += 6) draw->AddLine(ImVec2(p.x + x, p.y + h), ImVec2(p.x + x + h, p.y), IM_COL32(74, 74, 74, 255), 3);
+    draw->PopClipRect();
+    ImGui::Dummy(ImVec2(2 * h, h));
+    ImGui::SameLine();
+    ImGui::TextUnformatted(text);
+}
+
+}  // namespace
+
+void BuildState::setError(const std::string& log)
+{
+    error = log;
+    errors.clear();
+    static const std::regex location(R"(([^\s:]+\.(cpp|hpp|h|cc)):(\d+):(\d+:)?\s*(fatal )?error:.*)");
+    std::istringstream in(log);
+    std::string line;
+    while (std::getline(in, line)) {
+        std::smatch m;
+        if (std::regex_search(line, m, location)) {
+            std::string text = m.str(0);
+            // The file's name, not its whole path: the panel is narrow.
+            const std::string file = m.str(1);
+            const std::string base = fs::path(file).filename().string();
+            text.replace(0, file.size(), base);
+            errors.push_back(text);
+        }
+    }
+}
+
+Canvas::Area Interface::imageArea(int imageWidth, int imageHeight, int framebufferWidth, int framebufferHeight, double& scale)
+{
+    const int roomW = std::max(1, framebufferWidth - kPanelWidth), roomH = std::max(1, framebufferHeight);
+    scale = std::min({1.0, double(roomW) / imageWidth, double(roomH) / imageHeight});
+    Canvas::Area a;
+    a.width = std::max(1, int(std::floor(imageWidth * scale)));
+    a.height = std::max(1, int(std::floor(imageHeight * scale)));
+    return a;
+}
+
+void Interface::windowSize(int imageWidth, int imageHeight, int& width, int& height)
+{
+    width = imageWidth + kPanelWidth;
+    height = std::max(imageHeight, 640);
+}
+
+std::string Interface::inspectionText(const Session& session)
+{
+    const Inspection& in = session.inspection();
+    if (!in.active) return {};
+    std::string text;
+    char head[128];
+    std::snprintf(head, sizeof head, "pixel (%d, %d) of %s:\n", in.x, in.y, session.sceneName().c_str());
+    text += head;
+    auto row = [&](const char* label, auto f) {
+        char s[64];
+        std::snprintf(s, sizeof s, "  %-15s", label);
+        text += s;
+        for (const auto& c : in.columns) {
+            char cell[96];
+            std::snprintf(cell, sizeof cell, " %-44s", c.ok ? f(c.probe).c_str() : "");
+            text += cell;
+        }
+        text += "\n";
+    };
+    text += "  " + std::string(15, ' ');
+    for (const auto& c : in.columns) {
+        char cell[96];
+        std::snprintf(cell, sizeof cell, " %-44s", c.name.c_str());
+        text += cell;
+    }
+    text += "\n";
+    row("ray origin", [](const RtPixelProbe& p) { return vec(p.origin); });
+    row("ray direction", [](const RtPixelProbe& p) { return vec(p.direction); });
+    row("hit", hitText);
+    row("t", tText);
+    row("colour", colorText);
+    for (const auto& c : in.columns)
+        if (!c.pending && !c.ok) text += "  " + c.name + ": " + c.error + "\n";
+    if (!in.verdict.empty()) text += "  -> " + in.verdict + "\n";
+    return text;
+}
+
+Actions Interface::build(const Session& session, const BuildState& build, const std::vector<fs::path>& scenes,
+                         const Canvas::Area& area, double scale, int framebufferWidth, int framebufferHeight)
+{
+    Actions actions;
+    const View view = session.view();
+    const bool heat = view == View::DiffSolution || view == View::DiffReference;
+
+    // On the image: the view's label, and the inspected pixel's marker.
+    ImDrawList* over = ImGui::GetForegroundDrawList();
+    char label[256];
+    std::snprintf(label, sizeof label, " %s | %s ", viewTitle(view), session.sceneName().c_str());
+    const ImVec2 size = ImGui::CalcTextSize(label);
+    over->AddRectFilled(ImVec2(float(area.x) + 4, float(area.y) + 4), ImVec2(float(area.x) + 8 + size.x, float(area.y) + 8 + size.y),
+                        IM_COL32(0, 0, 0, 190), 3);
+    over->AddText(ImVec2(float(area.x) + 6, float(area.y) + 6), IM_COL32(255, 255, 255, 255), label);
+    const Inspection& in = session.inspection();
+    if (in.active) {
+        const float cx = float(area.x) + (float(in.x) + 0.5f) * float(scale), cy = float(area.y) + (float(in.y) + 0.5f) * float(scale);
+        for (const auto& [colour, width] : {std::pair{IM_COL32(0, 0, 0, 255), 3.0f}, std::pair{IM_COL32(0, 255, 255, 255), 1.0f}}) {
+            over->AddCircle(ImVec2(cx, cy), 7, colour, 16, width);
+            over->AddLine(ImVec2(cx - 12, cy), ImVec2(cx - 4, cy), colour, width);
+            over->AddLine(ImVec2(cx + 4, cy), ImVec2(cx + 12, cy), colour, width);
+            over->AddLine(ImVec2(cx, cy - 12), ImVec2(cx, cy - 4), colour, width);
+            over->AddLine(ImVec2(cx, cy + 4), ImVec2(cx, cy + 12), colour, width);
+        }
+    }
+
+    ImGui::SetNextWindowPos(ImVec2(float(framebufferWidth - kPanelWidth), 0));
+    ImGui::SetNextWindowSize(ImVec2(float(kPanelWidth), float(framebufferHeight)));
+    ImGui::Begin("rt-preview", nullptr,
+                 ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoCollapse | ImGuiWindowFlags_NoSavedSettings |
+                     ImGuiWindowFlags_NoTitleBar);
+    ImGui::Text("scene %s  (%dx%d)", session.sceneName().c_str(), session.width(), session.height());
+    ImGui::TextWrapped("tree %s", session.treeLabel().c_str());
+    if (scale < 1.0) ImGui::TextColored(kGrey, "shown at %.0f%% (the window is smaller than the image)", scale * 100);
+
+    // Views.
+    ImGui::Separator();
+    static const View views[] = {View::Tree, View::Solution, View::Reference, View::DiffSolution, View::DiffReference};
+    static const char* names[] = {"1 tree", "2 solution", "3 reference", "4 diff solution", "5 diff reference"};
+    for (int i = 0; i < 5; ++i) {
+        const std::string why = session.unavailable(views[i]);
+        if (i == 3) ImGui::NewLine();
+        else if (i > 0) ImGui::SameLine();
+        if (!why.empty()) ImGui::BeginDisabled();
+        const bool selected = views[i] == view;
+        if (selected) ImGui::PushStyleColor(ImGuiCol_Button, ImGui::GetStyleColorVec4(ImGuiCol_ButtonActive));
+        if (ImGui::Button(names[i])) actions.view = views[i];
+        if (selected) ImGui::PopStyleColor();
+        if (!why.empty()) ImGui::EndDisabled();
+    }
+    ImGui::Text("view: %s", viewTitle(view));
+    if (view == View::Solution || view == View::DiffSolution) ImGui::TextColored(kGrey, "against the %s", session.solutionName().c_str());
+
+    // The frame.
+    ImGui::Separator();
+    if (session.rendering()) {
+        char progress[64];
+        std::snprintf(progress, sizeof progress, "rendering %.0f%%", session.progress() * 100);
+        ImGui::ProgressBar(float(session.progress()), ImVec2(-1, 0), progress);
+        ImGui::Text("this frame so far: %.0f ms%s", session.frameSeconds() * 1e3, session.scale() > 1 ? " (moving)" : "");
+    } else if (session.frameDone()) {
+        ImGui::ProgressBar(1.0f, ImVec2(-1, 0), "done");
+        ImGui::Text("%s: render %.1f ms, %.1f Mrays/s", session.scale() > 1 ? "moving frame" : "frame", session.renderSeconds() * 1e3,
+                    session.frameMrays());
+        ImGui::TextColored(kGrey, "on screen %.1f ms after it was asked for%s", session.frameSeconds() * 1e3,
+                           session.scale() > 1 ? (" (1/" + std::to_string(session.scale()) + " size)").c_str() : "");
+    } else if (session.frameFailed()) {
+        ImGui::TextColored(kRed, "the frame did not finish");
+    } else {
+        ImGui::TextColored(kGrey, "no frame");
+    }
+
+    // A crash, a hang, an error.
+    if (session.frameFailed()) {
+        ImGui::Separator();
+        ImGui::PushStyleColor(ImGuiCol_Text, kRed);
+        ImGui::TextWrapped("%s", session.failure().c_str());
+        ImGui::PopStyleColor();
+        ImGui::TextColored(kGrey, "Fix the tree and press R; any key or view tries again.");
+    }
+
+    // The build.
+    ImGui::Separator();
+    if (build.building) {
+        const float f = build.progress.total > 0 ? float(build.progress.done) / float(build.progress.total) : 0.0f;
+        char text[64];
+        if (build.progress.total > 0)
+            std::snprintf(text, sizeof text, "building the tree: %d/%d", build.progress.done, build.progress.total);
+        else
+            std::snprintf(text, sizeof text, "configuring the tree's build");
+        ImGui::ProgressBar(f, ImVec2(-1, 0), text);
+        ImGui::PushStyleColor(ImGuiCol_Text, kGrey);
+        ImGui::TextWrapped("%s", build.progress.line.c_str());
+        ImGui::PopStyleColor();
+    } else if (ImGui::Button("R rebuild the tree")) {
+        actions.rebuild = true;
+    }
+    if (!build.error.empty()) {
+        ImGui::TextColored(kRed, "the tree does not compile (the image is the last tree that did):");
+        ImGui::PushStyleColor(ImGuiCol_Text, kRed);
+        for (const std::string& e : build.errors) ImGui::TextWrapped("%s", e.c_str());
+        if (build.errors.empty()) ImGui::TextWrapped("%s", build.error.c_str());
+        ImGui::PopStyleColor();
+    }
+
+    // The heat map's legend and the grader's count.
+    if (heat) {
+        ImGui::Separator();
+        ImGui::Text("heat map: the largest channel difference, 8-bit");
+        swatch(Canvas::heatColor(0), "the same bytes");
+        swatch(Canvas::heatColor(1), "1 level (1/255)");
+        swatch(Canvas::heatColor(Canvas::kThresholdLevels), "5 levels: within the grader's 0.02");
+        swatch(Canvas::heatColor(6), "6 levels: over the threshold");
+        swatch(Canvas::heatColor(40), "40 levels");
+        swatch(Canvas::heatColor(255), "255 levels");
+        hatchSwatch("not rendered yet");
+        const Grading& g = session.grading();
+        if (view == View::DiffSolution && g.valid) {
+            ImGui::TextWrapped("as the grader counts (threshold 0.02, 3x3 rule), against %s:", g.truth.c_str());
+            ImGui::Text("%ld pixels differ of %ld object pixels", g.differing, std::max<long>(g.foreground, g.total / 100));
+            ImGui::Text("share %.3f%%", g.share * 100);
+            if (g.allowance > 0 || session.grading().scored != g.share)
+                ImGui::Text("less 1.25 x the float solution's %.3f%%: %.3f%%", g.allowance * 100, g.scored * 100);
+            ImGui::TextColored(g.score >= g.points - 1e-9 ? kGreen : kRed, "grade of this image: %.2f of %.0f points", g.score, g.points);
+        } else if (view == View::DiffSolution) {
+            ImGui::TextColored(kGrey, "the grader's count: when the full frame is done");
+        } else {
+            ImGui::TextColored(kGrey, "the grade compares with the solution (view 4)");
+        }
+    }
+
+    // The inspector.
+    if (in.active) {
+        ImGui::Separator();
+        ImGui::Text("pixel (%d, %d)", in.x, in.y);
+        if (ImGui::BeginTable("inspector", 1 + int(in.columns.size()), ImGuiTableFlags_Borders | ImGuiTableFlags_SizingStretchProp)) {
+            ImGui::TableNextRow();
+            ImGui::TableNextColumn();
+            for (const auto& c : in.columns) {
+                ImGui::TableNextColumn();
+                ImGui::TextWrapped("%s", c.name.c_str());
+            }
+            auto row = [&](const char* name, auto f) {
+                ImGui::TableNextRow();
+                ImGui::TableNextColumn();
+                ImGui::TextUnformatted(name);
+                for (const auto& c : in.columns) {
+                    ImGui::TableNextColumn();
+                    if (c.pending)
+                        ImGui::TextColored(kGrey, "asking...");
+                    else if (!c.ok)
+                        ImGui::TextColored(kRed, "-");
+                    else
+                        ImGui::TextWrapped("%s", f(c.probe).c_str());
+                }
+            };
+            row("origin", [](const RtPixelProbe& p) { return vec(p.origin); });
+            row("direction", [](const RtPixelProbe& p) { return vec(p.direction); });
+            row("hit", hitText);
+            row("t", tText);
+            row("colour", colorText);
+            ImGui::EndTable();
+        }
+        for (const auto& c : in.columns)
+            if (!c.pending && !c.ok) ImGui::TextColored(kRed, "%s: %s", c.name.c_str(), c.error.c_str());
+        if (!in.verdict.empty()) ImGui::TextWrapped("-> %s", in.verdict.c_str());
+    }
+
+    // Scenes.
+    ImGui::Separator();
+    ImGui::Text("scenes (N / P)");
+    if (ImGui::BeginListBox("##scenes", ImVec2(-1, 7 * ImGui::GetTextLineHeightWithSpacing()))) {
+        for (const fs::path& s : scenes) {
+            const bool selected = s == session.scenePath();
+            if (ImGui::Selectable(s.stem().string().c_str(), selected)) actions.scene = s;
+        }
+        ImGui::EndListBox();
+    }
+    if (ImGui::Button("C scene camera")) actions.resetCamera = true;
+    ImGui::SameLine();
+    if (ImGui::Button("S screenshot")) actions.screenshot = true;
+    ImGui::TextColored(kGrey, "drag: orbit  right drag: pan  scroll: zoom");
+    ImGui::TextColored(kGrey, "click: inspect a pixel   H: help   Q: quit");
+    ImGui::End();
+    return actions;
+}
+
+}  // namespace rt::preview
