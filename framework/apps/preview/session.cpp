@@ -372,9 +372,6 @@ void Session::finishFrame()
 {
     frameSeconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - frameStart_).count();
     frameDone_ = !frameFailed() && std::all_of(active_.begin(), active_.end(), [](const Layer* l) { return l->done; });
-    for (const Layer* layer : active_)
-        if (layer->process->state() == RenderProcess::State::Failed)
-            std::fprintf(stderr, "rt-preview: %s\n", layer->process->failure().c_str());
     if (frameDone_ && scale_ == 1 && std::find(active_.begin(), active_.end(), &solutionLayer_) != active_.end())
         solutionFullSeconds_ = solutionLayer_.process->renderSeconds();
     if (frameDone_ && scale_ == 1 && view_ == View::DiffSolution) computeGrading();
