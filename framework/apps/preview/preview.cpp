@@ -203,7 +203,14 @@ public:
         if (scale > 0) session_.startFrame(*canvas_, scale);
         const bool wasRendering = session_.rendering();
         session_.pump(*canvas_);
-        if (wasRendering && !session_.rendering() && session_.frameDone()) policy_.finished(session_.scale(), session_.frameSeconds());
+        if (wasRendering && !session_.rendering() && session_.frameDone()) {
+            policy_.finished(session_.scale(), session_.frameSeconds());
+            if (session_.scale() == 1 && !firstFrameSaid_) {
+                firstFrameSaid_ = true;
+                std::fprintf(stderr, "rt-preview: %s, %s: a full frame in %.1f ms (%.1f Mrays/s)\n", session_.sceneName().c_str(),
+                             viewTitle(session_.view()), session_.renderSeconds() * 1e3, session_.frameMrays());
+            }
+        }
         report();
     }
 
@@ -241,6 +248,7 @@ public:
             std::fprintf(stderr, "rt-preview: %s\n", e.what());
         }
         sceneTime_ = modified(session_.scenePath());
+        firstFrameSaid_ = false;
         startFull();
     }
 
@@ -283,6 +291,7 @@ public:
         std::fprintf(stderr, "rt-preview: %s built; its render server restarts\n", tree_.label().c_str());
         session_.treeProcess().setModule(tree_.modulePath());
         session_.restartTree();
+        firstFrameSaid_ = false;
         startFull();
     }
 
@@ -326,6 +335,7 @@ private:
     std::optional<fs::file_time_type> sceneTime_;
     Clock::time_point lastSceneCheck_ = Clock::now();
     std::string lastFailure_;
+    bool firstFrameSaid_ = false;
 };
 
 // The interface over the image, one ImGui frame, into the current framebuffer.

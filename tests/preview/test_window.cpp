@@ -1,0 +1,330 @@
+// The real window, driven as a student drives it: keys and clicks sent with xdotool to the
+// preview under Xvfb (or the display this test runs on). A tree that hangs or crashes costs
+// its render server, never the window: the window reports it, keeps answering keys, and quits
+// on Q. A compile error after R shows in the window, and a click shows the inspector.
+//
+// The window's interface screenshots are compared with the same screenshots drawn through
+// OSMesa (--headless): the image area byte for byte, the panel within a few pixels where the
+// frame's time is printed (it differs from run to run).
+#include <array>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <sys/wait.h>
+
+#include <catch2/catch.hpp>
+#include <nlohmann/json.hpp>
+
+#include "rt/image_io.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr int kPanelWidth = 380;  // Interface::kPanelWidth
+
+struct Run {
+    int status = -1;
+    std::string output;
+};
+
+Run run(const std::string& command)
+{
+    Run r;
+    FILE* pipe = ::popen((command + " 2>&1").c_str(), "r");
+    REQUIRE(pipe);
+    std::array<char, 4096> chunk;
+    while (std::size_t n = std::fread(chunk.data(), 1, chunk.size(), pipe)) r.output.append(chunk.data(), n);
+    const int status = ::pclose(pipe);
+    r.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    return r;
+}
+
+std::string quote(const fs::path& p) { return "'" + p.string() + "'"; }
+fs::path scene(const std::string& name) { return fs::path(RT_SOURCE_DIR) / "scenes" / (name + ".json"); }
+
+fs::path outDir(const std::string& name)
+{
+    const fs::path dir = fs::path(RT_TEST_OUT) / name;
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    return dir;
+}
+
+std::string readFile(const fs::path& p)
+{
+    std::ifstream in(p);
+    std::stringstream s;
+    s << in.rdbuf();
+    return s.str();
+}
+
+void writeFile(const fs::path& p, const std::string& text)
+{
+    std::ofstream out(p);
+    out << text;
+}
+
+// A tree made from the solution with a fixture's patch (tests/fixtures/NAME/patch.json), as
+// the grader's tests make their mistakes.
+fs::path fixtureTree(const fs::path& dir, const std::string& fixture)
+{
+    const fs::path tree = dir / fixture;
+    fs::create_directories(tree);
+    std::string source = readFile(fs::path(RT_SOURCE_DIR) / "solution" / "intersect.cpp");
+    std::ifstream in(fs::path(RT_SOURCE_DIR) / "tests" / "fixtures" / fixture / "patch.json");
+    const nlohmann::json patch = nlohmann::json::parse(in);
+    for (const auto& r : patch.at("replacements")) {
+        const std::string from = r.at("from"), to = r.at("to");
+        const std::size_t at = source.find(from);
+        REQUIRE(at != std::string::npos);
+        source.replace(at, from.size(), to);
+    }
+    writeFile(tree / "intersect.cpp", source);
+    fs::copy_file(fs::path(RT_SOURCE_DIR) / "solution" / "trace.cpp", tree / "trace.cpp");
+    return tree;
+}
+
+// The script's common part: start the preview, find its window, send keys to it.
+std::string prelude(const fs::path& dir, const std::string& previewArgs)
+{
+    return "set -u\ncd " + quote(dir) + "\n" +
+           R"(wait_for() { for i in $(seq 1 $(( $3 * 10 ))); do grep -q -- "$1" "$2" 2>/dev/null && return 0; sleep 0.1; done; echo "timed out waiting for '$1' in $2" >> result.txt; return 1; }
+now() { date +%s.%N; }
+)" + std::string(RT_PREVIEW) + " " + previewArgs + R"( > out.txt 2> err.txt &
+PID=$!
+echo "pid $PID" >> result.txt
+WID=$(timeout 60 xdotool search --sync --onlyvisible --name '^rt-preview' | head -1)
+[ -n "$WID" ] || { echo "no window" >> result.txt; kill -9 $PID; exit 1; }
+xdotool mousemove 1270 1015  # off the window: no hover in the screenshots
+key() { xdotool windowfocus --sync "$WID" 2>/dev/null; xdotool key "$1"; }
+quit() {
+  SERVERS=$(pgrep -P $PID -d ' ' rt-preview-serv || true)
+  T=$(now); key q
+  for i in $(seq 1 50); do kill -0 $PID 2>/dev/null || break; sleep 0.1; done
+  if kill -0 $PID 2>/dev/null; then echo "still running after Q" >> result.txt; kill -9 $PID; else echo "quit in $(awk "BEGIN{print $(now) - $T}") s" >> result.txt; fi
+  for s in $SERVERS; do kill -0 $s 2>/dev/null && echo "server $s left behind" >> result.txt; done
+  wait $PID; echo "exit $?" >> result.txt
+}
+)";
+}
+
+// Runs the script with a display: this one's, or a fresh Xvfb.
+Run runInX(const fs::path& dir, const std::string& script)
+{
+    writeFile(dir / "drive.sh", script);
+    const char* display = std::getenv("DISPLAY");
+    const std::string command = "bash " + quote(dir / "drive.sh");
+    if (display && *display) return run(command);
+    return run("xvfb-run -a -s '-screen 0 1280x1024x24' " + command);
+}
+
+struct Difference {
+    long pixels = 0;
+    long inImage = 0;  // of them, in the image area (left of the panel)
+};
+
+Difference compare(const rt::Image& a, const rt::Image& b, int imageWidth)
+{
+    REQUIRE(a.width() == b.width());
+    REQUIRE(a.height() == b.height());
+    Difference d;
+    for (int y = 0; y < a.height(); ++y)
+        for (int x = 0; x < a.width(); ++x)
+            if (a.pixel(x, y) != b.pixel(x, y)) {
+                ++d.pixels;
+                if (x < imageWidth) ++d.inImage;
+            }
+    return d;
+}
+
+// Pixels of the panel (right of the image) that differ between two window screenshots.
+long panelDifference(const rt::Image& a, const rt::Image& b)
+{
+    REQUIRE(a.width() == b.width());
+    long n = 0;
+    for (int y = 0; y < a.height(); ++y)
+        for (int x = a.width() - kPanelWidth; x < a.width(); ++x) n += a.pixel(x, y) != b.pixel(x, y) ? 1 : 0;
+    return n;
+}
+
+// Pixels of the panel in the interface's red (reports and errors).
+long redPanelPixels(const rt::Image& a)
+{
+    long n = 0;
+    for (int y = 0; y < a.height(); ++y)
+        for (int x = a.width() - kPanelWidth; x < a.width(); ++x) {
+            const rt::Color c = a.pixel(x, y);
+            n += c.r > 0.8f && c.g < 0.55f && c.b < 0.5f ? 1 : 0;
+        }
+    return n;
+}
+
+}  // namespace
+
+TEST_CASE("preview window: a hanging tree is stopped and reported in time, the window answers keys and quits on Q",
+          "[preview][window][xdotool]")
+{
+    const fs::path dir = outDir("window-hang");
+    const fs::path tree = fixtureTree(dir, "infinite_loop");
+    const double limit = 2;
+    const std::string script = prelude(dir, quote(scene("one_sphere")) + " --tree " + quote(tree) + " --time-limit 2") + R"(
+wait_for "built; its render server restarts" err.txt 240 || { kill -9 $PID; exit 1; }
+T0=$(now)
+wait_for "without finishing the frame" out.txt 30 || { kill -9 $PID; exit 1; }
+echo "hang reported after $(awk "BEGIN{print $(now) - $T0}") s" >> result.txt
+key 2
+wait_for "the solution's image: a full frame" err.txt 30
+key s
+wait_for "saved preview-one_sphere-1-window.png" err.txt 30
+quit
+)";
+    const Run r = runInX(dir, script);
+    const std::string result = readFile(dir / "result.txt"), out = readFile(dir / "out.txt");
+    INFO(r.output << "\n--- result:\n" << result << "\n--- out:\n" << out << "\n--- err:\n" << readFile(dir / "err.txt"));
+    CHECK(out.find("ran for more than 2.0 s") != std::string::npos);
+    CHECK(out.find("in intersectSphere") != std::string::npos);
+    CHECK(out.find("scene one_sphere") != std::string::npos);
+    CHECK(out.find("pixel (") != std::string::npos);
+    double after = 1e9;
+    if (const std::size_t at = result.find("hang reported after "); at != std::string::npos)
+        after = std::stod(result.substr(at + 20));
+    CHECK(after <= limit + 3);  // the limit, plus the server's start and the scene's load
+    // Still answering after the hang: key 2 showed the solution, S saved it.
+    REQUIRE(fs::exists(dir / "preview-one_sphere-1.png"));
+    const fs::path render = dir / "render.png";
+    REQUIRE(run(std::string(RT_RENDER_SOLUTION) + " " + quote(scene("one_sphere")) + " -q -o " + quote(render)).status == 0);
+    CHECK(rt::readImage((dir / "preview-one_sphere-1.png").string()).pixels() == rt::readImage(render.string()).pixels());
+    CHECK(result.find("quit in") != std::string::npos);
+    CHECK(result.find("still running") == std::string::npos);
+    CHECK(result.find("left behind") == std::string::npos);
+    CHECK(result.find("exit 0") != std::string::npos);
+}
+
+TEST_CASE("preview window: a crashing tree's report names the signal, the routine and the scene; OSMesa draws the same",
+          "[preview][window][xdotool]")
+{
+    const fs::path dir = outDir("window-crash");
+    const fs::path tree = fixtureTree(dir, "crash_in_triangle");
+    const std::string script = prelude(dir, quote(scene("one_triangle")) + " --tree " + quote(tree)) + R"(
+wait_for "built; its render server restarts" err.txt 240 || { kill -9 $PID; exit 1; }
+wait_for "crashed with" out.txt 30 || { kill -9 $PID; exit 1; }
+key s
+wait_for "saved preview-one_triangle-1-window.png" err.txt 30
+quit
+)";
+    const Run r = runInX(dir, script);
+    const std::string result = readFile(dir / "result.txt"), out = readFile(dir / "out.txt");
+    INFO(r.output << "\n--- result:\n" << result << "\n--- out:\n" << out << "\n--- err:\n" << readFile(dir / "err.txt"));
+    CHECK(out.find("SIGSEGV") != std::string::npos);
+    CHECK(out.find("in intersectTriangle") != std::string::npos);
+    CHECK(out.find("scene one_triangle") != std::string::npos);
+    CHECK(result.find("exit 0") != std::string::npos);
+    REQUIRE(fs::exists(dir / "preview-one_triangle-1-window.png"));
+    const rt::Image window = rt::readImage((dir / "preview-one_triangle-1-window.png").string());
+    CHECK(redPanelPixels(window) > 200);  // the report, in the panel
+
+    // The same through OSMesa: the crash report has no timing in it, so every pixel must agree.
+    const fs::path headless = dir / "headless.png";
+    const Run h = run(std::string(RT_PREVIEW) + " " + quote(scene("one_triangle")) + " --tree " + quote(tree) +
+                      " --headless --screenshot-ui " + quote(headless));
+    INFO(h.output);
+    REQUIRE(fs::exists(headless));
+    const Difference d = compare(window, rt::readImage(headless.string()), window.width() - kPanelWidth);
+    INFO(d.pixels << " pixels differ between the window and OSMesa, " << d.inImage << " of them in the image");
+    CHECK(d.pixels == 0);
+}
+
+TEST_CASE("preview window: R after a compile error shows the error, with file and line, in the window", "[preview][window][xdotool]")
+{
+    const fs::path dir = outDir("window-compile");
+    const fs::path tree = dir / "tree";
+    fs::create_directories(tree);
+    for (const char* f : {"intersect.cpp", "trace.cpp"}) fs::copy_file(fs::path(RT_SOURCE_DIR) / "solution" / f, tree / f);
+    const std::string script = prelude(dir, quote(scene("one_sphere")) + " --tree " + quote(tree)) + R"(
+wait_for "the tree's image: a full frame" err.txt 240 || { kill -9 $PID; exit 1; }
+key s
+wait_for "saved preview-one_sphere-1-window.png" err.txt 30
+printf '\nnamespace rt { this is not C++ }\n' >> )" + quote(tree / "intersect.cpp") + R"(
+key r
+wait_for "does not compile" out.txt 240 || { kill -9 $PID; exit 1; }
+sleep 0.5
+key s
+wait_for "saved preview-one_sphere-2-window.png" err.txt 30
+quit
+)";
+    const Run r = runInX(dir, script);
+    const std::string result = readFile(dir / "result.txt"), out = readFile(dir / "out.txt");
+    INFO(r.output << "\n--- result:\n" << result << "\n--- out:\n" << out << "\n--- err:\n" << readFile(dir / "err.txt"));
+    CHECK(out.find("intersect.cpp:") != std::string::npos);
+    CHECK(result.find("exit 0") != std::string::npos);
+    REQUIRE(fs::exists(dir / "preview-one_sphere-1-window.png"));
+    REQUIRE(fs::exists(dir / "preview-one_sphere-2-window.png"));
+    const rt::Image before = rt::readImage((dir / "preview-one_sphere-1-window.png").string());
+    const rt::Image after = rt::readImage((dir / "preview-one_sphere-2-window.png").string());
+    CHECK(panelDifference(before, after) > 500);  // the error is in the panel now
+    CHECK(redPanelPixels(after) > redPanelPixels(before) + 200);
+    // The tree that was loaded stays: the image itself is the same.
+    CHECK(rt::readImage((dir / "preview-one_sphere-1.png").string()).pixels() ==
+          rt::readImage((dir / "preview-one_sphere-2.png").string()).pixels());
+}
+
+TEST_CASE("preview window: a click shows the inspector panel and a marker on the pixel", "[preview][window][xdotool]")
+{
+    const fs::path dir = outDir("window-click");
+    const std::string script = prelude(dir, quote(scene("spheres_and_triangles")) + " --tree solution") + R"(
+wait_for "the tree's image: a full frame" err.txt 60 || { kill -9 $PID; exit 1; }
+key s
+wait_for "saved preview-spheres_and_triangles-1-window.png" err.txt 30
+xdotool mousemove --window "$WID" 256 300 click 1
+wait_for "pixel (256, 300) of spheres_and_triangles" out.txt 30
+sleep 0.3
+xdotool mousemove --window "$WID" 600 630
+key s
+wait_for "saved preview-spheres_and_triangles-2-window.png" err.txt 30
+quit
+)";
+    const Run r = runInX(dir, script);
+    const std::string result = readFile(dir / "result.txt"), out = readFile(dir / "out.txt");
+    INFO(r.output << "\n--- result:\n" << result << "\n--- out:\n" << out << "\n--- err:\n" << readFile(dir / "err.txt"));
+    CHECK(out.find("pixel (256, 300) of spheres_and_triangles") != std::string::npos);
+    CHECK(out.find("sphere 0") != std::string::npos);
+    CHECK(result.find("exit 0") != std::string::npos);
+    REQUIRE(fs::exists(dir / "preview-spheres_and_triangles-2-window.png"));
+    const rt::Image before = rt::readImage((dir / "preview-spheres_and_triangles-1-window.png").string());
+    const rt::Image after = rt::readImage((dir / "preview-spheres_and_triangles-2-window.png").string());
+    CHECK(panelDifference(before, after) > 1000);  // the inspector's table
+    // The marker: cyan around the pixel, in the window only (the bare image is unmarked).
+    long cyan = 0;
+    for (int y = 300 - 13; y <= 300 + 13; ++y)
+        for (int x = 256 - 13; x <= 256 + 13; ++x) {
+            const rt::Color c = after.pixel(x, y);
+            cyan += c.r < 0.2f && c.g > 0.9f && c.b > 0.9f ? 1 : 0;
+        }
+    CHECK(cyan > 20);
+    CHECK(rt::readImage((dir / "preview-spheres_and_triangles-1.png").string()).pixels() ==
+          rt::readImage((dir / "preview-spheres_and_triangles-2.png").string()).pixels());
+}
+
+TEST_CASE("preview --screenshot-ui: the window and OSMesa draw the same interface", "[preview][window][headless]")
+{
+    const fs::path dir = outDir("window-ui");
+    const fs::path window = dir / "window.png", headless = dir / "headless.png";
+    const std::string args = quote(scene("spheres_and_triangles")) + " --tree starter --view diff --screenshot-ui ";
+    const Run w = run(std::string(std::getenv("DISPLAY") && *std::getenv("DISPLAY") ? "" : "xvfb-run -a -s '-screen 0 1280x1024x24' ") +
+                      "timeout 120 " + RT_PREVIEW + " " + args + quote(window));
+    INFO(w.output);
+    REQUIRE(w.status == 0);
+    const Run h = run(std::string("timeout 120 ") + RT_PREVIEW + " " + args + quote(headless) + " --headless");
+    INFO(h.output);
+    REQUIRE(h.status == 0);
+    const rt::Image a = rt::readImage(window.string()), b = rt::readImage(headless.string());
+    const Difference d = compare(a, b, a.width() - kPanelWidth);
+    // Only the frame's time differs: two short lines of text in the panel.
+    INFO(d.pixels << " of " << a.width() * a.height() << " pixels differ, " << d.inImage << " in the image");
+    CHECK(d.inImage == 0);
+    CHECK(d.pixels < 1500);
+}
