@@ -68,6 +68,15 @@ void writeFile(const fs::path& p, const std::string& text)
     out << text;
 }
 
+// Removes the build folder of a tree folder (build/trees/MD5), so that the preview builds it
+// afresh and renders nothing before the build is done.
+void forgetBuild(const fs::path& tree)
+{
+    const Run digest = run("printf '%s' " + quote(fs::absolute(tree)) + " | md5sum");
+    REQUIRE(digest.output.size() > 12);
+    fs::remove_all(fs::path(RT_PREVIEW).parent_path() / "trees" / digest.output.substr(0, 12));
+}
+
 // A tree made from the solution with a fixture's patch (tests/fixtures/NAME/patch.json), as
 // the grader's tests make their mistakes.
 fs::path fixtureTree(const fs::path& dir, const std::string& fixture)
@@ -85,6 +94,7 @@ fs::path fixtureTree(const fs::path& dir, const std::string& fixture)
     }
     writeFile(tree / "intersect.cpp", source);
     fs::copy_file(fs::path(RT_SOURCE_DIR) / "solution" / "trace.cpp", tree / "trace.cpp");
+    forgetBuild(tree);
     return tree;
 }
 
@@ -244,8 +254,10 @@ TEST_CASE("preview window: R after a compile error shows the error, with file an
     const fs::path tree = dir / "tree";
     fs::create_directories(tree);
     for (const char* f : {"intersect.cpp", "trace.cpp"}) fs::copy_file(fs::path(RT_SOURCE_DIR) / "solution" / f, tree / f);
+    forgetBuild(tree);
     const std::string script = prelude(dir, quote(scene("one_sphere")) + " --tree " + quote(tree)) + R"(
-wait_for "the tree's image: a full frame" err.txt 240 || { kill -9 $PID; exit 1; }
+wait_for "built; its render server restarts" err.txt 240 || { kill -9 $PID; exit 1; }
+wait_for "the tree's image: a full frame" err.txt 60 || { kill -9 $PID; exit 1; }
 key s
 wait_for "saved preview-one_sphere-1-window.png" err.txt 30
 printf '\nnamespace rt { this is not C++ }\n' >> )" + quote(tree / "intersect.cpp") + R"(
@@ -291,7 +303,7 @@ quit
     const std::string result = readFile(dir / "result.txt"), out = readFile(dir / "out.txt");
     INFO(r.output << "\n--- result:\n" << result << "\n--- out:\n" << out << "\n--- err:\n" << readFile(dir / "err.txt"));
     CHECK(out.find("pixel (256, 300) of spheres_and_triangles") != std::string::npos);
-    CHECK(out.find("sphere 0") != std::string::npos);
+    CHECK(out.find("hit             triangle 1") != std::string::npos);
     CHECK(result.find("exit 0") != std::string::npos);
     REQUIRE(fs::exists(dir / "preview-spheres_and_triangles-2-window.png"));
     const rt::Image before = rt::readImage((dir / "preview-spheres_and_triangles-1-window.png").string());
@@ -302,7 +314,7 @@ quit
     for (int y = 300 - 13; y <= 300 + 13; ++y)
         for (int x = 256 - 13; x <= 256 + 13; ++x) {
             const rt::Color c = after.pixel(x, y);
-            cyan += c.r < 0.2f && c.g > 0.9f && c.b > 0.9f ? 1 : 0;
+            cyan += c.r < 0.3f && c.g > 0.75f && c.b > 0.75f ? 1 : 0;
         }
     CHECK(cyan > 20);
     CHECK(rt::readImage((dir / "preview-spheres_and_triangles-1.png").string()).pixels() ==

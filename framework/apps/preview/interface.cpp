@@ -173,7 +173,7 @@ Actions Interface::build(const Session& session, const BuildState& build, const 
     const Inspection& in = session.inspection();
     if (in.active) {
         const float cx = float(area.x) + (float(in.x) + 0.5f) * float(scale), cy = float(area.y) + (float(in.y) + 0.5f) * float(scale);
-        for (const auto& [colour, width] : {std::pair{IM_COL32(0, 0, 0, 255), 3.0f}, std::pair{IM_COL32(0, 255, 255, 255), 1.0f}}) {
+        for (const auto& [colour, width] : {std::pair{IM_COL32(0, 0, 0, 255), 4.0f}, std::pair{IM_COL32(0, 255, 255, 255), 2.0f}}) {
             over->AddCircle(ImVec2(cx, cy), 7, colour, 16, width);
             over->AddLine(ImVec2(cx - 12, cy), ImVec2(cx - 4, cy), colour, width);
             over->AddLine(ImVec2(cx + 4, cy), ImVec2(cx + 12, cy), colour, width);

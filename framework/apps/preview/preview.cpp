@@ -267,7 +267,9 @@ public:
     void rebuild()
     {
         if (builder_.running()) {
-            std::fprintf(stderr, "rt-preview: a rebuild is already running\n");
+            // The sources may have changed after this build read them: build again after it.
+            std::fprintf(stderr, "rt-preview: a build is running; the tree is built again after it\n");
+            rebuildAgain_ = true;
             return;
         }
         std::fprintf(stderr, "rt-preview: rebuilding %s ...\n", tree_.label().c_str());
@@ -281,6 +283,11 @@ public:
         std::string error;
         if (!builder_.finished(error)) return;
         build_.building = false;
+        if (rebuildAgain_) {
+            rebuildAgain_ = false;
+            rebuild();
+            return;
+        }
         if (!error.empty()) {
             build_.setError(error);
             std::printf("rt-preview: %s\n(the tree that was loaded stays)\n", error.c_str());
@@ -335,7 +342,7 @@ private:
     std::optional<fs::file_time_type> sceneTime_;
     Clock::time_point lastSceneCheck_ = Clock::now();
     std::string lastFailure_;
-    bool firstFrameSaid_ = false;
+    bool firstFrameSaid_ = false, rebuildAgain_ = false;
 };
 
 // The interface over the image, one ImGui frame, into the current framebuffer.
@@ -716,12 +723,12 @@ int main(int argc, char** argv)
         std::cerr << "rt-preview: " << e.what() << '\n';
         return 4;
     }
-    treeProcess->setTimeLimit(options.timeLimit);
 
     std::string rubricError;
     ImageScoring scoring = loadImageScoring(sourceDir / "grader" / "rubric.json", rubricError);
     if (!rubricError.empty()) std::cerr << "rt-preview: " << rubricError << " (no grades in the heat map)\n";
     Session session(*treeProcess, solutionProcess.get(), doubleProcess.get(), scoring, options.threads, options.size);
+    session.setTimeLimit(options.timeLimit);
     try {
         session.open(scenes.front());
     } catch (const std::exception& e) {

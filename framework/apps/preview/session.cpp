@@ -234,7 +234,7 @@ void Session::startFrame(Canvas& canvas, int scale)
     active_.erase(std::remove_if(active_.begin(), active_.end(), [](Layer* l) { return !l->process; }), active_.end());
     // A tree that hangs is stopped after a few seconds, or after many times the solution's own
     // time where that is longer (a big mesh).
-    tree_.setTimeLimit(std::max(3.0, 10.0 * solutionFullSeconds_ / double(scale_ * scale_)));
+    tree_.setTimeLimit(std::max(timeLimit_, 10.0 * solutionFullSeconds_ / double(scale_ * scale_)));
     for (Layer* layer : active_) {
         if (layer->image.width() != w || layer->image.height() != h) {
             // A new size is a new texture: the rescaled image goes up whole now, marked stale.

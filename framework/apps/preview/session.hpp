@@ -117,6 +117,9 @@ public:
     std::string solutionName() const;  // "solution" or "solution in double"
     RenderProcess& treeProcess() { return tree_; }
     void restartTree();  // after the tree's module was rebuilt
+    // The least time a frame of the tree may take before it is stopped as a hang; longer where
+    // ten times the solution's time is longer.
+    void setTimeLimit(double seconds) { timeLimit_ = seconds; }
     std::vector<pid_t> serverPids() const;  // of the render servers running now
 
 private:
@@ -151,7 +154,7 @@ private:
     bool frameDone_ = false, reported_ = false, inspectionChanged_ = false;
     std::chrono::steady_clock::time_point frameStart_;
     double frameSeconds_ = 0;
-    double solutionFullSeconds_ = 0;
+    double solutionFullSeconds_ = 0, timeLimit_ = 3;
     Grading grading_;
     Inspection inspection_;
 };
