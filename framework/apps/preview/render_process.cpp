@@ -277,11 +277,13 @@ bool RenderProcess::poll()
         childDied(status);
         return true;
     }
-    if (!outstanding_.empty() && since(headStart_) > limitSeconds_) {
+    // Loading is the framework's work (the meshes' BVHs), not the tree's: a big mesh may take a while.
+    const double limit = !outstanding_.empty() && outstanding_.front() == proto::Kind::Load ? std::max(120.0, limitSeconds_) : limitSeconds_;
+    if (!outstanding_.empty() && since(headStart_) > limit) {
         const bool rendering = outstanding_.front() == proto::Kind::Render;
-        char limit[32];
-        std::snprintf(limit, sizeof limit, "%.1f s", limitSeconds_);
-        std::string text = "The tree's code ran for more than " + std::string(limit) + " without finishing ";
+        char limitText[32];
+        std::snprintf(limitText, sizeof limitText, "%.1f s", limit);
+        std::string text = "The tree's code ran for more than " + std::string(limitText) + " without finishing ";
         text += rendering ? "the frame" : outstanding_.front() == proto::Kind::Probe ? "the pixel inspection" : "loading the scene";
         text += ", so it was stopped.\n" + whereNow(-1, true);
         ::kill(pid_, SIGKILL);
