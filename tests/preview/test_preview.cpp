@@ -238,3 +238,29 @@ TEST_CASE("preview with a bad scene: exits 2 naming the file", "[preview][scene]
     CHECK(r.output.find("bad.json") != std::string::npos);
     CHECK_FALSE(fs::exists(dir / "shot.png"));
 }
+
+TEST_CASE("preview heat map: counts differing pixels as the grader does, against double on the precision scenes", "[preview][heat]")
+{
+    const fs::path dir = outDir("heat-grading");
+    // The solution against itself: nothing differs, full marks.
+    Run r = run(std::string(RT_PREVIEW) + " " + quote(scene("spheres_and_triangles")) +
+                " --tree solution --view diff --headless --screenshot " + quote(dir / "a.png"));
+    INFO(r.output);
+    REQUIRE(r.status == 0);
+    CHECK(r.output.find("against the solution, as the grader counts: 0 pixels differ") != std::string::npos);
+    CHECK(r.output.find("grade 4.00 of 4") != std::string::npos);  // rubric.json: spheres_and_triangles is worth 4
+    // The starter renders background only: every object pixel differs, no points.
+    r = run(std::string(RT_PREVIEW) + " " + quote(scene("spheres_and_triangles")) + " --tree starter --view diff --headless --screenshot " +
+            quote(dir / "b.png"));
+    INFO(r.output);
+    CHECK(r.output.find("100.000% of the object pixels") != std::string::npos);
+    CHECK(r.output.find("grade 0.00 of 4") != std::string::npos);
+    // A precision scene: the truth is the solution in double, and the float solution passes
+    // with the grader's allowance.
+    r = run(std::string(RT_PREVIEW) + " " + quote(scene("small_sphere_far_away")) + " --tree solution --view diff --headless --screenshot " +
+            quote(dir / "c.png"));
+    INFO(r.output);
+    REQUIRE(r.status == 0);
+    CHECK(r.output.find("against the solution in double") != std::string::npos);
+    CHECK(r.output.find("grade 3.00 of 3") != std::string::npos);
+}

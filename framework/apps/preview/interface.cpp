@@ -197,8 +197,7 @@ Actions Interface::build(const Session& session, const BuildState& build, const 
     static const char* names[] = {"1 tree", "2 solution", "3 reference", "4 diff solution", "5 diff reference"};
     for (int i = 0; i < 5; ++i) {
         const std::string why = session.unavailable(views[i]);
-        if (i == 3) ImGui::NewLine();
-        else if (i > 0) ImGui::SameLine();
+        if (i > 0 && i != 3) ImGui::SameLine();
         if (!why.empty()) ImGui::BeginDisabled();
         const bool selected = views[i] == view;
         if (selected) ImGui::PushStyleColor(ImGuiCol_Button, ImGui::GetStyleColorVec4(ImGuiCol_ButtonActive));

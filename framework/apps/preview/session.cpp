@@ -403,6 +403,10 @@ void Session::computeGrading()
     }
     grading_.points = scoring_.pointsOf(sceneName());
     grading_.score = scoring_.score(grading_.scored, grading_.points);
+    std::fprintf(stderr, "rt-preview: %s against %s, as the grader counts: %ld pixels differ, %.3f%% of the object pixels%s; grade %.2f of %g\n",
+                 sceneName().c_str(), grading_.truth.c_str(), grading_.differing, grading_.share * 100,
+                 grading_.allowance > 0 || grading_.scored != grading_.share ? (" (" + std::to_string(grading_.scored * 100) + "% after the float allowance)").c_str() : "",
+                 grading_.score, grading_.points);
 #endif
 }
 
