@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <regex>
 #include <sstream>
 
@@ -96,7 +97,10 @@ void BuildState::setError(const std::string& log)
             // The file's name, not its whole path: the panel is narrow.
             const std::string file = m.str(1);
             const std::string base = fs::path(file).filename().string();
-            text.replace(0, file.size(), base);
+            text.replace(m.position(0), file.size(), base);
+            // GCC quotes with typographic quotes; the panel's font has ASCII only.
+            for (const char* quote : {"\u2018", "\u2019", "\u201c", "\u201d"})
+                for (std::size_t at; (at = text.find(quote)) != std::string::npos;) text.replace(at, std::strlen(quote), "'");
             errors.push_back(text);
         }
     }
@@ -253,8 +257,8 @@ Actions Interface::build(const Session& session, const BuildState& build, const 
         actions.rebuild = true;
     }
     if (!build.error.empty()) {
-        ImGui::TextColored(kRed, "the tree does not compile (the image is the last tree that did):");
         ImGui::PushStyleColor(ImGuiCol_Text, kRed);
+        ImGui::TextWrapped("the tree does not compile (the image is of the last tree that did):");
         for (const std::string& e : build.errors) ImGui::TextWrapped("%s", e.c_str());
         if (build.errors.empty()) ImGui::TextWrapped("%s", build.error.c_str());
         ImGui::PopStyleColor();
