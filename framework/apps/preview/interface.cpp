@@ -237,7 +237,9 @@ Actions Interface::build(const Session& session, const BuildState& build, const 
         ImGui::PushStyleColor(ImGuiCol_Text, kRed);
         ImGui::TextWrapped("%s", session.failure().c_str());
         ImGui::PopStyleColor();
-        ImGui::TextColored(kGrey, "Fix the tree and press R; any key or view tries again.");
+        ImGui::PushStyleColor(ImGuiCol_Text, kGrey);
+        ImGui::TextWrapped("Fix the tree and press R. Another view, scene or camera tries again.");
+        ImGui::PopStyleColor();
     }
 
     // The build.
