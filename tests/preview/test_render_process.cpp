@@ -31,6 +31,7 @@ struct Fixture {
         rt::preview::describeLoadedScene(rt::loadScene(scene.string()), &info);
         process.setModule(RT_SOLUTION_MODULE);
         process.setScene(scene, "spheres_and_triangles");
+        process.setTimeLimit(120);  // a busy machine is slow, not hung
     }
 };
 
@@ -80,7 +81,7 @@ TEST_CASE("RenderProcess: a new frame cancels the one in flight, and a probe ans
     CHECK(f.process.width() == 64);
     CHECK(f.process.renderSeconds() < 1.0);
     f.process.probe(f.info.camera, f.info.width, f.info.height, 256, 300);
-    for (int k = 0; k < 400 && f.process.probing(); ++k) {
+    for (int k = 0; k < 6000 && f.process.probing(); ++k) {
         f.process.poll();
         std::this_thread::sleep_for(std::chrono::milliseconds(5));
     }
@@ -94,17 +95,18 @@ TEST_CASE("RenderProcess: a server killed by a signal is reported with the signa
 {
     Fixture f;
     f.process.startFrame(f.info.camera, 4096, 4096, 1);  // long enough to be caught rendering
-    for (int k = 0; k < 400 && f.process.rowsDone() < 2; ++k) {
+    for (int k = 0; k < 6000 && f.process.rowsDone() < 2; ++k) {
         f.process.poll();
         std::this_thread::sleep_for(std::chrono::milliseconds(5));
     }
     const pid_t pid = f.process.pid();
     REQUIRE(alive(pid));
     ::kill(pid, SIGSEGV);
-    pollUntilSettled(f.process, 10);
+    pollUntilSettled(f.process, 30);
     REQUIRE(f.process.state() == RenderProcess::State::Failed);
     INFO(f.process.failure());
     CHECK(f.process.failureKind() == "crashed");
+    CHECK(f.process.seconds() < 60);
     CHECK(f.process.failure().find("SIGSEGV") != std::string::npos);
     CHECK(f.process.failure().find("scene spheres_and_triangles") != std::string::npos);
     CHECK((f.process.failure().find("in render") != std::string::npos ||

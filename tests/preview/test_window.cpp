@@ -214,7 +214,7 @@ quit
     CHECK(result.find("exit 0") != std::string::npos);
 }
 
-TEST_CASE("preview window: a crashing tree's report names the signal, the routine and the scene; OSMesa draws the same",
+TEST_CASE("preview window: a crashing tree's report names the signal, the routine and the scene, as OSMesa draws it too",
           "[preview][window][xdotool]")
 {
     const fs::path dir = outDir("window-crash");
