@@ -87,6 +87,7 @@ TEST_CASE("RenderProcess: a new frame cancels the one in flight, and a probe ans
     }
     const auto answer = f.process.takeProbe();
     REQUIRE(answer);
+    INFO(answer->error);
     CHECK(answer->ok);
     CHECK(answer->probe.hit == 1);
 }
@@ -109,8 +110,10 @@ TEST_CASE("RenderProcess: a server killed by a signal is reported with the signa
     CHECK(f.process.seconds() < 60);
     CHECK(f.process.failure().find("SIGSEGV") != std::string::npos);
     CHECK(f.process.failure().find("scene spheres_and_triangles") != std::string::npos);
+    // A signal sent from outside may land between two calls of the tree's code.
     CHECK((f.process.failure().find("in render") != std::string::npos ||
-           f.process.failure().find("in intersect") != std::string::npos));
+           f.process.failure().find("in intersect") != std::string::npos ||
+           f.process.failure().find("in none of the tree's routines") != std::string::npos));
     CHECK(f.process.pid() == -1);
 
     // The next frame starts a fresh server.

@@ -332,7 +332,7 @@ void RenderProcess::childDied(int status)
     std::string text;
     if (WIFSIGNALED(status)) {
         const int site = shared_ ? shared_->crashedSite.load() : -1;
-        text = "The tree's code crashed with " + signalName(WTERMSIG(status)) + ".\n" + whereNow(site, site < 0);
+        text = "The tree's code crashed with " + signalName(WTERMSIG(status)) + ".\n" + whereNow(site, true);
     } else {
         text = "The render server of " + label_ + " exited with status " + std::to_string(WEXITSTATUS(status)) +
                (WEXITSTATUS(status) == 127 ? " (it could not be started)" : "") +
