@@ -84,11 +84,13 @@ public:
     }
 
 private:
+    // Every time: the shared memory may have been mapped again (a larger frame) since.
     void bindSite(std::uint32_t frame)
     {
-        if (mySite >= 0 && mySiteFrame == frame) return;
-        mySite = std::min(proto::kSites - 1, shared->sitesUsed.fetch_add(1));
-        mySiteFrame = frame;
+        if (mySite < 0 || mySiteFrame != frame) {
+            mySite = std::min(proto::kSites - 1, shared->sitesUsed.fetch_add(1));
+            mySiteFrame = frame;
+        }
         api_.recordCalls(&shared->sites[mySite]);
     }
 
