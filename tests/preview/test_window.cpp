@@ -219,7 +219,8 @@ TEST_CASE("preview window: a crashing tree's report names the signal, the routin
 {
     const fs::path dir = outDir("window-crash");
     const fs::path tree = fixtureTree(dir, "crash_in_triangle");
-    const std::string script = prelude(dir, quote(scene("one_triangle")) + " --tree " + quote(tree)) + R"(
+    // One thread: with two, which one crashes first (row 0 or row 8) is a race, and the report says which.
+    const std::string script = prelude(dir, quote(scene("one_triangle")) + " --threads 1 --tree " + quote(tree)) + R"(
 wait_for "built; its render server restarts" err.txt 240 || { kill -9 $PID; exit 1; }
 wait_for "crashed with" out.txt 30 || { kill -9 $PID; exit 1; }
 key s
@@ -239,7 +240,7 @@ quit
 
     // The same through OSMesa: the crash report has no timing in it, so every pixel must agree.
     const fs::path headless = dir / "headless.png";
-    const Run h = run(std::string(RT_PREVIEW) + " " + quote(scene("one_triangle")) + " --tree " + quote(tree) +
+    const Run h = run(std::string(RT_PREVIEW) + " " + quote(scene("one_triangle")) + " --threads 1 --tree " + quote(tree) +
                       " --headless --screenshot-ui " + quote(headless));
     INFO(h.output);
     REQUIRE(fs::exists(headless));
