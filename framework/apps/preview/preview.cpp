@@ -447,7 +447,7 @@ public:
             settledFrames = preview_.settled() ? settledFrames + 1 : 0;
             if (settledFrames >= 3 && (!options_.screenshot.empty() || !options_.screenshotUi.empty())) return screenshotAndExit(fw, fh);
             glfwSwapBuffers(w);
-            glfwWaitEventsTimeout(preview_.busy() ? 0.01 : 0.1);
+            glfwWaitEventsTimeout(preview_.busy() ? 1.0 / 60 : 0.1);  // the servers need the cores more than the panel
         }
         return 0;
     }
