@@ -33,10 +33,6 @@ struct SceneJob {
 std::vector<SceneJob> prepareScenes(const std::string& repoRoot, const std::string& dir, std::uint64_t seed,
                                     int variationSize, const std::vector<std::string>& stabilityScenes);
 
-// The share of the scene's object pixels (where either image shows something other than the
-// background) that differ: a small object missing costs as much as a large one (a floor of 1% of
-// the image keeps a few stray pixels from counting for everything).
-double objectFraction(const Comparison& c, const Image& image, const Image& truth, Color background, float threshold);
 
 // A precision scene (small_sphere_far_away, far_from_origin), against the solution in double.
 // Float's rounding there speckles the shading of an object wherever any float formula puts it,
