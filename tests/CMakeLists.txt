@@ -5,10 +5,27 @@ include(Catch)
 # Framework tests that need a working tree use the solution; a handout has none and skips them.
 if(RT_HAVE_SOLUTION)
   add_executable(rt-framework-tests
-    test_scene_loader.cpp test_bvh.cpp test_camera.cpp test_schedule.cpp test_image_io.cpp test_references.cpp)
+    test_scene_loader.cpp test_camera.cpp test_schedule.cpp test_image_io.cpp test_references.cpp)
   target_link_libraries(rt-framework-tests PRIVATE rt_tree_solution rt::imageio Catch2::Catch2WithMain)
   target_compile_definitions(rt-framework-tests PRIVATE RT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   catch_discover_tests(rt-framework-tests PROPERTIES LABELS "framework")
+
+  # The BVH against brute force: as the kit builds it (SSE where there is SSE2), with the fallback
+  # walk that machines without SSE2 get, and in double.
+  foreach(variant IN ITEMS simd scalar double)
+    set(tree solution)
+    if(variant STREQUAL "double")
+      set(tree solution_double)
+    endif()
+    add_executable(rt-bvh-tests-${variant} test_bvh.cpp)
+    target_link_libraries(rt-bvh-tests-${variant} PRIVATE rt_tree_${tree} Catch2::Catch2WithMain)
+    target_compile_definitions(rt-bvh-tests-${variant} PRIVATE RT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+    if(variant STREQUAL "scalar")
+      target_compile_definitions(rt-bvh-tests-${variant} PRIVATE RT_BVH_SCALAR)
+    endif()
+    rt_warnings(rt-bvh-tests-${variant})
+    catch_discover_tests(rt-bvh-tests-${variant} TEST_PREFIX "bvh ${variant}: " PROPERTIES LABELS "framework;bvh")
+  endforeach()
 
   add_test(NAME "starter is in sync with solution"
            COMMAND rt-make-starter ${CMAKE_SOURCE_DIR}/solution ${CMAKE_SOURCE_DIR}/starter --check)

@@ -58,7 +58,7 @@ void describeScene(const void* handle, RtSceneInfo* info)
     for (const rt::SceneTriangle& t : scene.triangles)
         for (const rt::vec3& p : t.shape.p) box.grow(p);
     for (const rt::Mesh& m : scene.meshes)
-        if (!m.bvh.empty()) box.grow(m.bvh.nodes()[0].box);
+        if (!m.bvh.empty()) box.grow(m.bvh.bounds());
     toDoubles(box.lo, info->boundsLo);
     toDoubles(box.hi, info->boundsHi);
     info->spheres = long(scene.spheres.size());
