@@ -7,12 +7,15 @@
 // 3. Cracks and double hits at shared edges, by offset from the origin.
 // 4. The fixed scenes: mismatched pixels against the oracle's render, Mrays/s with the framework's
 //    BVH and brute force, one thread and all, and Embree 3 on the same rays, in the same run.
+// 5. The framework's BVH against Embree by mesh size (the torus knot, and generated meshes of 1k
+//    to 1M triangles): the build times and the speed ratios, on one thread and all.
 // Tables go to stdout, progress to stderr, CSV files and PNG plots to the output folder.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -43,6 +46,9 @@ struct Options {
     bool quick = false;
     std::string out;
     std::string scenes;
+    std::string meshes;  // where the generated meshes are written and found again
+    bool speedOnly = false;
+    std::vector<long> meshSizes;  // triangles of the generated meshes; empty: 1k to 1M (--quick: 1k, 10k)
     int threads = 0;
     // Sizes; --quick divides them so that the whole run fits in CI's minute.
     int randomRays = 400000;
@@ -613,6 +619,190 @@ void scenes(const Options& opt, std::vector<Scene>& sceneList, std::vector<Scene
 }
 
 // ---------------------------------------------------------------------------------------------
+// 5. The framework's BVH against Embree by mesh size
+
+void writeFile(const fs::path& path, const std::string& text);
+
+struct SizeRow {
+    std::string mesh, renderer;
+    long triangles = 0, rays = 0, disagree = 0;
+    double build1 = 0, buildAll = 0, buildAllCpu = 0, embreeBuild = 0;  // seconds (wall; CPU of all threads)
+    double bvh1 = 0, embree1 = 0, bvhAll = 0, embreeAll = 0;  // Mrays/s, paired, by the wall clock
+    double cpuRatio1 = 0, cpuRatioAll = 0;  // the same pairs by CPU time: Embree's CPU seconds over the BVH's
+};
+
+double cpuSeconds()
+{
+    timespec t{};
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+    return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
+}
+
+// pairedSecondsPerUnit by the wall clock and by the CPU time of the process: on a machine shared
+// with other work, CPU time leaves out the time the passes waited for a core.
+struct PairedTimes {
+    double wallA = 1e300, wallB = 1e300, cpuA = 1e300, cpuB = 1e300;
+};
+PairedTimes pairedTimes(const std::function<void()>& a, const std::function<void()>& b, double work, double seconds)
+{
+    a();
+    b();
+    PairedTimes best;
+    const auto t0 = Clock::now();
+    int rounds = 0;
+    auto time = [&](const std::function<void()>& pass, double& wall, double& cpu) {
+        const auto t = Clock::now();
+        const double c = cpuSeconds();
+        pass();
+        cpu = std::min(cpu, (cpuSeconds() - c) / work);
+        wall = std::min(wall, secondsSince(t) / work);
+    };
+    do {
+        time(a, best.wallA, best.cpuA);
+        time(b, best.wallB, best.cpuB);
+        ++rounds;
+    } while (rounds < 5 || secondsSince(t0) < seconds);
+    return best;
+}
+
+std::string loadAverage()
+{
+    std::ifstream in("/proc/loadavg");
+    std::string one, five, fifteen;
+    if (!(in >> one >> five >> fifteen)) return "unknown";
+    return one + " " + five + " " + fifteen;
+}
+
+// The generated knot of about n triangles (scenes/meshes/make_mesh.py), written into the mesh
+// folder the first time, and a scene that frames it.
+Scene generatedMesh(const Options& opt, long n)
+{
+    const fs::path dir = opt.meshes;
+    fs::create_directories(dir);
+    const fs::path obj = dir / ("knot_" + std::to_string(n) + ".obj");
+    if (!fs::exists(obj)) {
+        const fs::path tmp = obj.string() + ".tmp";
+        const std::string python = fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
+        const std::string cmd = python + " '" + std::string(RT_LAB_SCENES_DIR) + "/meshes/make_mesh.py' " +
+                                std::to_string(n) + " > '" + tmp.string() + "'";
+        if (std::system(cmd.c_str()) != 0) {
+            fs::remove(tmp);
+            throw std::runtime_error("could not generate " + obj.string() + ": " + cmd + " failed");
+        }
+        fs::rename(tmp, obj);
+    }
+    const int side = opt.sceneSide > 0 ? opt.sceneSide : 512;
+    const std::string text =
+        "{\"image\": {\"width\": " + std::to_string(side) + ", \"height\": " + std::to_string(side) +
+        "}, \"camera\": {\"eye\": [0, 0.6, 4.5], \"target\": [0, 0, 0], \"up\": [0, 1, 0], \"half_angle\": 25},"
+        " \"light\": {\"position\": [3, 4, 6]}, \"background\": [0.1, 0.1, 0.15],"
+        " \"meshes\": [{\"file\": \"" + obj.filename().string() + "\", \"color\": [0.8, 0.7, 0.4]}]}";
+    Scene scene = parseScene(text, (dir / ("knot_" + std::to_string(n) + ".json")).string());
+    scene.name = "knot_" + std::to_string(n);
+    return scene;
+}
+
+// Seconds of the fastest of three builds, by the wall clock and in CPU time of all threads.
+std::pair<double, double> buildSeconds(const std::function<void()>& build)
+{
+    double best = 1e300, cpu = 1e300;
+    for (int rep = 0; rep < 3; ++rep) {
+        const auto t0 = Clock::now();
+        const double c = cpuSeconds();
+        build();
+        cpu = std::min(cpu, cpuSeconds() - c);
+        best = std::min(best, secondsSince(t0));
+    }
+    return {best, cpu};
+}
+
+std::vector<SizeRow> meshSizes(const Options& opt, const std::vector<Scene>& sceneList)
+{
+    const int threads = opt.threads > 0 ? opt.threads : hardwareThreads();
+    std::vector<long> sizes{1000, 10000, 100000, 1000000};
+    if (opt.quick) sizes = {1000, 10000};
+    if (!opt.meshSizes.empty()) sizes = opt.meshSizes;
+    std::vector<SizeRow> rows;
+    Progress progress("BVH against Embree by mesh size", long(sizes.size()) + 1);
+    auto measure = [&](const Scene& scene) {
+        const FlatScene f = flatten(scene);
+        const double build1 = buildSeconds([&] { Bvh b(f.triangles, 1); }).first;
+        const auto [buildAll, buildAllCpu] = buildSeconds([&] { Bvh b(f.triangles, threads); });
+        std::unique_ptr<EmbreeScene> embree;
+        const double embreeBuild = buildSeconds([&] { embree.reset(); embree = std::make_unique<EmbreeScene>(f.triangles); }).first;
+        const SceneT<float> s(f);
+        auto sf = [](const RayT<float>& r, const SphereT<float>& sp) { return sphereStable(r, sp); };
+        for (TriangleVariant v : {TriangleVariant::Moller, TriangleVariant::AreaSum}) {
+            withTriangleFn<float>(v, [&](auto tf) {
+                SizeRow row{scene.name, std::string("float ") + name(v), long(f.triangles.size()), long(f.rays.size())};
+                row.build1 = build1;
+                row.buildAll = buildAll;
+                row.buildAllCpu = buildAllCpu;
+                row.embreeBuild = embreeBuild;
+                for (std::size_t i = 0; i < f.rays.size(); ++i) {
+                    const SceneHit<float> hit = closestHit(f, s, i, true, sf, tf);
+                    const std::optional<EmbreeHit> e = embree->closestHit(f.rays[i]);
+                    if (bool(hit) != e.has_value()) ++row.disagree;
+                    else if (hit && std::uint32_t(hit.object) != e->primitive && std::abs(hit.t - e->t) > 1e-4f * e->t)
+                        ++row.disagree;
+                }
+                std::vector<int> sink(1);
+                const double n = double(f.rays.size());
+                const PairedTimes one = pairedTimes(tracePass(f, s, sf, tf, 1, sink), embreePass(f, *embree, 1, sink), n,
+                                                    opt.timingSeconds * 4);
+                const PairedTimes all = pairedTimes(tracePass(f, s, sf, tf, threads, sink),
+                                                    embreePass(f, *embree, threads, sink), n, opt.timingSeconds * 4);
+                row.bvh1 = 1e-6 / one.wallA;
+                row.embree1 = 1e-6 / one.wallB;
+                row.bvhAll = 1e-6 / all.wallA;
+                row.embreeAll = 1e-6 / all.wallB;
+                row.cpuRatio1 = one.cpuB / one.cpuA;
+                row.cpuRatioAll = all.cpuB / all.cpuA;
+                rows.push_back(row);
+                return 0;
+            });
+        }
+        progress.advance();
+    };
+    for (const Scene& scene : sceneList)
+        if (scene.name == "torus_knot_mesh") measure(scene);
+    for (long n : sizes) measure(generatedMesh(opt, n));
+    progress.finish();
+    return rows;
+}
+
+void reportSizes(const Options& opt, const std::vector<SizeRow>& rows, const std::string& loadBefore)
+{
+    const int threads = opt.threads > 0 ? opt.threads : hardwareThreads();
+    const std::string loadAfter = loadAverage();
+    std::printf("\n== The framework's BVH (8 wide, %s) against Embree 3 (rtcIntersect1), by mesh size: the same "
+                "rays, timed in alternation ==\n", RT_BVH_AVX ? "AVX" : RT_BVH_SIMD ? "SSE" : "scalar");
+    std::printf("load average before %s, after %s; %d threads = all\n", loadBefore.c_str(), loadAfter.c_str(), threads);
+    std::printf("Mrays/s = ratio to Embree by the wall clock, (ratio by CPU time); build: wall seconds, (CPU "
+                "seconds of all threads)\n");
+    std::printf("%-16s %9s %7s %8s %17s %8s  %-22s %24s %24s %8s\n", "mesh", "triangles", "rays", "build 1t",
+                "build all", "Embree", "renderer (BVH)", "1 thread", "all threads", "disagree");
+    std::ostringstream csv;
+    csv << "mesh,triangles,rays,threads,bvh_build_s_1thread,bvh_build_s_all_threads,bvh_build_cpu_s_all_threads,"
+           "embree_build_s,renderer,bvh_mrays_1thread,embree_mrays_1thread,ratio_1thread,cpu_ratio_1thread,"
+           "bvh_mrays_all_threads,embree_mrays_all_threads,ratio_all_threads,cpu_ratio_all_threads,disagree,"
+           "load_before,load_after\n";
+    for (const SizeRow& r : rows) {
+        const double ratio1 = r.bvh1 / r.embree1, ratioAll = r.bvhAll / r.embreeAll;
+        std::printf("%-16s %9ld %7ld %7.3fs %7.3fs (%5.2fs) %7.3fs  %-22s %6.2f = %5.2fx (%5.2fx) %6.2f = %5.2fx (%5.2fx) "
+                    "%8ld\n", r.mesh.c_str(), r.triangles, r.rays, r.build1, r.buildAll, r.buildAllCpu, r.embreeBuild,
+                    r.renderer.c_str(), r.bvh1, ratio1, r.cpuRatio1, r.bvhAll, ratioAll, r.cpuRatioAll, r.disagree);
+        csv << r.mesh << ',' << r.triangles << ',' << r.rays << ',' << threads << ',' << fmt(r.build1, "%.4g") << ','
+            << fmt(r.buildAll, "%.4g") << ',' << fmt(r.buildAllCpu, "%.4g") << ',' << fmt(r.embreeBuild, "%.4g") << ','
+            << r.renderer << ',' << fmt(r.bvh1, "%.4g") << ',' << fmt(r.embree1, "%.4g") << ',' << fmt(ratio1, "%.4g")
+            << ',' << fmt(r.cpuRatio1, "%.4g") << ',' << fmt(r.bvhAll, "%.4g") << ',' << fmt(r.embreeAll, "%.4g") << ','
+            << fmt(ratioAll, "%.4g") << ',' << fmt(r.cpuRatioAll, "%.4g") << ',' << r.disagree << ',' << loadBefore << ','
+            << loadAfter << '\n';
+    }
+    writeFile(fs::path(opt.out) / "bvh_sizes.csv", csv.str());
+}
+
+// ---------------------------------------------------------------------------------------------
 // Output
 
 std::string magnitude(const SweepOutcome& o)
@@ -802,6 +992,15 @@ void report(const Options& opt, const std::vector<AccuracyRow>& acc, const std::
     writeFile(out / "summary.csv", csv.str());
 }
 
+// The plots of whatever CSV files the run wrote (python3-matplotlib).
+void drawPlots(const Options& opt)
+{
+    const std::string python = fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
+    const std::string cmd = python + " '" + std::string(RT_LAB_SOURCE_DIR) + "/plot.py' '" + opt.out + "'";
+    if (std::system(cmd.c_str()) != 0)
+        std::fprintf(stderr, "rt-bench: the plots were not drawn (needs python3-matplotlib: ./rt setup installs it)\n");
+}
+
 }  // namespace
 
 int main(int argc, char** argv)
@@ -811,11 +1010,16 @@ int main(int argc, char** argv)
     app.add_flag("--quick", opt.quick, "small sizes, for CI (under a minute)");
     app.add_option("--out", opt.out, "output folder for the CSV files and plots (default: bench/ beside this program)");
     app.add_option("--scenes", opt.scenes, "folder of scene files")->check(CLI::ExistingDirectory);
+    app.add_option("--meshes", opt.meshes, "folder for the generated meshes (default: meshes/ beside this program)");
+    app.add_flag("--speed-only", opt.speedOnly, "only the BVH against Embree by mesh size (section 5)");
+    app.add_option("--mesh-sizes", opt.meshSizes, "triangles of the generated meshes (default: 1000 10000 100000 1000000)")
+        ->check(CLI::Range(18L, long(kMaxMeshTriangles)));
     app.add_option("--threads", opt.threads, "threads for 'all threads' (default: every hardware thread)")
         ->check(CLI::Range(0, 1024));
     CLI11_PARSE(app, argc, argv);
 
     if (opt.out.empty()) opt.out = (fs::absolute(fs::path(argv[0])).parent_path() / "bench").string();
+    if (opt.meshes.empty()) opt.meshes = (fs::absolute(fs::path(argv[0])).parent_path() / "meshes").string();
     if (opt.scenes.empty()) opt.scenes = RT_LAB_SCENES_DIR;
     if (opt.quick) {
         opt.randomRays = 20000;
@@ -829,6 +1033,13 @@ int main(int argc, char** argv)
         fs::create_directories(opt.out);
         const auto t0 = Clock::now();
         std::vector<Scene> sceneList = loadScenes(opt);
+        if (opt.speedOnly) {
+            const std::string load = loadAverage();
+            reportSizes(opt, meshSizes(opt, sceneList), load);
+            drawPlots(opt);
+            std::printf("\nrt-bench: wrote %s in %.1f s\n", fs::path(opt.out).lexically_normal().c_str(), secondsSince(t0));
+            return 0;
+        }
         const std::vector<SweepSpec> specs = sweepSpecs();
         const std::vector<AccuracyRow> acc = randomRays(opt);
         const std::vector<StabilityRow> stab = stabilityMap(opt, specs);
@@ -838,6 +1049,8 @@ int main(int argc, char** argv)
         std::vector<EmbreeRow> embreeRows;
         scenes(opt, sceneList, sceneRows, embreeRows);
         report(opt, acc, specs, stab, special, crackRows, sceneRows, embreeRows);
+        const std::string load = loadAverage();
+        reportSizes(opt, meshSizes(opt, sceneList), load);
 
         // The plots: matplotlib from Debian's python3-matplotlib, when it is there.
         const std::string python = fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";

@@ -5,6 +5,10 @@ pareto.png     error against time per variant, with the Pareto front
 stability.png  the stability map: the largest magnitude each variant survives, per sweep
 cracks.png     cracks at shared edges by offset from the origin
 speed.png      Mrays/s on the mesh scene: the framework's BVH with each variant, and Embree
+bvh-sizes.png  the framework's BVH against Embree by mesh size, 1k to 1M triangles
+
+    python3 plot.py OUTDIR [IMAGES]   also writes bvh-sizes.png to IMAGES as lab-bvh-sizes.png
+                                      (docs/images holds the one docs/speed-vs-accuracy.md shows)
 """
 import csv
 import math
@@ -172,6 +176,42 @@ def plot_speed(folder, embree):
     plt.close(fig)
 
 
+def plot_sizes(folder, rows, images=None):
+    rows = [r for r in rows if r["mesh"].startswith("knot_")]
+    if not rows:
+        return
+    fig, ax = plt.subplots(figsize=(9, 5.5))
+    threads = rows[0]["threads"]
+    for renderer, colour in [("float moller-trumbore", "C0"), ("float slides-area-sum", "C1")]:
+        sub = sorted((r for r in rows if r["renderer"] == renderer), key=lambda r: int(r["triangles"]))
+        if not sub:
+            continue
+        xs = [int(r["triangles"]) for r in sub]
+        label = renderer.replace("float ", "float, ")
+        ax.plot(xs, [float(r["ratio_1thread"]) for r in sub], "o-", color=colour, label=f"{label}: 1 thread")
+        ax.plot(xs, [float(r["ratio_all_threads"]) for r in sub], "s--", color=colour,
+                label=f"{label}: {threads} threads")
+    ax.axhline(1.0, color="grey", lw=0.8)
+    ax.axhline(0.8, color="k", ls=":", lw=1, label="0.8x (target on the 10k-triangle torus knot)")
+    ax.axhline(0.7, color="k", ls="-.", lw=1, label="0.7x (target at 1M triangles)")
+    ax.set_xscale("log")
+    ax.set_ylim(0, max(1.2, max(float(r["ratio_1thread"]) for r in rows) * 1.1))
+    ax.set_xlabel("triangles (generated torus knot, scenes/meshes/make_mesh.py)")
+    ax.set_ylabel("Mrays/s relative to Embree 3 (rtcIntersect1)")
+    build = next((r for r in rows if int(r["triangles"]) >= 1000000), rows[-1])
+    ax.set_title("The framework's 4-wide BVH with the tree's own triangle test, against Embree on the same rays\n"
+                 f'(timed in alternation; build of {int(build["triangles"]):,} triangles: '
+                 f'{float(build["bvh_build_s_all_threads"]):.2f} s on {threads} threads; '
+                 f'load {build["load_before"]})', fontsize=9)
+    ax.legend(fontsize=8, loc="lower left")
+    ax.grid(True, alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(os.path.join(folder, "bvh-sizes.png"), dpi=110)
+    if images:
+        fig.savefig(os.path.join(images, "lab-bvh-sizes.png"), dpi=110)
+    plt.close(fig)
+
+
 def plot_mismatch(folder):
     renders = os.path.join(folder, "renders")
     cases = [("small_sphere_far_away", "float-slides-quadratic+slides-area-sum",
@@ -200,13 +240,25 @@ def plot_mismatch(folder):
 
 
 def main():
-    if len(sys.argv) != 2:
-        sys.exit("usage: plot.py OUTDIR (the folder rt-bench wrote its CSV files to)")
+    if len(sys.argv) not in (2, 3):
+        sys.exit("usage: plot.py OUTDIR [IMAGES] (OUTDIR: the folder rt-bench wrote its CSV files to)")
     folder = sys.argv[1]
-    plot_pareto(folder, read(folder, "accuracy.csv"))
-    plot_stability(folder, read(folder, "stability_summary.csv"))
-    plot_cracks(folder, read(folder, "cracks.csv"))
-    plot_speed(folder, read(folder, "embree.csv"))
+    images = sys.argv[2] if len(sys.argv) == 3 else None
+
+    # rt-bench --speed-only writes bvh_sizes.csv alone: draw what is there.
+    def have(name):
+        return os.path.exists(os.path.join(folder, name))
+
+    if have("accuracy.csv"):
+        plot_pareto(folder, read(folder, "accuracy.csv"))
+    if have("stability_summary.csv"):
+        plot_stability(folder, read(folder, "stability_summary.csv"))
+    if have("cracks.csv"):
+        plot_cracks(folder, read(folder, "cracks.csv"))
+    if have("embree.csv"):
+        plot_speed(folder, read(folder, "embree.csv"))
+    if have("bvh_sizes.csv"):
+        plot_sizes(folder, read(folder, "bvh_sizes.csv"), images)
     plot_mismatch(folder)
 
 

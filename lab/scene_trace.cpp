@@ -15,6 +15,16 @@ FlatScene flatten(const Scene& scene)
         f.triangleColors.insert(f.triangleColors.end(), m.triangles.size(), m.color);
     }
     f.bvh = Bvh(f.triangles);
+    // Each leaf's triangles side by side, as Embree keeps its own copy of them in its leaves.
+    const std::vector<std::uint32_t> order = f.bvh.renumberInLeafOrder();
+    std::vector<Triangle> triangles(order.size());
+    std::vector<vec3> colors(order.size());
+    for (std::size_t i = 0; i < order.size(); ++i) {
+        triangles[i] = f.triangles[order[i]];
+        colors[i] = f.triangleColors[order[i]];
+    }
+    f.triangles = std::move(triangles);
+    f.triangleColors = std::move(colors);
 
     // Slide "Rays", as primaryRay() makes them: rayDir = x right + y up - d look. Computed in
     // long double and rounded once to float, so that every variant traces the same rays.

@@ -5,7 +5,8 @@ execute_process(COMMAND ${BENCH} --quick --out ${OUT} RESULT_VARIABLE rc OUTPUT_
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "rt-bench --quick failed (${rc}):\n${out}\n${err}")
 endif()
-foreach(f summary.csv accuracy.csv stability.csv stability_summary.csv special.csv cracks.csv scenes.csv embree.csv)
+foreach(f summary.csv accuracy.csv stability.csv stability_summary.csv special.csv cracks.csv scenes.csv embree.csv
+          bvh_sizes.csv)
   if(NOT EXISTS ${OUT}/${f})
     message(FATAL_ERROR "rt-bench --quick did not write ${OUT}/${f}")
   endif()
