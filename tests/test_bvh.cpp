@@ -1,7 +1,8 @@
 // The BVH gives exactly the hit that testing every triangle in index order gives, with the same
 // routine: on the kit's mesh, on triangle soups, from inside the mesh, with a routine that
-// answers negative t, and on degenerate input. Built three times: as the kit builds it (the SIMD
-// walk where SSE2 is there), with RT_BVH_SCALAR (the fallback walk) and in double.
+// answers negative t, and on degenerate input. Built as the kit builds it (the SIMD walk where
+// SSE2 is there), with RT_BVH_SCALAR (the fallback walk), in double, and with -mavx (8 boxes at a
+// time) where the machine runs AVX.
 #include <catch2/catch.hpp>
 
 #include <cmath>
@@ -114,6 +115,11 @@ TEST_CASE("Bvh walks with SIMD exactly where the build allows it", "[bvh]")
     CHECK(RT_BVH_SIMD == 0);
 #else
     CHECK(RT_BVH_SIMD == 1);
+#endif
+#if RT_BVH_SIMD && defined(__AVX__)
+    CHECK(RT_BVH_AVX == 1);
+#else
+    CHECK(RT_BVH_AVX == 0);
 #endif
 }
 
