@@ -177,6 +177,7 @@ def plot_speed(folder, embree):
 
 
 def plot_sizes(folder, rows, images=None):
+    knot = [r for r in rows if r["mesh"] == "torus_knot_mesh"]
     rows = [r for r in rows if r["mesh"].startswith("knot_")]
     if not rows:
         return
@@ -191,6 +192,12 @@ def plot_sizes(folder, rows, images=None):
         ax.plot(xs, [float(r["ratio_1thread"]) for r in sub], "o-", color=colour, label=f"{label}: 1 thread")
         ax.plot(xs, [float(r["ratio_all_threads"]) for r in sub], "s--", color=colour,
                 label=f"{label}: {threads} threads")
+        ax.plot(xs, [float(r["cpu_ratio_1thread"]) for r in sub], ":", color=colour, lw=1,
+                label=f"{label}: 1 thread, by CPU time")
+        for r in knot:
+            if r["renderer"] == renderer:
+                ax.plot([int(r["triangles"])], [float(r["ratio_1thread"])], "*", ms=13, color=colour,
+                        label=f"{label}: the kit's torus knot scene, 1 thread")
     ax.axhline(1.0, color="grey", lw=0.8)
     ax.axhline(0.8, color="k", ls=":", lw=1, label="0.8x (target on the 10k-triangle torus knot)")
     ax.axhline(0.7, color="k", ls="-.", lw=1, label="0.7x (target at 1M triangles)")
@@ -199,11 +206,11 @@ def plot_sizes(folder, rows, images=None):
     ax.set_xlabel("triangles (generated torus knot, scenes/meshes/make_mesh.py)")
     ax.set_ylabel("Mrays/s relative to Embree 3 (rtcIntersect1)")
     build = next((r for r in rows if int(r["triangles"]) >= 1000000), rows[-1])
-    ax.set_title("The framework's 4-wide BVH with the tree's own triangle test, against Embree on the same rays\n"
-                 f'(timed in alternation; build of {int(build["triangles"]):,} triangles: '
-                 f'{float(build["bvh_build_s_all_threads"]):.2f} s on {threads} threads; '
-                 f'load {build["load_before"]})', fontsize=9)
-    ax.legend(fontsize=8, loc="lower left")
+    ax.set_title("The framework's 8-wide BVH with the tree's own triangle test, against Embree on the same rays\n"
+                 f'(timed in alternation; build of {int(build["triangles"]):,} triangles on {threads} threads: '
+                 f'{float(build["bvh_build_s_all_threads"]):.2f} s, {float(build["bvh_build_cpu_s_all_threads"]):.2f} '
+                 f's of CPU; load {build["load_before"]})', fontsize=9)
+    ax.legend(fontsize=7, loc="lower left", ncol=2)
     ax.grid(True, alpha=0.3)
     fig.tight_layout()
     fig.savefig(os.path.join(folder, "bvh-sizes.png"), dpi=110)
