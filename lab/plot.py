@@ -161,7 +161,7 @@ def plot_speed(folder, embree):
     ax.bar([x + 0.2 for x in xs], alls, 0.4, label="all threads")
     for x, v in zip(xs, one):
         ax.text(x - 0.2, v, f"{v:.2f}", ha="center", va="bottom", fontsize=7)
-    ax.axhline(0.5, color="k", ls=":", lw=1, label="target: 0.5x Embree")
+    ax.axhline(0.8, color="k", ls=":", lw=1, label="target: 0.8x Embree (float Möller–Trumbore)")
     ax.axhline(1.0, color="grey", ls="-", lw=0.8)
     ax.set_xticks(list(xs))
     ax.set_xticklabels(labels, fontsize=7)

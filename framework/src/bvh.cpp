@@ -15,8 +15,8 @@ namespace {
 constexpr int kBins = 16;
 // A leaf holds at most this many triangles; the surface-area heuristic may stop splitting sooner.
 constexpr std::uint32_t kMaxLeaf = 4;
-// The cost of walking into a node, in triangle tests: a wide node's four box tests cost about one
-// triangle test.
+// The cost of walking into a node, in triangle tests: a node's eight box tests, two or one SIMD
+// instructions each, cost about one triangle test.
 constexpr real kTraversalCost = real(1);
 // From this depth of binary splits on, every split halves: the tree is then at most
 // kHalvingDepth + 27 levels deep, which bounds the walk's stack.

@@ -181,7 +181,7 @@ private:
 
     // Pushes the entered children of a node nearest last, so that the nearest is walked first,
     // and returns the nearest (or nothing to walk when none is entered).
-    static bool order(Entry* stack, int& top, Entry* hit, int n, Entry& next)
+    static bool sortEntered(Entry* stack, int& top, Entry* hit, int n, Entry& next)
     {
         if (n == 0) return false;
         // Insertion sort, farthest first: n <= kWidth.
@@ -227,7 +227,7 @@ std::optional<std::pair<std::uint32_t, real>> Bvh::closestHitScalar(const Ray& r
                 const real enterW = widenDown(enter);
                 if (enterW <= widenUp(leave)) hit[n++] = Entry{node.child[i], enterW};
             }
-            if (order(stack, top, hit, n, next)) continue;
+            if (sortEntered(stack, top, hit, n, next)) continue;
         }
         for (;;) {
             if (top == 0) return best.result();
@@ -313,7 +313,7 @@ std::optional<std::pair<std::uint32_t, real>> Bvh::closestHitSimd(const Ray& ray
                         for (std::size_t line = 0; line < sizeof(Node); line += 64) _mm_prefetch(p + line, _MM_HINT_T0);
                     }
                 }
-                order(stack, top, hit, n, next);
+                sortEntered(stack, top, hit, n, next);
                 continue;
             }
         }
