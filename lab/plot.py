@@ -6,6 +6,10 @@ stability.png  the stability map: the largest magnitude each variant survives, p
 cracks.png     cracks at shared edges by offset from the origin
 crack_sizes.png  the area sum's cracks by quad size, against offset and offset / size
 speed.png      Mrays/s on the mesh scene: the framework's BVH with each variant, and Embree
+bvh-sizes.png  the framework's BVH against Embree by mesh size, 1k to 1M triangles
+
+    python3 plot.py OUTDIR [IMAGES]   also writes bvh-sizes.png to IMAGES as lab-bvh-sizes.png
+                                      (docs/images holds the one docs/speed-vs-accuracy.md shows)
 """
 import csv
 import math
@@ -183,7 +187,7 @@ def plot_speed(folder, embree):
     ax.bar([x + 0.2 for x in xs], alls, 0.4, label="all threads")
     for x, v in zip(xs, one):
         ax.text(x - 0.2, v, f"{v:.2f}", ha="center", va="bottom", fontsize=7)
-    ax.axhline(0.5, color="k", ls=":", lw=1, label="target: 0.5x Embree")
+    ax.axhline(0.8, color="k", ls=":", lw=1, label="target: 0.8x Embree (float Möller–Trumbore)")
     ax.axhline(1.0, color="grey", ls="-", lw=0.8)
     ax.set_xticks(list(xs))
     ax.set_xticklabels(labels, fontsize=7)
@@ -195,6 +199,49 @@ def plot_speed(folder, embree):
     ax.grid(True, axis="y", alpha=0.3)
     fig.tight_layout()
     fig.savefig(os.path.join(folder, "speed.png"), dpi=110)
+    plt.close(fig)
+
+
+def plot_sizes(folder, rows, images=None):
+    knot = [r for r in rows if r["mesh"] == "torus_knot_mesh"]
+    rows = [r for r in rows if r["mesh"].startswith("knot_")]
+    if not rows:
+        return
+    fig, ax = plt.subplots(figsize=(9, 5.5))
+    threads = rows[0]["threads"]
+    for renderer, colour in [("float moller-trumbore", "C0"), ("float slides-area-sum", "C1")]:
+        sub = sorted((r for r in rows if r["renderer"] == renderer), key=lambda r: int(r["triangles"]))
+        if not sub:
+            continue
+        xs = [int(r["triangles"]) for r in sub]
+        label = renderer.replace("float ", "float, ")
+        ax.plot(xs, [float(r["ratio_1thread"]) for r in sub], "o-", color=colour, label=f"{label}: 1 thread")
+        ax.plot(xs, [float(r["ratio_all_threads"]) for r in sub], "s--", color=colour,
+                label=f"{label}: {threads} threads")
+        ax.plot(xs, [float(r["cpu_ratio_1thread"]) for r in sub], ":", color=colour, lw=1,
+                label=f"{label}: 1 thread, by CPU time")
+        for r in knot:
+            if r["renderer"] == renderer:
+                ax.plot([int(r["triangles"])], [float(r["ratio_1thread"])], "*", ms=13, color=colour,
+                        label=f"{label}: the kit's torus knot scene, 1 thread")
+    ax.axhline(1.0, color="grey", lw=0.8)
+    ax.axhline(0.8, color="k", ls=":", lw=1, label="0.8x (target on the 10k-triangle torus knot)")
+    ax.axhline(0.7, color="k", ls="-.", lw=1, label="0.7x (target at 1M triangles)")
+    ax.set_xscale("log")
+    ax.set_ylim(0, max(1.2, max(float(r["ratio_1thread"]) for r in rows) * 1.1))
+    ax.set_xlabel("triangles (generated torus knot, scenes/meshes/make_mesh.py)")
+    ax.set_ylabel("Mrays/s relative to Embree 3 (rtcIntersect1)")
+    build = next((r for r in rows if int(r["triangles"]) >= 1000000), rows[-1])
+    ax.set_title("The framework's 8-wide BVH with the tree's own triangle test, against Embree on the same rays\n"
+                 f'(timed in alternation; build of {int(build["triangles"]):,} triangles on {threads} threads: '
+                 f'{float(build["bvh_build_s_all_threads"]):.2f} s, {float(build["bvh_build_cpu_s_all_threads"]):.2f} '
+                 f's of CPU; load {build["load_before"]})', fontsize=9)
+    ax.legend(fontsize=7, loc="lower left", ncol=2)
+    ax.grid(True, alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(os.path.join(folder, "bvh-sizes.png"), dpi=110)
+    if images:
+        fig.savefig(os.path.join(images, "lab-bvh-sizes.png"), dpi=110)
     plt.close(fig)
 
 
@@ -226,14 +273,27 @@ def plot_mismatch(folder):
 
 
 def main():
-    if len(sys.argv) != 2:
-        sys.exit("usage: plot.py OUTDIR (the folder rt-bench wrote its CSV files to)")
+    if len(sys.argv) not in (2, 3):
+        sys.exit("usage: plot.py OUTDIR [IMAGES] (OUTDIR: the folder rt-bench wrote its CSV files to)")
     folder = sys.argv[1]
-    plot_pareto(folder, read(folder, "accuracy.csv"))
-    plot_stability(folder, read(folder, "stability_summary.csv"))
-    plot_cracks(folder, read(folder, "cracks.csv"))
-    plot_crack_sizes(folder, read(folder, "crack_sizes.csv"))
-    plot_speed(folder, read(folder, "embree.csv"))
+    images = sys.argv[2] if len(sys.argv) == 3 else None
+
+    # rt-bench --speed-only writes bvh_sizes.csv alone: draw what is there.
+    def have(name):
+        return os.path.exists(os.path.join(folder, name))
+
+    if have("accuracy.csv"):
+        plot_pareto(folder, read(folder, "accuracy.csv"))
+    if have("stability_summary.csv"):
+        plot_stability(folder, read(folder, "stability_summary.csv"))
+    if have("cracks.csv"):
+        plot_cracks(folder, read(folder, "cracks.csv"))
+    if have("crack_sizes.csv"):
+        plot_crack_sizes(folder, read(folder, "crack_sizes.csv"))
+    if have("embree.csv"):
+        plot_speed(folder, read(folder, "embree.csv"))
+    if have("bvh_sizes.csv"):
+        plot_sizes(folder, read(folder, "bvh_sizes.csv"), images)
     plot_mismatch(folder)
 
 

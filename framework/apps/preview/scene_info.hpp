@@ -29,7 +29,7 @@ inline void describeLoadedScene(const Scene& scene, RtSceneInfo* info)
     for (const SceneTriangle& t : scene.triangles)
         for (const vec3& p : t.shape.p) box.grow(p);
     for (const Mesh& m : scene.meshes)
-        if (!m.bvh.empty()) box.grow(m.bvh.nodes()[0].box);
+        if (!m.bvh.empty()) box.grow(m.bvh.bounds());
     toDoubles(box.lo, info->boundsLo);
     toDoubles(box.hi, info->boundsHi);
     info->spheres = long(scene.spheres.size());
