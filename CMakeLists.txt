@@ -2,7 +2,7 @@ cmake_minimum_required(VERSION 3.22)
 project(raytracing_kit VERSION 0.1 LANGUAGES C CXX)
 
 # The kit: the framework students never edit, the starter and solution trees, the grader's
-# intersection tests, the preview, the lab. See ARCHITECTURE.md for the rooms.
+# intersection tests, the preview, the lab. docs/architecture.md maps the folders.
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)

@@ -122,7 +122,7 @@ public:
 
     std::string_view view() const { return {data_ ? data_ : "", size_}; }
 
-    // Room for n bytes, keeping what is there.
+    // Space for n bytes, keeping what is there.
     void reserve(std::size_t n)
     {
         if (n <= capacity_) return;
@@ -135,7 +135,7 @@ public:
         capacity_ = n;
     }
     char* free() { return data_ + size_; }
-    std::size_t room() const { return capacity_ - size_; }
+    std::size_t spare() const { return capacity_ - size_; }
     void grow(std::size_t n) { size_ += n; }
 
 private:
@@ -168,8 +168,8 @@ FileText readRegularFile(const fs::path& file)
     FileText text;
     text.reserve(std::size_t(st.st_size) + 1);
     for (;;) {
-        if (text.room() == 0) text.reserve(2 * text.view().size());  // the file grew while being read
-        const ssize_t n = ::read(fd, text.free(), text.room());
+        if (text.spare() == 0) text.reserve(2 * text.view().size());  // the file grew while being read
+        const ssize_t n = ::read(fd, text.free(), text.spare());
         if (n < 0 && errno == EINTR) continue;
         if (n < 0) throw FileError{std::strerror(errno)};
         if (n == 0) break;

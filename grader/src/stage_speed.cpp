@@ -40,7 +40,7 @@ SpeedTiming timeRender(Run& run, const std::string& worker, const SceneJob& job,
     spec.readOnly = {folder.publicDir(), folder.binDir(), dir};
     spec.writable = {timing};
     // The limit is on CPU time, which is what is measured; the wall clock only catches a child
-    // that sleeps, with room for a busy machine.
+    // that sleeps, with a margin for a busy machine.
     spec.limits.cpuSeconds = limit;
     spec.limits.wallSeconds = 4 * limit + 10;
     spec.limits.addressSpace = run.rubric.memoryBytes;

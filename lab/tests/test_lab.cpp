@@ -46,7 +46,7 @@ TEST_CASE("Sphere: the stable quadratic holds at distance 1e4 radii in float, wh
     CHECK(sphereStep<float>(SphereVariant::Stable, "sphere-distance", 1e6).pass());
 }
 
-TEST_CASE("Sphere: double gives the slides' quadratic all the room of the sweep", "[lab][sphere]")
+TEST_CASE("Sphere: double gives the slides' quadratic the whole range of the sweep", "[lab][sphere]")
 {
     CHECK(sphereStep<double>(SphereVariant::Slides, "sphere-distance", 1e6).pass());
     CHECK(sphereStep<double>(SphereVariant::Slides, "sphere-offset", 1e7).pass());

@@ -1,6 +1,6 @@
 #pragma once
 // When the window starts which frame: coarse frames while the camera moves (each with the
-// newest camera, coarser when they take too long, finer again when there is room), then the
+// newest camera, coarser when they take too long, finer again when there is time to spare), then the
 // full-size frame once the camera has rested for a moment.
 #include <chrono>
 

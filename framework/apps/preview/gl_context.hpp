@@ -33,7 +33,7 @@ public:
     GLFWwindow* window() const { return window_; }
     // Resizes the window, fitted to the screen.
     void resize(int width, int height);
-    // Shrinks width x height to what the screen has room for.
+    // Shrinks width x height to what the screen can show.
     static void fit(int& width, int& height);
 
 private:

@@ -108,8 +108,8 @@ void BuildState::setError(const std::string& log)
 
 Canvas::Area Interface::imageArea(int imageWidth, int imageHeight, int framebufferWidth, int framebufferHeight, double& scale)
 {
-    const int roomW = std::max(1, framebufferWidth - kPanelWidth), roomH = std::max(1, framebufferHeight);
-    scale = std::min({1.0, double(roomW) / imageWidth, double(roomH) / imageHeight});
+    const int freeW = std::max(1, framebufferWidth - kPanelWidth), freeH = std::max(1, framebufferHeight);
+    scale = std::min({1.0, double(freeW) / imageWidth, double(freeH) / imageHeight});
     Canvas::Area a;
     a.width = std::max(1, int(std::floor(imageWidth * scale)));
     a.height = std::max(1, int(std::floor(imageHeight * scale)));
