@@ -176,17 +176,6 @@ bool offBackground(Color c, Color background, float threshold)
 
 }  // namespace
 
-double objectFraction(const Comparison& c, const Image& image, const Image& truth, Color background, float threshold)
-{
-    if (!c.sizesMatch) return 1;
-    long fg = 0;
-    for (std::size_t i = 0; i < image.pixels().size() && i < truth.pixels().size(); ++i)
-        if (offBackground(image.pixels()[i], background, threshold) || offBackground(truth.pixels()[i], background, threshold))
-            ++fg;
-    const double denominator = std::max(double(fg), 0.01 * double(c.total));
-    return std::min(1.0, double(c.differing) / denominator);
-}
-
 PrecisionScore precisionScore(const Comparison& imageVsTruth, const Comparison& floatVsTruth, const Image& image,
                               const Image& floatSolution, const Image& truth, Color background, const Rubric& rubric,
                               double points)
