@@ -21,4 +21,6 @@ target_compile_definitions(rt-preview-tests PRIVATE
   RT_TEST_OUT="${CMAKE_CURRENT_BINARY_DIR}/out")
 rt_warnings(rt-preview-tests)
 add_dependencies(rt-preview-tests rt-preview rt-render-solution rt-render-starter)
-catch_discover_tests(rt-preview-tests PROPERTIES LABELS "preview" TIMEOUT 300)
+# RUN_SERIAL: the window tests watch a real window for deadlines (a hang reported within its
+# limit, a screenshot once a frame is done); no other test of the suite shares the cores with them.
+catch_discover_tests(rt-preview-tests PROPERTIES LABELS "preview" TIMEOUT 300 RUN_SERIAL ON)
