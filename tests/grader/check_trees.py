@@ -9,7 +9,11 @@ import pathlib
 import shutil
 import subprocess
 import sys
+import types
 from concurrent.futures import ThreadPoolExecutor
+
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
+import grade_trees  # noqa: E402  (the same placeholders a fixture gets when it is graded)
 
 
 def main():
@@ -41,6 +45,9 @@ def main():
         for src in sorted(p for p in folder.iterdir() if p.is_dir()):
             out = args.work / kind / src.name
             tool("tree", str(src), str(out))
+            if "@RT_" in (out / "intersect.cpp").read_text():
+                grade_trees.fill_placeholders(types.SimpleNamespace(root=root, work=args.work),
+                                              types.SimpleNamespace(build=args.work), out)
             expect = json.loads((src / "expect.json").read_text()) if (src / "expect.json").exists() else {}
             trees.append((f"{kind} {src.name}", out, expect.get("compiles", True)))
     solution_trace = (root / "solution/trace.cpp").read_text()
