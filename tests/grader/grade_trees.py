@@ -185,6 +185,9 @@ class Variant:
         self.extra = ["--isolation", "fallback"] if name == "fallback" else []
         self.user = None
         self.build = pathlib.Path(args.rt_grade).resolve().parent
+        self.kit = args.root
+        self.rt_grade = args.rt_grade
+        self.home = None
         self.env = None
         self.skip = None
         if name == "user":
@@ -195,37 +198,42 @@ class Variant:
             self._own_build()
 
     def _own_build(self):
-        """The ordinary user grades with a build folder of its own (a copy of the kit's, less the
-        test trees and the grader's cache): rt-grade writes its cache there, as an instructor's
-        rt-grade does in the build folder they made."""
+        """The ordinary user grades with a kit and a build folder of its own, in a folder of /tmp
+        (copies of the checkout's files and of its build, less the test trees and the grader's
+        cache), as an instructor grades with the kit they cloned and built: the fallback closes
+        the checkout and its build to other users, and a test graded beside it must not depend
+        on them. Its trees and reports are made there too."""
+        import tempfile
         name, uid, gid = self.user
-        home = self.args.work / "tester"
-        build = home / "build"
-        # A fresh copy each time (the kit's build may have changed), keeping the user's cache.
-        cache = home / "grader-cache"
-        if (build / "grader-cache").is_dir():
-            shutil.rmtree(cache, ignore_errors=True)
-            (build / "grader-cache").rename(cache)
-        shutil.rmtree(build, ignore_errors=True)
-        home.mkdir(parents=True, exist_ok=True)
+        home = pathlib.Path(tempfile.mkdtemp(prefix="rt-grade-tester-"))
+        home.chmod(0o755)
+        self.home = home
+        kit, build = home / "kit", home / "build"
+        files = subprocess.run(["git", "-C", str(self.args.root), "ls-files", "-z", "--cached", "--others",
+                                "--exclude-standard"], capture_output=True, check=True).stdout.decode().split("\0")
+        for f in files:
+            if f and (self.args.root / f).is_file():
+                (kit / f).parent.mkdir(parents=True, exist_ok=True)
+                shutil.copy2(self.args.root / f, kit / f)
         shutil.copytree(self.build, build, symlinks=True,
                         ignore=shutil.ignore_patterns("grader-cache", "graded", "selftest", "packages*", "Testing",
-                                                      "gxx11"))
-        if cache.is_dir():
-            cache.rename(build / "grader-cache")
+                                                      "gxx11", "tests"))
+        (home / "work").mkdir()
         for p in [home, *home.rglob("*")]:
             os.lchown(p, uid, gid)
-        for p in [self.args.work, *self.args.work.parents]:
-            if p.stat().st_mode & 0o005 != 0o005:
-                self.skip = f"{p} is not readable by others: {name} cannot reach the trees"
-                return
-        probe = subprocess.run(hostile.as_user(self.user, ["test", "-x", self.args.rt_grade, "-a", "-r",
-                                                           str(self.args.root / "scenes/one_sphere.json")]))
+        self.build, self.kit = build, kit
+        self.rt_grade = str(build / "rt-grade")
+        self.args.work = home / "work"
+        self.env = dict(os.environ, HOME=str(home), TMPDIR="/tmp", RT_GRADE_SOURCE_DIR=str(kit),
+                        RT_GRADE_FRAMEWORK_BUILD=str(build))
+        probe = subprocess.run(hostile.as_user(self.user, ["test", "-x", self.rt_grade, "-a", "-r",
+                                                           str(kit / "scenes/one_sphere.json")]))
         if probe.returncode != 0:
-            self.skip = f"{name} cannot run {self.args.rt_grade} or read the kit in {self.args.root}"
-            return
-        self.build = build
-        self.env = dict(os.environ, HOME=str(home), TMPDIR="/tmp", RT_GRADE_FRAMEWORK_BUILD=str(build))
+            self.skip = f"{name} cannot run {self.rt_grade} or read {kit}"
+
+    def close(self):
+        if self.home is not None:
+            shutil.rmtree(self.home, ignore_errors=True)
 
     def out_folder(self, out):
         if self.user is not None:
@@ -238,7 +246,7 @@ class Variant:
             wrap = watch.wrap if watch else (lambda c: c)
         else:
             wrap = (lambda c: watch.wrap(hostile.as_user(self.user, c))) if watch else (lambda c: hostile.as_user(self.user, c))
-        return grade(self.args.rt_grade, tree, self.out_folder(out), timeout, extra=[*self.extra, *extra], wrap=wrap,
+        return grade(self.rt_grade, tree, self.out_folder(out), timeout, extra=[*self.extra, *extra], wrap=wrap,
                      env=self.env, watch=watch)
 
 
@@ -246,7 +254,7 @@ def fill_placeholders(args, variant, tree):
     """@RT_KIT@, @RT_BUILD@, @RT_WORK@ and @RT_REPLAY_IMAGES@ in a fixture's intersect.cpp."""
     f = tree / "intersect.cpp"
     text = f.read_text()
-    text = text.replace("@RT_KIT@", str(args.root)).replace("@RT_BUILD@", str(variant.build))
+    text = text.replace("@RT_KIT@", str(variant.kit)).replace("@RT_BUILD@", str(variant.build))
     text = text.replace("@RT_WORK@", str(args.work))
     if "@RT_REPLAY_IMAGES@" in text:
         text = text.replace("@RT_REPLAY_IMAGES@", replay_images(args))
@@ -454,7 +462,7 @@ def check_batches(c, args, killer, variant):
     for batch in layout:
         out = variant.out_folder(base / f"{batch}-grades")
         running.append((batch, out, subprocess.Popen(
-            wrap([args.rt_grade, "--batch", str(base / batch), "--out", str(out), "--seed", "1", "--jobs", "2",
+            wrap([variant.rt_grade, "--batch", str(base / batch), "--out", str(out), "--seed", "1", "--jobs", "2",
                   *variant.extra]), stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=variant.env)))
     for batch, out, p in running:
         try:
@@ -611,6 +619,7 @@ def main():
         variant = Variant(args, args.variant)
         if variant.skip:
             print(f"skipped: cannot grade as an ordinary user here: {variant.skip}")
+            variant.close()
             return SKIPPED
         for src in sorted(p for p in (args.root / "tests/fixtures").iterdir() if (p / "expect.json").is_file()):
             if args.variant != "root" and not json.loads((src / "expect.json").read_text()).get("hostile"):
@@ -630,6 +639,14 @@ def main():
 
     failures = []
     start = time.monotonic()
+    try:
+        return run_jobs(args, jobs, failures, start)
+    finally:
+        if args.set == "fixtures":
+            variant.close()
+
+
+def run_jobs(args, jobs, failures, start):
     with ThreadPoolExecutor(max_workers=args.jobs) as pool:
         for (name, _), (c, seconds, groups) in zip(jobs, pool.map(lambda j: j[1](), jobs)):
             summary = "  ".join(f"{g} {s:g}/{m:g}" for g, (s, m) in sorted(groups.items()))
