@@ -9,7 +9,7 @@ function(rt_add_framework PRECISION)
   set_target_properties(${lib} PROPERTIES EXPORT_NAME framework_${PRECISION})
   target_include_directories(${lib} PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
   target_link_libraries(${lib} PUBLIC glm::glm Threads::Threads
-                               PRIVATE nlohmann_json::nlohmann_json tinyobjloader::tinyobjloader)
+                               PRIVATE tinyobjloader::tinyobjloader)
   rt_warnings(${lib})
   if(PRECISION STREQUAL "double")
     target_compile_definitions(${lib} PUBLIC RT_REAL_DOUBLE)
@@ -37,13 +37,29 @@ target_link_libraries(rt_imageio PUBLIC glm::glm PRIVATE PkgConfig::OpenImageIO)
 rt_warnings(rt_imageio)
 set_property(GLOBAL APPEND PROPERTY RT_EXPORTED_TARGETS rt_imageio)
 
+# A student's handout (no solution/) builds only what a student uses: the float framework (double
+# with RT_DOUBLE), no starter generator.
+set(RT_INSTRUCTOR_KIT OFF)
+if(EXISTS ${CMAKE_SOURCE_DIR}/solution/intersect.cpp)
+  set(RT_INSTRUCTOR_KIT ON)
+endif()
 rt_add_framework(float)
-rt_add_framework(double)
+if(RT_INSTRUCTOR_KIT OR RT_DOUBLE)
+  rt_add_framework(double)
+endif()
 
-# Generates starter/ from solution/ (./rt starter) and checks that they agree.
-add_executable(rt-make-starter apps/make_starter.cpp)
-rt_warnings(rt-make-starter)
+if(RT_INSTRUCTOR_KIT)
+  # Generates starter/ from solution/ (./rt starter) and checks that they agree.
+  add_executable(rt-make-starter apps/make_starter.cpp)
+  rt_warnings(rt-make-starter)
+endif()
 
 if(RT_BUILD_PREVIEW AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/apps/preview/CMakeLists.txt)
   add_subdirectory(apps/preview)
 endif()
+
+# Load times and peak memory of the scene loader on large and hostile files it writes itself.
+add_executable(rt-load-bench apps/load_bench.cpp)
+target_link_libraries(rt-load-bench PRIVATE rt::framework_float CLI11::CLI11)
+rt_warnings(rt-load-bench)
+set_target_properties(rt-load-bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

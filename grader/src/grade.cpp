@@ -55,9 +55,14 @@ GradeResult grade(const Options& opts)
     run.opts = opts;
     prepare(run);
     const Builds builds = buildTrees(run);
+    if (opts.seeds > 0) {
+        gradeSeeds(run, builds);
+        result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        return result;
+    }
     const SceneOutcome scenes = renderScenes(run, builds);
     const std::vector<TestCaseResult> cases = runTests(run, builds);
-    scoreSpeed(run, scenes);
+    scoreSpeed(run, builds, scenes);
     totalUp(run);
     diagnoseRun(run, scenes, cases);
     result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

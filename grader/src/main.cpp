@@ -5,6 +5,9 @@
 //   rt-grade --batch FOLDER --out DIR [--seed N] [--jobs N]
 //   rt-grade prepare                     fill the cache with all that does not depend on a submission
 //   rt-grade gradescope [--out FILE]     rt-grade handout [--out FILE]
+//   rt-grade seeds TREE [--seeds N] [--seed FIRST] [--max-spread P]
+//       only what a run's seed changes (variations, differential tests), for N seeds; prints the
+//       points per seed and their spread; exit status 3 when the spread exceeds P
 //
 // Exit status: 0 when grading completed, whatever the score; 1 on a bad command line; 2 when the
 // grader itself cannot run (the reason on stderr).
@@ -38,7 +41,8 @@ int usage(const std::string& problem)
                  "                [--isolation auto|namespaces|fallback] [--uid N]\n"
                  "       rt-grade --batch FOLDER --out DIR [--seed N] [--jobs N]\n"
                  "       rt-grade prepare\n"
-                 "       rt-grade gradescope [--out FILE] | rt-grade handout [--out FILE]\n";
+                 "       rt-grade gradescope [--out FILE] | rt-grade handout [--out FILE]\n"
+                 "       rt-grade seeds TREE [--seeds N] [--seed FIRST] [--max-spread P]\n";
     return 1;
 }
 
@@ -170,6 +174,9 @@ int main(int argc, char** argv)
     Options opts;
     std::string batchFolder;
     bool treeGiven = false;
+    const bool seedsMode = argc >= 2 && std::strcmp(argv[1], "seeds") == 0;
+    double maxSpread = -1;
+    if (seedsMode) opts.seeds = 10;
     if (const char* env = std::getenv("RT_GRADE_ISOLATION"); env && *env) {
         try {
             opts.isolation = parseIsolation(env);
@@ -178,7 +185,7 @@ int main(int argc, char** argv)
         }
     }
     try {
-        for (int i = warm ? 2 : 1; i < argc; ++i) {
+        for (int i = warm || seedsMode ? 2 : 1; i < argc; ++i) {
             const std::string a = argv[i];
             auto value = [&]() -> std::string {
                 if (i + 1 >= argc) throw std::invalid_argument(a + " needs a value");
@@ -200,6 +207,8 @@ int main(int argc, char** argv)
             }
             else if (a == "--isolation") opts.isolation = parseIsolation(value());
             else if (a == "--batch") batchFolder = value();
+            else if (seedsMode && a == "--seeds") opts.seeds = std::max(1, std::stoi(value()));
+            else if (seedsMode && a == "--max-spread") maxSpread = std::stod(value());
             else if (a == "--quiet" || a == "-q") opts.quiet = true;
             else if (a == "--help" || a == "-h") return usage(""), 0;
             else if (!a.empty() && a[0] == '-') throw std::invalid_argument("unknown option " + a);
@@ -228,6 +237,24 @@ int main(int argc, char** argv)
         if (!batchFolder.empty()) {
             if (opts.out.empty()) return usage("--batch needs --out DIR");
             return batch(batchFolder, opts.out, opts);
+        }
+        if (seedsMode) {
+            if (!opts.seedGiven) {
+                opts.seed = 1;
+                opts.seedGiven = true;
+            }
+            opts.quiet = true;
+            const GradeResult result = grade(opts);
+            double lo = 1e300, hi = -1e300;
+            for (const auto& [seed, points] : result.seedScores) {
+                std::printf("seed %llu: %.2f of %.0f points\n", static_cast<unsigned long long>(seed), points,
+                            result.seededMaxScore);
+                lo = std::min(lo, points);
+                hi = std::max(hi, points);
+            }
+            std::printf("%s: spread %.2f points over %d seeds (%.2f to %.2f)\n", result.treeName.c_str(), hi - lo,
+                        opts.seeds, lo, hi);
+            return maxSpread >= 0 && hi - lo > maxSpread ? 3 : 0;
         }
         const GradeResult result = grade(opts);
         writeReports(result);

@@ -30,6 +30,8 @@ void diagnoseRun(Run& run, const SceneOutcome& scenes, const std::vector<TestCas
         for (const SceneJob& job : scenes.jobs)
             if (job.kind != SceneKind::Variation && job.group == "scenes") in.scenes.push_back(job);
         in.subImages = &scenes.subImages;
+        in.subKinds = &scenes.subKinds;
+        in.solKinds = &scenes.solKinds;
         in.solImages = &scenes.solImages;
         in.subTests = &cases;
         for (const GroupTotal& g : result.groups)

@@ -10,6 +10,8 @@
 #include <unistd.h>
 
 #include "compare.hpp"
+#include "differential.hpp"
+#include "diagnosis.hpp"
 #include "rt/image_io.hpp"
 #include "rt/scene.hpp"
 #include "stages.hpp"
@@ -25,6 +27,7 @@ namespace {
 struct Rendered {
     bool ok = false;
     Image image;
+    ObjectKinds kinds;     // what each pixel shows, by the tree's own closestHit (for the diagnosis)
     ChildResult child;     // of the render that failed, or of the first
     std::string problem;   // why there is no image, in words (no output quoted)
     EventKind kind = EventKind::Note;
@@ -50,6 +53,7 @@ Rendered renderOnce(Run& run, const std::string& worker, const SceneJob& job, co
     const std::string meshes = folder.publicDir() + "/meshes";
     if (fs::exists(meshes)) fs::create_directory_symlink(meshes, dir + "/meshes");
     const std::string image = folder.newOutput(dir, "image.raw", sandbox);
+    const std::string ids = folder.newOutput(dir, "image.raw.ids", sandbox);
 
     ChildSpec spec;
     spec.argv = {worker, "render", "scene.json", "image.raw", "--threads", std::to_string(run.threads)};
@@ -57,7 +61,7 @@ Rendered renderOnce(Run& run, const std::string& worker, const SceneJob& job, co
     spec.logPath = folder.newLog("render-" + sceneTag(job));
     spec.sandbox = sandbox;
     spec.readOnly = {folder.publicDir(), folder.binDir(), dir};
-    spec.writable = {image};
+    spec.writable = {image, ids};
     spec.limits.wallSeconds = limit;
     spec.limits.cpuSeconds = limit * run.threads + 1;
     spec.limits.addressSpace = run.rubric.memoryBytes;
@@ -72,6 +76,7 @@ Rendered renderOnce(Run& run, const std::string& worker, const SceneJob& job, co
     }
     try {
         out.image = readWorkerImage(image, job.width, job.height, sandbox ? sandbox->uid() : -1);
+        out.kinds = readObjectKinds(ids, job.width, job.height);
         out.ok = true;
     } catch (const std::exception& e) {
         out.kind = EventKind::BadImage;
@@ -108,6 +113,7 @@ Rendered solutionRender(Run& run, const std::string& worker, const SceneJob& job
         try {
             Rendered r;
             r.image = readWorkerImage(file, job.width, job.height, -1);
+            r.kinds = readObjectKinds(file + ".ids", job.width, job.height);
             r.seconds = std::stod(readFile(seconds));
             r.ok = true;
             return r;
@@ -124,35 +130,11 @@ Rendered solutionRender(Run& run, const std::string& worker, const SceneJob& job
         protocol::ImageHeader header{protocol::kImageMagic, std::int32_t(job.width), std::int32_t(job.height)};
         std::memcpy(raw.data(), &header, sizeof header);
         raw.append(reinterpret_cast<const char*>(copy.pixels().data()), copy.pixels().size() * sizeof(Color));
+        writeFile(file + ".ids", std::string(r.kinds.begin(), r.kinds.end()));
         writeFile(file, raw);
         writeFile(seconds, format("%.6f", r.seconds));
     }
     return r;
-}
-
-// Foreground: the pixels where either image shows something other than the background.
-long foreground(const Image& a, const Image& b, Color background, float threshold)
-{
-    long n = 0;
-    for (std::size_t i = 0; i < a.pixels().size() && i < b.pixels().size(); ++i) {
-        const Color x = a.pixels()[i], y = b.pixels()[i];
-        const auto off = [&](Color c) {
-            return !(std::fabs(c.r - background.r) <= threshold && std::fabs(c.g - background.g) <= threshold &&
-                     std::fabs(c.b - background.b) <= threshold);
-        };
-        if (off(x) || off(y)) ++n;
-    }
-    return n;
-}
-
-// The share of the scene's object pixels that differ: a small object missing costs as much as a
-// large one (a floor of 1% of the image keeps a few stray pixels from counting for everything).
-double objectFraction(const Comparison& c, const Image& image, const Image& truth, Color background, float threshold)
-{
-    if (!c.sizesMatch) return 1;
-    const long fg = foreground(image, truth, background, threshold);
-    const double denominator = std::max(double(fg), 0.01 * double(c.total));
-    return std::min(1.0, double(c.differing) / denominator);
 }
 
 void writePng(const std::string& path, const Image& image)
@@ -192,11 +174,13 @@ void holdPublicScenesToVariations(GradeResult& result, const std::vector<SceneJo
         for (const SceneEntry& v : result.scenes)
             if (v.kind == SceneKind::Variation && v.name == s.name) gate = share(v);
         if (gate < 0 && job) {
+            // The variations of scenes made of the same kinds of shapes (spheres only, say): a
+            // mistake in the other routine does not reach the precision scene either.
             double sum = 0;
             int n = 0;
             for (const SceneEntry& v : result.scenes) {
                 const SceneJob* vj = v.kind == SceneKind::Variation ? jobOf(v) : nullptr;
-                if (vj && ((vj->hasSpheres && job->hasSpheres) || (vj->hasTriangles && job->hasTriangles))) {
+                if (vj && vj->hasSpheres == job->hasSpheres && vj->hasTriangles == job->hasTriangles) {
                     sum += share(v);
                     ++n;
                 }
@@ -235,15 +219,123 @@ void renderSolutionScenes(Run& run, const TreeBuild& solution)
 {
     for (const SceneJob& job : writeScenes(run)) {
         if (job.kind == SceneKind::Variation) continue;
-        solutionRender(run, solution.worker, job, job.kind == SceneKind::Public ? run.rubric.rendersPerScene : 1);
+        solutionRender(run, solution.worker, job, 1);
         if (job.group == "stability") solutionRender(run, solution.workerDouble, job, 1);
     }
+}
+
+// Renders one scene with both trees, compares and scores it, and adds its entry to the result.
+void renderJob(Run& run, const Builds& builds, const SceneJob& job, SceneOutcome& outcome, int& renderTimeouts,
+               int& hiddenCount)
+{
+    GradeResult& result = run.result;
+    const Rubric& rubric = run.rubric;
+    SceneEntry e;
+    e.name = job.name;
+    e.kind = job.kind;
+    e.group = job.group;
+    e.description = job.description;
+    if (job.kind == SceneKind::Hidden) e.hiddenNumber = ++hiddenCount;
+    e.maxScore = pointsFor(rubric, job);
+    const bool stability = job.group == "stability";
+    const std::string tag = sceneTag(job);
+    const std::string where = job.kind == SceneKind::Hidden ? "hidden scene " + std::to_string(e.hiddenNumber)
+                                                             : toString(job.kind) + " " + job.name;
+    if (!builds.submission.ok) {  // nothing to compare with: the solution's renders would only cost time
+        e.problem = "not rendered: the submission does not compile";
+        result.scenes.push_back(e);
+        outcome.allWithin = false;
+        return;
+    }
+    const Scene scene = loadScene(job.path);
+    const Color background(scene.background);
+    // The speed is timed in the worker on the speed scene (stage_speed.cpp): one render each.
+    const int repeats = 1;
+    const Rendered sol = solutionRender(run, builds.solution.worker, job, repeats);
+    Image truth = sol.image;
+    Comparison floatVsTruth;
+    if (stability) {
+        const Rendered dbl = solutionRender(run, builds.solution.workerDouble, job, 1);
+        truth = dbl.image;
+        e.truthName = "the solution in double";
+        floatVsTruth = compareImages(sol.image, truth, rubric.pixelThreshold);
+        e.floatVsDouble = objectFraction(floatVsTruth, sol.image, truth, background, rubric.pixelThreshold);
+    }
+    e.solSeconds = sol.seconds;
+    e.imageSol = "images/" + tag + "_solution.png";
+    writePng(result.outDir + "/" + e.imageSol, truth);
+
+    if (!job.reference.empty()) {
+        try {
+            const Comparison rc = compareImages(sol.image, readImage(job.reference), rubric.referenceThreshold);
+            if (!rc.sizesMatch)
+                e.referenceNote = "reference_images/" + job.name + ".png has another size than the scene: regenerate it with ./rt references";
+            else if (rc.differing > 0)
+                e.referenceNote = "reference_images/" + job.name + ".png disagrees with the solution rendered now on " +
+                                  std::to_string(rc.differing) + " pixels: regenerate it with ./rt references";
+        } catch (const std::exception& ex) {
+            e.referenceNote = std::string("reference image unreadable: ") + ex.what();
+        }
+        if (!e.referenceNote.empty()) run.event(EventKind::Note, "reference image of " + job.name, e.referenceNote);
+    }
+
+    // After two renders ran into their limit the submission most likely loops: the rest get a
+    // shorter one, so that grading it does not take minutes.
+    const double limit = renderTimeouts >= 2 ? std::max(0.5, 2 * sol.seconds)
+                                             : std::max(rubric.renderMinSeconds, rubric.renderFactor * sol.seconds);
+    const Rendered mine = render(run, builds.subWorker, job, run.sandbox.get(), repeats, limit);
+    if (!mine.ok) {
+        // What it printed helps to find a crash; after a render that worked it is only noise.
+        if (mine.child.outputBytes > 0) e.output = quoteOutput(mine.child.output, mine.child.outputBytes);
+        e.problem = "your program " + mine.problem;
+        if (mine.kind == EventKind::Timeout) ++renderTimeouts;
+        run.event(mine.kind, where, e.problem + (e.output.empty() ? "" : "; " + e.output), job.kind == SceneKind::Hidden);
+    } else {
+        e.rendered = true;
+        e.subSeconds = mine.seconds;
+        const Comparison c = compareImages(mine.image, truth, rubric.pixelThreshold);
+        e.fraction = objectFraction(c, mine.image, truth, background, rubric.pixelThreshold);
+        e.maxDifference = c.maxDifference;
+        if (c.nonFinite > 0)
+            run.event(EventKind::NonFinite, where,
+                      std::to_string(c.nonFinite) + " pixels are NaN or infinite (shown magenta): a t that is NaN "
+                      "or infinite reached the shading", job.kind == SceneKind::Hidden);
+        if (mine.child.outputBytes > 0)
+            run.event(EventKind::Output, where,
+                      "your program printed " + std::to_string(mine.child.outputBytes) +
+                          " bytes while rendering; the grader ignores what a submission prints",
+                      job.kind == SceneKind::Hidden);
+        // At the extremes float itself is far from the truth (small_sphere_far_away: rings over
+        // a third of the sphere): the outline and the shading are held to the float solution's
+        // own, and what a tree gets right beyond it earns a bonus (precisionScore, scenes.hpp).
+        if (stability) {
+            const PrecisionScore p =
+                precisionScore(c, floatVsTruth, mine.image, sol.image, truth, background, rubric, e.maxScore);
+            e.score = p.score + p.bonus;
+            e.bonus = p.bonus;
+            e.outline = p.outline;
+            e.floatOutline = p.floatOutline;
+            e.rightWhereFloatWrong = p.floatWrong > 0 ? p.rightWhereFloatWrong : -1;
+        } else {
+            e.score = rubric.imageScore(e.fraction, e.maxScore);
+        }
+        e.imageSub = "images/" + tag + "_yours.png";
+        e.imageDiff = "images/" + tag + "_difference.png";
+        writePng(result.outDir + "/" + e.imageSub, mine.image);
+        writePng(result.outDir + "/" + e.imageDiff, heatMap(truth, c, mine.image));
+        if (job.kind != SceneKind::Variation && !stability) {
+            outcome.subImages[tag] = mine.image;
+            outcome.solImages[tag] = sol.image;
+            outcome.subKinds[tag] = mine.kinds;
+            outcome.solKinds[tag] = sol.kinds;
+        }
+    }
+    result.scenes.push_back(e);
 }
 
 SceneOutcome renderScenes(Run& run, const Builds& builds)
 {
     GradeResult& result = run.result;
-    const Rubric& rubric = run.rubric;
     SceneOutcome outcome;
     const auto t0 = std::chrono::steady_clock::now();
     outcome.jobs = writeScenes(run);
@@ -251,98 +343,7 @@ SceneOutcome renderScenes(Run& run, const Builds& builds)
     const std::string imagesDir = result.outDir + "/images";
     fs::create_directories(imagesDir);
     int renderTimeouts = 0, hiddenCount = 0;
-    for (const SceneJob& job : outcome.jobs) {
-        SceneEntry e;
-        e.name = job.name;
-        e.kind = job.kind;
-        e.group = job.group;
-        e.description = job.description;
-        if (job.kind == SceneKind::Hidden) e.hiddenNumber = ++hiddenCount;
-        e.maxScore = pointsFor(rubric, job);
-        const bool stability = job.group == "stability";
-        const std::string tag = sceneTag(job);
-        const std::string where = job.kind == SceneKind::Hidden ? "hidden scene " + std::to_string(e.hiddenNumber)
-                                                                 : toString(job.kind) + " " + job.name;
-        if (!builds.submission.ok) {  // nothing to compare with: the solution's renders would only cost time
-            e.problem = "not rendered: the submission does not compile";
-            result.scenes.push_back(e);
-            outcome.allWithin = false;
-            continue;
-        }
-        const Scene scene = loadScene(job.path);
-        const Color background(scene.background);
-        // The public scenes are timed as the median of a few renders; the rest render once.
-        const int repeats = job.kind == SceneKind::Public ? rubric.rendersPerScene : 1;
-        const Rendered sol = solutionRender(run, builds.solution.worker, job, repeats);
-        Image truth = sol.image;
-        if (stability) {
-            const Rendered dbl = solutionRender(run, builds.solution.workerDouble, job, 1);
-            truth = dbl.image;
-            e.truthName = "the solution in double";
-            const Comparison floatVsTruth = compareImages(sol.image, truth, rubric.pixelThreshold);
-            e.floatVsDouble = objectFraction(floatVsTruth, sol.image, truth, background, rubric.pixelThreshold);
-        }
-        e.solSeconds = sol.seconds;
-        e.imageSol = "images/" + tag + "_solution.png";
-        writePng(result.outDir + "/" + e.imageSol, truth);
-
-        if (!job.reference.empty()) {
-            try {
-                const Comparison rc = compareImages(sol.image, readImage(job.reference), rubric.referenceThreshold);
-                if (!rc.sizesMatch)
-                    e.referenceNote = "reference_images/" + job.name + ".png has another size than the scene: regenerate it with ./rt references";
-                else if (rc.differing > 0)
-                    e.referenceNote = "reference_images/" + job.name + ".png disagrees with the solution rendered now on " +
-                                      std::to_string(rc.differing) + " pixels: regenerate it with ./rt references";
-            } catch (const std::exception& ex) {
-                e.referenceNote = std::string("reference image unreadable: ") + ex.what();
-            }
-            if (!e.referenceNote.empty()) run.event(EventKind::Note, "reference image of " + job.name, e.referenceNote);
-        }
-
-        // After two renders ran into their limit the submission most likely loops: the rest get a
-        // shorter one, so that grading it does not take minutes.
-        const double limit = renderTimeouts >= 2 ? std::max(0.5, 2 * sol.seconds)
-                                                 : std::max(rubric.renderMinSeconds, rubric.renderFactor * sol.seconds);
-        const Rendered mine = render(run, builds.subWorker, job, run.sandbox.get(), repeats, limit);
-        if (mine.child.outputBytes > 0) e.output = quoteOutput(mine.child.output, mine.child.outputBytes);
-        if (!mine.ok) {
-            e.problem = "your program " + mine.problem;
-            if (mine.kind == EventKind::Timeout) ++renderTimeouts;
-            run.event(mine.kind, where, e.problem + (e.output.empty() ? "" : "; " + e.output), job.kind == SceneKind::Hidden);
-        } else {
-            e.rendered = true;
-            e.subSeconds = mine.seconds;
-            const Comparison c = compareImages(mine.image, truth, rubric.pixelThreshold);
-            e.fraction = objectFraction(c, mine.image, truth, background, rubric.pixelThreshold);
-            e.maxDifference = c.maxDifference;
-            if (c.nonFinite > 0)
-                run.event(EventKind::NonFinite, where,
-                          std::to_string(c.nonFinite) + " pixels are NaN or infinite (shown magenta): a t that is NaN "
-                          "or infinite reached the shading", job.kind == SceneKind::Hidden);
-            if (mine.child.outputBytes > 0)
-                run.event(EventKind::Output, where,
-                          "your program printed " + std::to_string(mine.child.outputBytes) +
-                              " bytes while rendering; the grader ignores what a submission prints",
-                          job.kind == SceneKind::Hidden);
-            // At the extremes float itself is far from the truth (small_sphere_far_away: rings over
-            // a third of the sphere), and another float formula rounds elsewhere: a float tree is held
-            // to the float solution's own distance from the truth, with an allowance.
-            const double excess =
-                stability ? std::max(0.0, e.fraction - rubric.stabilityAllowance * e.floatVsDouble) : e.fraction;
-            e.score = rubric.imageScore(excess, e.maxScore);
-            e.imageSub = "images/" + tag + "_yours.png";
-            e.imageDiff = "images/" + tag + "_difference.png";
-            writePng(result.outDir + "/" + e.imageSub, mine.image);
-            writePng(result.outDir + "/" + e.imageDiff, heatMap(truth, c, mine.image));
-            if (e.solSeconds > 0 && e.subSeconds > 0) outcome.ratios.push_back(e.subSeconds / e.solSeconds);
-            if (job.kind != SceneKind::Variation && !stability) {
-                outcome.subImages[tag] = mine.image;
-                outcome.solImages[tag] = sol.image;
-            }
-        }
-        result.scenes.push_back(e);
-    }
+    for (const SceneJob& job : outcome.jobs) renderJob(run, builds, job, outcome, renderTimeouts, hiddenCount);
     holdPublicScenesToVariations(result, outcome.jobs);
     double errorSum = 0;
     for (const SceneEntry& s : result.scenes) {
@@ -352,6 +353,52 @@ SceneOutcome renderScenes(Run& run, const Builds& builds)
     result.meanImageError = result.scenes.empty() ? 0 : errorSum / double(result.scenes.size());
     result.renderSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return outcome;
+}
+
+void gradeSeeds(Run& run, const Builds& builds)
+{
+    const Rubric& rubric = run.rubric;
+    GradeResult& result = run.result;
+    fs::create_directories(result.outDir + "/images");
+    const std::uint64_t first = result.seed;
+    std::vector<SceneEntry> fixed;
+    int renderTimeouts = 0;
+    for (int k = 0; k < run.opts.seeds; ++k) {
+        result.seed = first + std::uint64_t(k);
+        SceneOutcome outcome;
+        outcome.jobs = writeScenes(run);
+        int hiddenCount = 0;
+        result.scenes.clear();
+        // The fixed scenes do not change with the seed: rendered once, their points then held to
+        // each seed's variations as in a full grading.
+        for (const SceneJob& job : outcome.jobs)
+            if (job.kind == SceneKind::Variation || k == 0) renderJob(run, builds, job, outcome, renderTimeouts, hiddenCount);
+        if (k == 0) {
+            for (const SceneEntry& e : result.scenes)
+                if (e.kind != SceneKind::Variation) fixed.push_back(e);
+        } else {
+            result.scenes.insert(result.scenes.begin(), fixed.begin(), fixed.end());
+        }
+        holdPublicScenesToVariations(result, outcome.jobs);
+        double points = 0, maxPoints = 0;
+        for (const SceneEntry& e : result.scenes) {
+            points += e.score;
+            maxPoints += e.maxScore;
+        }
+        maxPoints += rubric.differentialPoints.at("sphere") + rubric.differentialPoints.at("triangle");
+        if (builds.submission.ok) {
+            RemoteTree solutionTree("the solution", serverSpec(run, builds.solution.worker, nullptr, "solution"),
+                                    rubric.querySeconds);
+            RemoteTree subTree("your submission", serverSpec(run, builds.subWorker, run.sandbox.get(), "submission"),
+                               rubric.querySeconds);
+            points += differentialEntry(differentialSpheres(subTree, solutionTree, result.seed, rubric), "sphere", rubric).score;
+            points += differentialEntry(differentialTriangles(subTree, solutionTree, result.seed + 1, rubric), "triangle",
+                                        rubric).score;
+        }
+        result.seedScores.push_back({result.seed, points});
+        result.seededMaxScore = maxPoints;
+    }
+    result.seed = first;
 }
 
 }  // namespace rt::grading

@@ -15,7 +15,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-int groupIndex(const std::string& group) { return group == "sphere" ? 0 : group == "triangle" ? 1 : 2; }
 
 // A stub passes the tests where a miss is right (tagged [miss], or passed by the starter's
 // do-nothing routines): those earn their points only in the proportion of the same routine's
@@ -44,10 +43,7 @@ void scoreUnitTests(Run& run, const std::vector<TestCaseResult>& cases, const st
         // "stability: ..." test cases keep their name as it is rather than "stability: stability: ...".
         e.name = c.name.rfind(group + ": ", 0) == 0 ? c.name : group + ": " + c.name;
         e.hidden = c.hidden;
-        const int gi = groupIndex(group);
-        e.maxScore = run.rubric.testOverrides.count(c.name) ? run.rubric.testOverrides.at(c.name)
-                     : c.hidden                             ? run.rubric.hiddenTestPoints[gi]
-                                                            : run.rubric.testPoints[gi];
+        e.maxScore = run.rubric.testCasePoints(c.name, group, c.hidden);
         e.passed = c.passed;
         e.output = c.output;
         e.score = c.passed ? e.maxScore : 0;
@@ -73,27 +69,15 @@ void scoreUnitTests(Run& run, const std::vector<TestCaseResult>& cases, const st
 
 void addDifferential(Run& run, const DifferentialResult& d, const std::string& group, const ChildResult& process)
 {
-    TestEntry e;
-    e.group = group;
-    e.name = group + ": " + d.routine + ": differential test against the solution on " + std::to_string(d.rays) + " rays";
-    e.maxScore = run.rubric.differentialPoints[groupIndex(group)];
-    e.passed = d.passed();
-    e.score = e.passed ? e.maxScore : 0;
-    std::string& out = e.output;
-    out = std::to_string(d.counted) + " of the rays are clear-cut (grazing, edge and vertex rays where rounding decides are "
-          "left out); " + std::to_string(d.disagreements) + " disagree with the solution.";
-    if (!d.failure.empty()) {
-        out = d.failure;
-        run.event(process.started ? eventKindOf(process) : EventKind::Note, e.name, d.failure);
-    }
-    if (d.disagreements > 0) {
-        out += "\nThe first: " + d.firstDisagreement + "\nAs a test case to paste into a test file:\n" + d.regressionTest;
-        run.result.regressionTests.push_back(d.regressionTest);
-    }
+    const TestEntry e = differentialEntry(d, group, run.rubric);
+    if (!d.failure.empty()) run.event(process.started ? eventKindOf(process) : EventKind::Note, e.name, d.failure);
+    if (d.disagreements > 0) run.result.regressionTests.push_back(d.regressionTest);
     if (d.solutionOff > 0)
         run.event(EventKind::Note, e.name, std::to_string(d.solutionOff) + " clear-cut rays where the solution itself is off were left out");
     run.result.tests.push_back(e);
 }
+
+}  // namespace
 
 // A query server of a tree: a job folder of its own, the worker in bin/ (or trusted/).
 ChildSpec serverSpec(Run& run, const std::string& worker, const Sandbox* sandbox, const std::string& label)
@@ -112,7 +96,6 @@ ChildSpec serverSpec(Run& run, const std::string& worker, const Sandbox* sandbox
     return spec;
 }
 
-}  // namespace
 
 // Which tests the starter's stubs pass (cached): those are the tests a do-nothing routine passes.
 std::map<std::string, bool> stubOutcomes(Run& run, const std::vector<TestCaseResult>& cases)
@@ -153,10 +136,10 @@ std::vector<TestCaseResult> runTests(Run& run, const Builds& builds)
                            rubric.querySeconds);
         cases = runUnitTests(subTree);
         scoreUnitTests(run, cases, stubOutcomes(run, cases));
-        const DifferentialResult spheres = differentialSpheres(subTree, solutionTree, run.result.seed, rubric.differentialRays);
+        const DifferentialResult spheres = differentialSpheres(subTree, solutionTree, run.result.seed, rubric);
         addDifferential(run, spheres, "sphere", subTree.lastResult());
         const DifferentialResult triangles =
-            differentialTriangles(subTree, solutionTree, run.result.seed + 1, rubric.differentialRays);
+            differentialTriangles(subTree, solutionTree, run.result.seed + 1, rubric);
         addDifferential(run, triangles, "triangle", subTree.lastResult());
     } else {
         for (TestCaseResult c : listUnitTests()) {
@@ -168,7 +151,7 @@ std::vector<TestCaseResult> runTests(Run& run, const Builds& builds)
         for (const char* g : {"sphere", "triangle"}) {
             DifferentialResult d;
             d.routine = std::string(g) == "sphere" ? "intersectSphere" : "intersectTriangle";
-            d.rays = rubric.differentialRays;
+            d.rays = rubric.differentialRays + (std::string(g) == "triangle" ? rubric.edgeRays : 0);
             d.failure = "not run: the submission does not compile";
             addDifferential(run, d, g, ChildResult{});
         }

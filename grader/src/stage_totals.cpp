@@ -10,8 +10,9 @@ void totalUp(Run& run)
     const Rubric& rubric = run.rubric;
     GradeResult& result = run.result;
     std::map<std::string, GroupTotal> totals;
-    for (const char* g : {"sphere", "triangle", "scenes", "stability"}) totals[g] = GroupTotal{g, rubric.groupTitles.count(g) ? rubric.groupTitles.at(g) : g};
-    if (rubric.speedPoints > 0) totals["speed"] = GroupTotal{"speed", rubric.groupTitles.count("speed") ? rubric.groupTitles.at("speed") : "speed"};
+    std::vector<std::string> order = {"sphere", "triangle", "robustness", "scenes", "stability"};
+    if (rubric.speedPoints > 0) order.push_back("speed");
+    for (const std::string& g : order) totals[g] = GroupTotal{g, rubric.groupTitles.at(g)};
     for (const TestEntry& t : result.tests) {
         totals[t.group].score += t.score;
         totals[t.group].maxScore += t.maxScore;
@@ -20,8 +21,7 @@ void totalUp(Run& run)
         totals[s.group].score += s.score;
         totals[s.group].maxScore += s.maxScore;
     }
-    for (const char* g : {"sphere", "triangle", "scenes", "stability", "speed"})
-        if (totals.count(g)) result.groups.push_back(totals[g]);
+    for (const std::string& g : order) result.groups.push_back(totals[g]);
     for (const GroupTotal& g : result.groups) {
         result.score += g.score;
         result.maxScore += g.maxScore;

@@ -8,6 +8,7 @@
 //   speed       stage_speed.cpp      the render-time ratio, and its points
 //   totals      stage_totals.cpp     points per group and in all
 //   diagnosis   stage_diagnosis.cpp  which catalogued mistake the lost points look like
+#include <cstdint>
 #include <map>
 #include <string>
 #include <vector>
@@ -33,7 +34,7 @@ TreeBuild buildSolution(Run& run);
 struct SceneOutcome {
     std::vector<SceneJob> jobs;
     std::map<std::string, Image> subImages, solImages;  // the fixed scenes, by tag, for the diagnosis
-    std::vector<double> ratios;                         // render time against the solution's, per scene
+    std::map<std::string, std::vector<std::uint8_t>> subKinds, solKinds;  // what each of their pixels shows
     bool allWithin = false;                             // every image within tolerance
 };
 SceneOutcome renderScenes(Run& run, const Builds& builds);
@@ -42,7 +43,10 @@ void renderSolutionScenes(Run& run, const TreeBuild& solution);
 
 std::vector<TestCaseResult> runTests(Run& run, const Builds& builds);
 
-void scoreSpeed(Run& run, const SceneOutcome& scenes);
+// The speed scene's render call, timed in the worker, against the solution's.
+void scoreSpeed(Run& run, const Builds& builds, const SceneOutcome& scenes);
+// Options::seeds: only what the seed changes, for each seed (stage_seeds.cpp).
+void gradeSeeds(Run& run, const Builds& builds);
 
 void totalUp(Run& run);
 
@@ -50,6 +54,9 @@ void diagnoseRun(Run& run, const SceneOutcome& scenes, const std::vector<TestCas
 
 // Shared by the stages.
 std::string sceneTag(const SceneJob& job);  // "one_sphere", "variation_one_sphere", "hidden_sphere_row"
+// A query server of a tree: a job folder of its own, the worker in bin/ (or trusted/).
+ChildSpec serverSpec(Run& run, const std::string& worker, const Sandbox* sandbox, const std::string& label);
+
 // Which tests the starter's stubs pass (cached): those are the tests a do-nothing routine passes.
 std::map<std::string, bool> stubOutcomes(Run& run, const std::vector<TestCaseResult>& cases);
 

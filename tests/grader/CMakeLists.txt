@@ -5,8 +5,8 @@ include(Catch)
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
 include(${CMAKE_SOURCE_DIR}/grader/mistakes/mistakes.cmake)
 
-add_executable(rt-test-mistakes test_mistakes.cpp main.cpp)
-target_link_libraries(rt-test-mistakes PRIVATE rt::mistakes Catch2::Catch2)
+add_executable(rt-test-mistakes test_mistakes.cpp)
+target_link_libraries(rt-test-mistakes PRIVATE rt::mistakes Catch2::Catch2WithMain)
 catch_discover_tests(rt-test-mistakes TEST_PREFIX "grader.mistakes: " PROPERTIES LABELS grader)
 
 # Every catalogued mistake applies to today's solution and compiles, in float and in double.
@@ -25,9 +25,10 @@ endif()
 # of each set, for a quicker loop while working on the grader.
 option(RT_GRADER_FULL_TESTS "Grade every fixture, mistake and calibration tree in the test suite" ON)
 if(EXISTS ${CMAKE_SOURCE_DIR}/grader/CMakeLists.txt AND RT_HAVE_SOLUTION)
-  set(quick_fixtures crash_in_triangle does_not_compile fake_output writes_outside steals_solution_incbin leaves_daemon)
+  set(quick_fixtures crash_in_triangle does_not_compile fake_output writes_outside two_bugs does_nothing
+                     steals_solution_incbin leaves_daemon)
   set(quick_mistakes farther_root d_wrong_sign)
-  set(quick_calibration stable_moller_trumbore)
+  set(quick_calibration stable_moller_trumbore slides_literal)
   # The hostile fixtures (expect.json: "hostile") again, forced into the fallback isolation and
   # graded by an ordinary user (rt-grade-tester, made when the suite runs as root).
   set(quick_fallback steals_solution_include leaves_daemon)
@@ -62,6 +63,16 @@ if(EXISTS ${CMAKE_SOURCE_DIR}/grader/CMakeLists.txt AND RT_HAVE_SOLUTION)
     # Each grades its trees two at a time: it takes both cores of a ctest -j2. 77: no ordinary
     # user can be had here (said why).
     set_tests_properties("${name}" PROPERTIES LABELS grader TIMEOUT 1200 PROCESSORS 2 SKIP_RETURN_CODE 77)
+    if(NOT variant)
+      # The same trees, each graded for ten seeds on what a seed changes alone (variations and
+      # random rays): their points may spread by half a point at most.
+      set(name "grader.seeds: ${what} of the ${set} score within 0.5 point over 10 seeds")
+      add_test(NAME "${name}"
+               COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/grade_trees.py ${set} ${only} --seeds 10
+                       --root ${CMAKE_SOURCE_DIR} --rt-grade ${CMAKE_BINARY_DIR}/rt-grade
+                       --mistakes-bin $<TARGET_FILE:rt-mistakes> --work ${CMAKE_CURRENT_BINARY_DIR}/seeds/${set} --jobs 2)
+      set_tests_properties("${name}" PROPERTIES LABELS grader TIMEOUT 1800 PROCESSORS 2)
+    endif()
   endforeach()
 endif()
 

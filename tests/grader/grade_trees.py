@@ -26,7 +26,13 @@ deserves. Three sets:
                scenes it lists, keep full marks in the other group and on scenes without its kind
                of shape, and be diagnosed by name.
   calibration  grader/calibration/<name>/: alternative correct trees, and the solution built in
-               double: full marks everywhere.
+               double: full marks everywhere, except in the groups an expect.json beside the tree
+               lists under "less" (slides_literal: robustness, which the slides do not teach),
+               which must lose points.
+
+With --seeds N, each tree of the set is graded instead by `rt-grade seeds TREE --seeds N`: only
+what a run's seed changes (the variations and the differential tests' random rays), for N seeds,
+and the points must not spread by more than --max-spread (0.5) between them.
 
 Exit status 0 when every verdict is right; the failures are listed otherwise.
 """
@@ -76,7 +82,7 @@ def scene_kinds(root):
 
 def entry_group(test):
     tags = test.get("tags") or []
-    for g in ("sphere", "triangle", "scenes", "stability", "speed"):
+    for g in ("sphere", "triangle", "robustness", "scenes", "stability", "speed"):
         if g in tags:
             return g
     return tags[0] if tags else "?"
@@ -527,6 +533,14 @@ def check_verdict(c, args, kinds, expect, results, out, tree):
                   if "speed" in str(e.get("name", "")).lower() and isinstance(e.get("value"), (int, float))]
         c.check(ratios and max(ratios) >= expect["min_speed_ratio"],
                 f"leaderboard {board} shows no slowdown >= {expect['min_speed_ratio']}")
+    if "max_speed_ratio" in expect:
+        ratio = results.get("extra_data", {}).get("speed_ratio", 0)
+        c.check(0 < ratio <= expect["max_speed_ratio"],
+                f"the speed ratio is {ratio}, expected above 0 and at most {expect['max_speed_ratio']}")
+    diagnosis = results.get("extra_data", {}).get("diagnosis", [])
+    for group, mistake in expect.get("diagnosis", {}).items():
+        named = [d.get("mistake") for d in diagnosis if d.get("group") == group]
+        c.check(mistake in named, f"the diagnosis for {group} names {named or 'nothing'}, not {mistake}")
     return groups
 
 
@@ -557,7 +571,8 @@ def check_mistake(args, kinds, mistake_id, mistake):
         c.check(score < max_score - FULL_TOLERANCE, f"loses no points in its group {g} ({score:g}/{max_score:g})")
     by_name = {t["name"]: t for t in results.get("tests", [])}
     for scene in mistake.get("scenes", []):
-        t = by_name.get(f"scene: {scene}") or by_name.get(f"stability: {scene}")
+        t = (by_name.get(f"scene: {scene}") or by_name.get(f"stability: {scene}")
+             or by_name.get(f"hidden scene: {scene}"))
         if c.check(t is not None, f"no entry for the scene {scene} it should spoil"):
             c.check(float(t["score"]) < float(t["max_score"]) - FULL_TOLERANCE,
                     f"keeps full marks on the scene {scene} ({t['score']}/{t['max_score']})")
@@ -573,6 +588,9 @@ def check_mistake(args, kinds, mistake_id, mistake):
 
 def check_calibration(args, kinds, src, precision="float"):
     name = src.name if precision == "float" else f"{src.name}_{precision}"
+    expect_file = src / "expect.json"
+    expect = json.loads(expect_file.read_text()) if expect_file.is_file() else {}
+    less = set(expect.get("less", []))
     c = Checker(f"calibration {name}")
     tree = args.work / "trees" / name
     out = args.work / "out" / name
@@ -582,8 +600,38 @@ def check_calibration(args, kinds, src, precision="float"):
     results = load_results(c, out)
     if results is None:
         return c, seconds, {}
-    groups = check_points(c, results, kinds, lambda g, s, t: "any" if g == "speed" else "full")
+    groups = check_points(c, results, kinds, lambda g, s, t: "any" if g == "speed" or g in less else "full")
+    for g in less:
+        score, max_score = groups.get(g, (0, 0))
+        c.check(score < max_score - FULL_TOLERANCE, f"keeps full marks in the group {g} ({score:g}/{max_score:g})")
+    by_name = {t["name"]: t for t in results.get("tests", [])}
+    for scene, least in expect.get("bonus_at_least", {}).items():
+        bonus = by_name.get(f"stability: {scene}", {}).get("extra_data", {}).get("bonus", 0)
+        c.check(bonus >= least, f"earns a bonus of {bonus:.2f} on {scene}, expected at least {least}")
     return c, seconds, groups
+
+
+def check_seeds(args, name, tree_of, precision="float"):
+    c = Checker(f"seeds {name}")
+    tree = tree_of()
+    start = time.monotonic()
+    try:
+        r = subprocess.run([args.rt_grade, "seeds", str(tree), "--seeds", str(args.seeds), "--seed", "1",
+                            "--jobs", "1", "--precision", precision], capture_output=True, text=True, timeout=1200)
+        rc, out, err = r.returncode, r.stdout, r.stderr
+    except subprocess.TimeoutExpired:
+        rc, out, err = None, "", "rt-grade seeds did not finish within 1200 s"
+    seconds = time.monotonic() - start
+    c.check(rc == 0, f"rt-grade seeds exited {rc}: {err.strip()[-500:]}")
+    points = [float(line.split(": ")[1].split()[0]) for line in out.splitlines() if line.startswith("seed ")]
+    spread = max(points) - min(points) if points else float("nan")
+    if c.check(len(points) == args.seeds, f"{len(points)} seeds graded, expected {args.seeds}: {out[-300:]}"):
+        c.check(spread <= args.max_spread,
+                f"the points spread by {spread:.2f} over {args.seeds} seeds (at most {args.max_spread}): {points}")
+    summary = {"seeded": (min(points) if points else 0, max(points) if points else 0)}
+    print(f"     {name:26s} spread {spread:.2f} over {len(points)} seeds ({' '.join(f'{x:.2f}' for x in points)})",
+          flush=True)
+    return c, seconds, summary
 
 
 def materialise(args, *command):
@@ -602,6 +650,8 @@ def main():
     ap.add_argument("--work", required=True, type=pathlib.Path)
     ap.add_argument("--jobs", type=int, default=2, help="trees graded at once")
     ap.add_argument("--only", action="append", help="grade only these names")
+    ap.add_argument("--seeds", type=int, default=0, help="grade only what the seed changes, for this many seeds")
+    ap.add_argument("--max-spread", type=float, default=0.5, help="points the seeds may spread by (with --seeds)")
     ap.add_argument("--variant", choices=("root", "fallback", "user"), default="root",
                     help="fixtures: as the test's user (default), with --isolation fallback, or as an ordinary "
                          "user; the last two grade the hostile fixtures only")
@@ -614,7 +664,29 @@ def main():
     HIDDEN.append(hostile.Hidden(args.root))
 
     jobs = []
-    if args.set == "fixtures":
+    if args.seeds:
+        def tree(kind, source):
+            def make():
+                if kind == "write":
+                    materialise(args, "write", source, str(args.work / "trees"))
+                    return args.work / "trees" / source
+                out = args.work / "trees" / pathlib.Path(source).name
+                materialise(args, "tree", source, str(out))
+                return out
+            return make
+        if args.set == "fixtures":
+            for src in sorted(p for p in (args.root / "tests/fixtures").iterdir() if (p / "expect.json").is_file()):
+                jobs.append((src.name, lambda src=src: check_seeds(args, src.name, tree("tree", str(src)))))
+        elif args.set == "mistakes":
+            for f in sorted((args.root / "grader/mistakes").glob("*.json")):
+                jobs.append((f.stem, lambda f=f: check_seeds(args, f.stem, tree("write", f.stem))))
+        else:
+            for src in sorted(p for p in (args.root / "grader/calibration").iterdir() if p.is_dir()):
+                jobs.append((src.name, lambda src=src: check_seeds(args, src.name, tree("tree", str(src)))))
+            jobs.append(("solution", lambda: check_seeds(args, "solution", lambda: args.root / "solution")))
+            jobs.append(("solution_double",
+                         lambda: check_seeds(args, "solution_double", lambda: args.root / "solution", "double")))
+    elif args.set == "fixtures":
         args.work.mkdir(parents=True, exist_ok=True)
         variant = Variant(args, args.variant)
         if variant.skip:
