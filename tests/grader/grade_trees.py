@@ -236,6 +236,15 @@ class Variant:
                                                            str(kit / "scenes/one_sphere.json")]))
         if probe.returncode != 0:
             self.skip = f"{name} cannot run {self.rt_grade} or read {kit}"
+            return
+        # Its cache filled first, as setup.sh fills Gradescope's: the solution's builds and renders
+        # (rt-grade prepare) and the mistakes a diagnosis builds (the starter, graded once), so
+        # that each fixture's time is its own.
+        for warm in (["prepare"], [str(kit / "starter"), "--out", str(home / "starter-grade"), "--quiet"]):
+            r = subprocess.run(hostile.as_user(self.user, [self.rt_grade, *warm]), env=self.env,
+                               capture_output=True, text=True)
+            if r.returncode != 0:
+                print(f"note: warming {name}'s cache with rt-grade {' '.join(warm)} failed: {r.stderr.strip()[-300:]}")
 
     def close(self):
         if self.home is not None:
