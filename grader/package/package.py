@@ -211,12 +211,12 @@ if id -u student >/dev/null 2>&1; then uid=(--uid "$(id -u student)"); fi
 setsid "$BUILD/rt-grade" "$WORK/submission" --out "$WORK/out" --jobs "$(nproc)" "${uid[@]}" \
   >"$WORK/rt-grade.log" 2>&1 </dev/null &
 grader=$!
-( sleep "${RT_GRADE_TIMEOUT:-540}"; touch "$WORK/timed-out"; kill -TERM -- -"$grader"; sleep 10
-  kill -KILL -- -"$grader" ) >/dev/null 2>&1 &
+setsid sh -c 'sleep "$1"; touch "$2"; kill -TERM -- -"$3"; sleep 10; kill -KILL -- -"$3"' sh \
+  "${RT_GRADE_TIMEOUT:-540}" "$WORK/timed-out" "$grader" >/dev/null 2>&1 </dev/null &
 watchdog=$!
 wait "$grader"
 rc=$?
-kill "$watchdog" 2>/dev/null
+kill -KILL -- -"$watchdog" 2>/dev/null
 wait "$watchdog" 2>/dev/null
 kill -KILL -- -"$grader" 2>/dev/null
 cat "$WORK/rt-grade.log"
