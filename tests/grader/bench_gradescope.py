@@ -6,7 +6,7 @@ half a CPU: a CFS quota of 50 ms per 100 ms), beside the same run without limits
 so that the machine's load falls on each alike; the load average is printed beside each time.
 A benchmark that prints numbers, not a test: needs root (a memory cgroup and the layout's users).
 
-  python3 tests/grader/bench_gradescope.py --root . --work build/tests/grader/packages [--runs 2]
+  python3 tests/grader/bench_gradescope.py --root . --work build/tests/grader/packages [--runs 2] [--no-setup]
 """
 import argparse
 import json
@@ -102,6 +102,7 @@ def main():
     ap.add_argument("--root", required=True, type=pathlib.Path)
     ap.add_argument("--work", required=True, type=pathlib.Path, help="check_packages.py's work folder")
     ap.add_argument("--runs", type=int, default=2)
+    ap.add_argument("--no-setup", action="store_true", help="use the stand-in /autograder as it is (setup.sh ran)")
     args = ap.parse_args()
     if os.geteuid() != 0:
         sys.exit("bench_gradescope: needs root (a memory cgroup, and setup.sh makes the student user)")
@@ -112,7 +113,8 @@ def main():
     subprocess.run([sys.executable, str(args.root / "grader/package/package.py"), "gradescope", "--out", str(zip_path)],
                    check=True, capture_output=True)
     base = work / "autograder"
-    check_packages.prepare_autograder(argparse.Namespace(root=args.root), zip_path, base)
+    if not args.no_setup:
+        check_packages.prepare_autograder(argparse.Namespace(root=args.root), zip_path, base)
     print(f"one submission (the solution), {os.cpu_count()} CPUs here; limits: {MEMORY / 1e6:.0f} MB of memory")
     tag = f"rt-grade-bench-{os.getpid()}"
     times = {}
