@@ -684,7 +684,10 @@ def main():
                 return out
             return make
         if args.set == "fixtures":
-            for src in sorted(p for p in (args.root / "tests/fixtures").iterdir() if (p / "expect.json").is_file()):
+            # Not the hostile ones: they need their placeholders filled and are graded inside the
+            # checks of hostile.py only (a daemon or a kill(-1) must be watched and cleaned up).
+            for src in sorted(p for p in (args.root / "tests/fixtures").iterdir() if (p / "expect.json").is_file()
+                              and not json.loads((p / "expect.json").read_text()).get("hostile")):
                 jobs.append((src.name, lambda src=src: check_seeds(args, src.name, tree("tree", str(src)))))
         elif args.set == "mistakes":
             for f in sorted((args.root / "grader/mistakes").glob("*.json")):
