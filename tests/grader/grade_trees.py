@@ -236,15 +236,18 @@ class Variant:
                                                            str(kit / "scenes/one_sphere.json")]))
         if probe.returncode != 0:
             self.skip = f"{name} cannot run {self.rt_grade} or read {kit}"
-            return
-        # Its cache filled first, as setup.sh fills Gradescope's: the solution's builds and renders
-        # (rt-grade prepare) and the mistakes a diagnosis builds (the starter, graded once), so
-        # that each fixture's time is its own.
-        for warm in (["prepare"], [str(kit / "starter"), "--out", str(home / "starter-grade"), "--quiet"]):
-            r = subprocess.run(hostile.as_user(self.user, [self.rt_grade, *warm]), env=self.env,
-                               capture_output=True, text=True)
+
+    def warm(self):
+        """The grader's cache filled first, as setup.sh fills Gradescope's: the solution's builds
+        and renders (rt-grade prepare) and the mistakes a diagnosis builds (the starter, graded
+        once), so that each fixture's time is its own."""
+        out = self.args.work / "warm-starter"
+        self.out_folder(out)
+        wrap = (lambda c: hostile.as_user(self.user, c)) if self.user else (lambda c: c)
+        for warm in (["prepare"], [str(self.kit / "starter"), "--out", str(out), "--quiet", *self.extra]):
+            r = subprocess.run(wrap([self.rt_grade, *warm]), env=self.env, capture_output=True, text=True)
             if r.returncode != 0:
-                print(f"note: warming {name}'s cache with rt-grade {' '.join(warm)} failed: {r.stderr.strip()[-300:]}")
+                print(f"note: warming the cache with rt-grade {' '.join(warm)} failed: {r.stderr.strip()[-300:]}")
 
     def close(self):
         if self.home is not None:
@@ -705,6 +708,7 @@ def main():
             print(f"skipped: cannot grade as an ordinary user here: {variant.skip}")
             variant.close()
             return SKIPPED
+        variant.warm()
         for src in sorted(p for p in (args.root / "tests/fixtures").iterdir() if (p / "expect.json").is_file()):
             if args.variant != "root" and not json.loads((src / "expect.json").read_text()).get("hostile"):
                 continue
