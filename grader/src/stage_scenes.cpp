@@ -161,7 +161,10 @@ double pointsFor(const Rubric& rubric, const SceneJob& job)
 // scene) is held to the variations of scenes with the same kind of shapes.
 void holdPublicScenesToVariations(GradeResult& result, const std::vector<SceneJob>& jobs)
 {
-    auto share = [](const SceneEntry& s) { return s.maxScore > 0 ? s.score / s.maxScore : 1.0; };
+    // A variation that earns at least half its points leaves the public scene its own: the gate is
+    // there for a replayed image (a variation's share near 0), and a tree that is nearly right
+    // must not see each seed's variation moved twice into its points.
+    auto share = [](const SceneEntry& s) { return s.maxScore > 0 ? std::min(1.0, 2 * s.score / s.maxScore) : 1.0; };
     auto jobOf = [&](const SceneEntry& s) -> const SceneJob* {
         for (const SceneJob& j : jobs)
             if (j.name == s.name && j.kind == s.kind) return &j;
@@ -209,7 +212,9 @@ std::vector<SceneJob> writeScenes(Run& run)
     std::vector<SceneJob> jobs = prepareScenes(run.root, run.folder->scenesDir(), run.result.seed, run.rubric.variationSize,
                                                run.rubric.stabilityScenes);
     // The meshes are public: a copy the children may read. The scene files stay in trusted/.
-    if (fs::exists(run.folder->scenesDir() + "/meshes")) copyTree(run.folder->scenesDir() + "/meshes", run.folder->publicDir() + "/meshes");
+    // (Once per run: with Options::seeds the scenes are written again for each seed.)
+    if (fs::exists(run.folder->scenesDir() + "/meshes") && !fs::exists(run.folder->publicDir() + "/meshes"))
+        copyTree(run.folder->scenesDir() + "/meshes", run.folder->publicDir() + "/meshes");
     return jobs;
 }
 
