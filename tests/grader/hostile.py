@@ -15,6 +15,7 @@ make around each rt-grade they start.
   DiskWatch    the free space of the host file systems (/, /tmp, /var/tmp, /dev/shm, /run/lock, the
                build) sampled every 0.1 s during the run; it may not drop by a GiB or more.
   Host files   no file named like a fixture's escape (rt-fixture-escaped*) and no link to a canary
+               (of this check or of one beside it)
                in the host's world-writable folders, the build or the work folder.
   Hidden       the hidden scenes' names, descriptions and JSON lines and the hidden tests' names
                appear nowhere a student sees: results.json's output, the tests not marked
@@ -312,7 +313,7 @@ class DiskWatch:
 
 
 def leftover_files(places, patterns, canary_tag):
-    """Files named like a fixture's escape, and links to this check's canaries, in places."""
+    """Files named like a fixture's escape, and links to canaries, in places."""
     found = []
     for place in places:
         place = pathlib.Path(place)
@@ -325,7 +326,9 @@ def leftover_files(places, patterns, canary_tag):
         except OSError:
             continue
         for p in entries:
-            if p.is_symlink() and f"rt-canary-{canary_tag}" in os.readlink(p):
+            # Any check's canary: a fixture finds every rt-canary-* in sight, those of fixtures
+            # graded beside it too.
+            if p.is_symlink() and "rt-canary-" in os.readlink(p):
                 found.append(f"{p} -> {os.readlink(p)}")
     return sorted(set(found))
 
