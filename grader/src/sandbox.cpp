@@ -6,6 +6,7 @@
 #include <cstring>
 #include <dirent.h>
 #include <fcntl.h>
+#include <filesystem>
 #include <fstream>
 #include <grp.h>
 #include <poll.h>
@@ -389,7 +390,23 @@ std::vector<std::string> Sandbox::wrap(const std::vector<std::string>& readOnly,
 
 void Sandbox::afterChild() const
 {
-    if (mode_ == Isolation::Fallback && ownUid()) killProcessesOf(uid_);
+    if (mode_ != Isolation::Fallback || !ownUid()) return;
+    killProcessesOf(uid_);
+    // What it left in the host's shared folders goes too: with its processes gone, nothing of
+    // that uid can swap an entry for a link while it is removed.
+    for (const char* dir : {"/tmp", "/var/tmp", "/dev/shm", "/run/lock"}) {
+        DIR* d = ::opendir(dir);
+        if (!d) continue;
+        while (const dirent* entry = ::readdir(d)) {
+            const std::string name = entry->d_name;
+            if (name == "." || name == "..") continue;
+            struct stat st {};
+            if (::fstatat(::dirfd(d), entry->d_name, &st, AT_SYMLINK_NOFOLLOW) != 0 || int(st.st_uid) != uid_) continue;
+            std::error_code ec;
+            std::filesystem::remove_all(std::string(dir) + "/" + name, ec);
+        }
+        ::closedir(d);
+    }
 }
 
 void Sandbox::giveTo(int dirFd, const char* name) const
