@@ -679,6 +679,7 @@ def main():
     HIDDEN.append(hostile.Hidden(args.root))
 
     jobs = []
+    variant = None
     if args.seeds:
         def tree(kind, source):
             def make():
@@ -733,7 +734,7 @@ def main():
     try:
         return run_jobs(args, jobs, failures, start)
     finally:
-        if args.set == "fixtures":
+        if variant:
             variant.close()
 
 
