@@ -113,6 +113,21 @@ std::string RunFolder::newLog(const std::string& label) const
     return logsDir() + "/" + std::to_string(++counter_) + "-" + label + ".log";
 }
 
+SceneJobFolder::SceneJobFolder(const RunFolder& folder, const std::string& label, const std::string& scenePath,
+                               const Sandbox* sandbox) :
+    dir_(folder.newJob(label, sandbox))
+{
+    writeNewFile(dir_ + "/scene.json", readFile(scenePath), 0644);
+    const std::string meshes = folder.publicDir() + "/meshes";
+    if (fs::exists(meshes)) fs::create_directory_symlink(meshes, dir_ + "/meshes");
+}
+
+SceneJobFolder::~SceneJobFolder()
+{
+    std::error_code ec;
+    fs::remove_all(dir_, ec);
+}
+
 void copyTree(const std::string& from, const std::string& to)
 {
     makeDir(to, 0755);

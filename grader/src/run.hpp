@@ -47,6 +47,20 @@ private:
     mutable int counter_ = 0;
 };
 
+// A child's job folder holding a copy of one scene file and a link to the public meshes, for a
+// render or a timing; removed with everything in it when it goes.
+class SceneJobFolder {
+public:
+    SceneJobFolder(const RunFolder& folder, const std::string& label, const std::string& scenePath, const Sandbox* sandbox);
+    ~SceneJobFolder();
+    SceneJobFolder(const SceneJobFolder&) = delete;
+    SceneJobFolder& operator=(const SceneJobFolder&) = delete;
+    const std::string& path() const { return dir_; }
+
+private:
+    std::string dir_;
+};
+
 // Copies a folder tree (folders 0755, files 0644 or 0755), never following a link.
 void copyTree(const std::string& from, const std::string& to);
 

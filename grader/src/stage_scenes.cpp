@@ -40,18 +40,8 @@ Rendered renderOnce(Run& run, const std::string& worker, const SceneJob& job, co
 {
     Rendered out;
     RunFolder& folder = *run.folder;
-    const std::string dir = folder.newJob("render", sandbox);
-    struct Remove {
-        std::string dir;
-        ~Remove()
-        {
-            std::error_code ec;
-            fs::remove_all(dir, ec);
-        }
-    } remove{dir};
-    writeNewFile(dir + "/scene.json", readFile(job.path), 0644);
-    const std::string meshes = folder.publicDir() + "/meshes";
-    if (fs::exists(meshes)) fs::create_directory_symlink(meshes, dir + "/meshes");
+    const SceneJobFolder jobFolder(folder, "render", job.path, sandbox);
+    const std::string& dir = jobFolder.path();
     const std::string image = folder.newOutput(dir, "image.raw", sandbox);
     const std::string ids = folder.newOutput(dir, "image.raw.ids", sandbox);
 

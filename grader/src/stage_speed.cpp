@@ -18,18 +18,8 @@ namespace {
 SpeedTiming timeRender(Run& run, const std::string& worker, const SceneJob& job, const Sandbox* sandbox, double limit)
 {
     RunFolder& folder = *run.folder;
-    const std::string dir = folder.newJob("time", sandbox);
-    struct Remove {
-        std::string dir;
-        ~Remove()
-        {
-            std::error_code ec;
-            fs::remove_all(dir, ec);
-        }
-    } remove{dir};
-    writeNewFile(dir + "/scene.json", readFile(job.path), 0644);
-    const std::string meshes = folder.publicDir() + "/meshes";
-    if (fs::exists(meshes)) fs::create_directory_symlink(meshes, dir + "/meshes");
+    const SceneJobFolder jobFolder(folder, "time", job.path, sandbox);
+    const std::string& dir = jobFolder.path();
     const std::string timing = folder.newOutput(dir, "timing.txt", sandbox);
     ChildSpec spec;
     spec.argv = {worker, "time", "scene.json", "timing.txt", format("%g", run.rubric.speedMinSeconds),
