@@ -27,6 +27,9 @@ std::string describeRay(const double* r)
     return buf;
 }
 
+// How long a fresh process may take to start, on top of its first query's limit.
+constexpr double kStartSeconds = 30.0;
+
 RemoteTree::RemoteTree(std::string label, ChildSpec spec, double queryTimeout) :
     label_(std::move(label)), spec_(std::move(spec)), timeout_(queryTimeout)
 {
@@ -36,7 +39,31 @@ void RemoteTree::restart()
 {
     failure_.clear();
     ++starts_;
+    fresh_ = true;
     if (!child_.start(spec_)) failure_ = label_ + " could not be started: " + child_.why();
+}
+
+// A fresh process first has to start (the sandbox, the dynamic loader, the tree's static
+// initialisers): on a loaded machine that alone can take seconds, and must not count against the
+// first query. An empty request is answered as soon as the process is ready. Once a start has run
+// out of time, later starts get only the query limit, so that a tree that never starts costs
+// seconds, not a start allowance per test.
+void RemoteTree::awaitStart(const std::string& what)
+{
+    fresh_ = false;
+    const protocol::RequestHeader header{protocol::kRequestMagic, protocol::kSphere, 0, 0};
+    const std::string request(reinterpret_cast<const char*>(&header), sizeof header);
+    std::string reply;
+    const double seconds = startTimedOut_ ? timeout_ : kStartSeconds;
+    if (child_.exchange(request, reply, sizeof(protocol::ReplyHeader), seconds)) return;
+    const ChildResult& r = child_.result();
+    startTimedOut_ = startTimedOut_ || r.timedOut;
+    failure_ = "your " + what + " " +
+               (r.started && !r.timedOut && r.signal == 0
+                    ? "ended its process (exit status " + std::to_string(r.exitCode) + ") before it was ready"
+                    : child_.why()) +
+               " (while starting, before any query)";
+    throw TreeFailure(failure_);
 }
 
 std::vector<protocol::Answer> RemoteTree::ask(std::uint32_t kind, const void* data, std::size_t doubles,
@@ -45,6 +72,7 @@ std::vector<protocol::Answer> RemoteTree::ask(std::uint32_t kind, const void* da
     if (!failure_.empty()) throw TreeFailure(failure_);
     if (!child_.running()) restart();
     if (!failure_.empty()) throw TreeFailure(failure_);
+    if (fresh_) awaitStart(what);
     std::vector<protocol::Answer> answers;
     const auto* bytes = static_cast<const char*>(data);
     for (std::size_t begin = 0; begin < count; begin += protocol::kMaxBatch) {

@@ -44,6 +44,7 @@ public:
     const ChildResult& lastResult() const { return child_.result(); }
 
 private:
+    void awaitStart(const std::string& what);
     std::vector<protocol::Answer> ask(std::uint32_t kind, const void* data, std::size_t doubles, std::size_t count,
                                       const std::string& what);
 
@@ -53,6 +54,8 @@ private:
     ChildProcess child_;
     std::string failure_;
     int starts_ = 0;
+    bool fresh_ = false;           // started, and not yet known to be ready
+    bool startTimedOut_ = false;   // a start has run out of time before
 };
 
 // The tree that rt::intersectSphere and rt::intersectTriangle ask (nullptr: they throw).
