@@ -47,7 +47,7 @@ def main():
             tool("tree", str(src), str(out))
             if "@RT_" in (out / "intersect.cpp").read_text():
                 grade_trees.fill_placeholders(types.SimpleNamespace(root=root, work=args.work),
-                                              types.SimpleNamespace(build=args.work), out)
+                                              types.SimpleNamespace(kit=root, build=args.work), out)
             expect = json.loads((src / "expect.json").read_text()) if (src / "expect.json").exists() else {}
             trees.append((f"{kind} {src.name}", out, expect.get("compiles", True)))
     solution_trace = (root / "solution/trace.cpp").read_text()
