@@ -52,8 +52,10 @@ Rendered renderOnce(Run& run, const std::string& worker, const SceneJob& job, co
     spec.sandbox = sandbox;
     spec.readOnly = {folder.publicDir(), folder.binDir(), dir};
     spec.writable = {image, ids};
-    spec.limits.wallSeconds = limit;
+    // The limit is on CPU time, which a loop that never ends spends at once and a busy machine
+    // does not inflate; the wall clock only stops what waits forever without spending any.
     spec.limits.cpuSeconds = limit * run.threads + 1;
+    spec.limits.wallSeconds = 2 * limit + 2;
     spec.limits.addressSpace = run.rubric.memoryBytes;
     spec.limits.fileSize = std::size_t(64) << 20;
     spec.limits.processes = sandbox ? 256 : 0;
