@@ -37,9 +37,10 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/solution/intersect.cpp)
 endif()
 
 if(RT_BUILD_TESTS)
-  # The public intersection tests, against this checkout's test tree (the grader compiles the same
-  # files into rt-grade for submissions; here they run as plain Catch2 cases under ctest).
-  add_subdirectory(grader/tests)
+  # The public intersection tests (tests/public, the students' tests), against this checkout's test
+  # tree (the grader compiles the same files into rt-grade for submissions; here they run as plain
+  # Catch2 cases under ctest). The project's own tests (tests/CMakeLists.txt) are not in a handout.
+  add_subdirectory(tests/public)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/tests/CMakeLists.txt)
     add_subdirectory(tests)
   endif()

@@ -13,10 +13,10 @@ foreach(precision float double)
   set_property(GLOBAL APPEND PROPERTY RT_EXPORTED_TARGETS rt_grade_worker_${precision})
 endforeach()
 
-# The intersection tests the grader runs: public (grader/tests) and hidden (grader/hidden/tests).
+# The intersection tests the grader runs: public (tests/public) and hidden (grader/hidden/tests).
 # They are compiled into rt-grade itself, against src/remote.cpp, which answers intersectSphere
 # and intersectTriangle by asking the submission's worker: the assertions run in the grader.
-file(GLOB RT_GRADE_PUBLIC_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tests/*.cpp)
+file(GLOB RT_GRADE_PUBLIC_TESTS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/public/*.cpp)
 file(GLOB RT_GRADE_HIDDEN_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/hidden/tests/*.cpp)
 # Catch2's runner is compiled into unit_tests.cpp; its signal handlers are off (crashes happen in
 # the workers, never in the grader).
@@ -35,7 +35,7 @@ add_executable(rt-grade
   src/grade.cpp src/stage_prepare.cpp src/stage_build.cpp src/stage_scenes.cpp src/stage_tests.cpp
   src/stage_speed.cpp src/stage_totals.cpp src/stage_diagnosis.cpp
   ${RT_GRADE_MISTAKES_SOURCES} ${RT_GRADE_PUBLIC_TESTS} ${RT_GRADE_HIDDEN_TESTS})
-target_include_directories(rt-grade PRIVATE src ${CMAKE_SOURCE_DIR}/grader/tests ${CMAKE_SOURCE_DIR}/grader/mistakes)
+target_include_directories(rt-grade PRIVATE src ${CMAKE_SOURCE_DIR}/tests/public ${CMAKE_SOURCE_DIR}/grader/mistakes)
 target_link_libraries(rt-grade PRIVATE rt::framework_float rt::imageio rt::render_app_float rt_grade_catch nlohmann_json::nlohmann_json)
 if(RT_GRADE_MISTAKES_SOURCES)
   target_compile_definitions(rt-grade PRIVATE RT_GRADE_HAVE_MISTAKES)
@@ -45,24 +45,3 @@ target_compile_definitions(rt-grade PRIVATE
 rt_warnings(rt-grade)
 set_target_properties(rt-grade PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 add_dependencies(rt-grade rt_grade_worker_float rt_grade_worker_double rt_framework_double rt_imageio)
-
-
-# The grader's own tests (label "grader"): the image comparison, and rt-grade end to end on the
-# solution and the starter (full marks, zero, Gradescope's fields, a batch with grades.csv).
-if(RT_BUILD_TESTS)
-  include(Catch)
-  add_executable(rt-grade-selftest src/selftest/test_compare.cpp src/selftest/test_rubric.cpp src/compare.cpp src/rubric.cpp)
-  target_include_directories(rt-grade-selftest PRIVATE src)
-  target_link_libraries(rt-grade-selftest PRIVATE rt::framework_float Catch2::Catch2WithMain nlohmann_json::nlohmann_json)
-  target_compile_definitions(rt-grade-selftest PRIVATE RT_GRADE_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
-                                                       RT_GRADE_TEST_DIR="${CMAKE_CURRENT_BINARY_DIR}")
-  catch_discover_tests(rt-grade-selftest TEST_PREFIX "grader.core: " PROPERTIES LABELS grader)
-  if(RT_HAVE_SOLUTION)
-    find_package(Python3 REQUIRED COMPONENTS Interpreter)
-    add_test(NAME "grader.core: rt-grade solution scores full marks, starter zero, results.json has Gradescope's fields"
-             COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/src/selftest/check_grades.py
-                     --rt-grade $<TARGET_FILE:rt-grade> --root ${CMAKE_SOURCE_DIR} --work ${CMAKE_CURRENT_BINARY_DIR}/selftest)
-    set_tests_properties("grader.core: rt-grade solution scores full marks, starter zero, results.json has Gradescope's fields"
-                         PROPERTIES LABELS grader TIMEOUT 600 RUN_SERIAL ON)
-  endif()
-endif()

@@ -24,16 +24,18 @@ ROOT = HERE.parent.parent
 
 # What a student gets. Everything else of the kit stays with the instructor.
 HANDOUT = ["CMakeLists.txt", "README.md", "rt", "cmake/", "framework/", "starter/", "scenes/",
-           "reference_images/", "grader/tests/", "docs/"]
+           "reference_images/", "tests/public/", "docs/"]
 # Never in a handout, whatever the list above grows to hold.
 HANDOUT_NEVER = ["solution/", "grader/hidden/", "grader/mistakes/", "grader/calibration/", "grader/src/",
-                 "grader/package/", "grader/rubric.json", "grader/CMakeLists.txt", "grader/speed/", "tests/", "lab/",
+                 "grader/package/", "grader/rubric.json", "grader/CMakeLists.txt", "grader/speed/",
+                 "tests/CMakeLists.txt", "tests/grader/", "tests/fixtures/", "tests/preview/", "lab/",
                  "docs/instructor-guide.md", "docs/speed-vs-accuracy.md"]
 # The kit's README is the instructor's: the handout's README.md is written for the student.
 HANDOUT_README = HERE / "handout-README.md"
-# What the autograder needs to build rt-grade and grade: the kit less its own tests and the lab.
+# What the autograder needs to build rt-grade and grade: the kit and the public tests (compiled into
+# rt-grade), less the project's own tests and the lab.
 GRADESCOPE = ["CMakeLists.txt", "rt", "cmake/", "framework/", "starter/", "solution/", "scenes/",
-              "reference_images/", "grader/"]
+              "reference_images/", "grader/", "tests/public/"]
 GRADESCOPE_NEVER = ["grader/calibration/", "grader/package/"]
 
 

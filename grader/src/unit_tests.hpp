@@ -1,5 +1,5 @@
 #pragma once
-// The intersection tests (grader/tests and grader/hidden/tests, compiled into rt-grade), run by
+// The intersection tests (tests/public and grader/hidden/tests, compiled into rt-grade), run by
 // Catch2 inside the grader against one tree's worker, a fresh worker process per test case.
 #include <string>
 #include <vector>

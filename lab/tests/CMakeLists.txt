@@ -13,14 +13,5 @@ add_test(NAME "lab: rt-bench --quick writes every variant"
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/check_bench.cmake)
 set_tests_properties("lab: rt-bench --quick writes every variant" PROPERTIES LABELS "lab" TIMEOUT 180)
 
-# The grader's "stability at the extremes" group, against the solution in float and in double: the
-# slides' formulas must pass every one of them. (The grader builds the same file against each
-# submission; this keeps it checked in the lab's own tests whatever the grader's build does.)
-if(RT_HAVE_SOLUTION)
-  foreach(tree solution solution_double)
-    add_executable(rt-lab-stability-${tree} ${CMAKE_SOURCE_DIR}/grader/tests/test_stability.cpp)
-    target_link_libraries(rt-lab-stability-${tree} PRIVATE rt_tree_${tree} Catch2::Catch2WithMain)
-    target_include_directories(rt-lab-stability-${tree} PRIVATE ${CMAKE_SOURCE_DIR}/grader/tests)
-    catch_discover_tests(rt-lab-stability-${tree} TEST_PREFIX "lab: [stability] ${tree}: " PROPERTIES LABELS "lab")
-  endforeach()
-endif()
+# The grader's "stability at the extremes" group (tests/public/test_stability.cpp) runs with the
+# public tests, against the solution in float and in double (ctest label "intersect").

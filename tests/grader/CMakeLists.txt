@@ -1,13 +1,33 @@
-# The grader's own tests (label "grader"): the mistakes catalogue, the calibration trees, the
-# hostile fixtures graded by rt-grade, and the Gradescope/handout packages.
+# The grader's own tests (label "grader"): the image comparison and the rubric, rt-grade end to end
+# on the solution and the starter, the mistakes catalogue, the calibration trees, the hostile
+# fixtures graded by rt-grade, and the Gradescope/handout packages.
 find_package(Catch2 2 REQUIRED)
 include(Catch)
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
 include(${CMAKE_SOURCE_DIR}/grader/mistakes/mistakes.cmake)
 
+if(EXISTS ${CMAKE_SOURCE_DIR}/grader/CMakeLists.txt)
+  set(grader_src ${CMAKE_SOURCE_DIR}/grader/src)
+  add_executable(rt-grade-selftest test_compare.cpp test_rubric.cpp ${grader_src}/compare.cpp ${grader_src}/rubric.cpp)
+  target_include_directories(rt-grade-selftest PRIVATE ${grader_src})
+  target_link_libraries(rt-grade-selftest PRIVATE rt::framework_float Catch2::Catch2WithMain nlohmann_json::nlohmann_json)
+  target_compile_definitions(rt-grade-selftest PRIVATE RT_GRADE_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+                                                       RT_GRADE_TEST_DIR="${CMAKE_CURRENT_BINARY_DIR}")
+  catch_discover_tests(rt-grade-selftest TEST_PREFIX "grader.core: " PROPERTIES LABELS grader.unit)
+  if(RT_HAVE_SOLUTION)
+    # rt-grade is defined later (grader/ comes after tests/ in the top-level CMakeLists): a
+    # generator expression finds it all the same.
+    add_test(NAME "grader.core: rt-grade solution scores full marks, starter zero, results.json has Gradescope's fields"
+             COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_grades.py
+                     --rt-grade $<TARGET_FILE:rt-grade> --root ${CMAKE_SOURCE_DIR} --work ${CMAKE_CURRENT_BINARY_DIR}/selftest)
+    set_tests_properties("grader.core: rt-grade solution scores full marks, starter zero, results.json has Gradescope's fields"
+                         PROPERTIES LABELS grader TIMEOUT 600 RUN_SERIAL ON)
+  endif()
+endif()
+
 add_executable(rt-test-mistakes test_mistakes.cpp)
 target_link_libraries(rt-test-mistakes PRIVATE rt::mistakes Catch2::Catch2WithMain)
-catch_discover_tests(rt-test-mistakes TEST_PREFIX "grader.mistakes: " PROPERTIES LABELS grader)
+catch_discover_tests(rt-test-mistakes TEST_PREFIX "grader.mistakes: " PROPERTIES LABELS grader.unit)
 
 # Every catalogued mistake applies to today's solution and compiles, in float and in double.
 if(RT_HAVE_SOLUTION)

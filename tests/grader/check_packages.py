@@ -86,7 +86,8 @@ def check_handout(args):
         fail("the handout has no raytracing-kit/starter/intersect.cpp")
     files = [p for p in kit.rglob("*") if p.is_file()]
     for forbidden in ("solution", "grader/hidden", "grader/mistakes", "grader/calibration", "grader/src",
-                      "grader/rubric.json", "tests/fixtures", "lab", "docs/instructor-guide.md"):
+                      "grader/rubric.json", "tests/fixtures", "tests/grader", "tests/CMakeLists.txt", "lab",
+                      "docs/instructor-guide.md"):
         if (kit / forbidden).exists():
             fail(f"the handout holds {forbidden}")
     hidden = {p.name for p in (args.root / "grader/hidden").rglob("*") if p.is_file()} \
@@ -144,6 +145,20 @@ def check_handout(args):
     if not image.is_file() or image.stat().st_size == 0:
         fail("the handout's starter rendered no image")
     print("handout: the starter renders scenes/one_sphere.json")
+    # The public tests (tests/public) run under the handout's ctest, against the starter: its stubs
+    # fail them, case by case (the tests run to the end and say so), and nothing crashes.
+    listed = run(["ctest", "-N"], cwd=build).stdout
+    count = re.search(r"Total Tests: (\d+)", listed)
+    if not count or int(count.group(1)) < 10:
+        fail(f"the handout's ctest lists {count.group(1) if count else 'no'} public tests:\n{listed[-1500:]}")
+    r = subprocess.run([str(build / "rt-intersection-tests"), "--reporter", "compact"], cwd=kit,
+                       capture_output=True, text=True, timeout=300)
+    totals = re.search(r"test cases: *(\d+) \| *(\d+) passed \| *(\d+) failed", r.stdout)
+    if r.returncode <= 0 or r.returncode >= 128 or not totals or int(totals.group(3)) == 0:
+        fail(f"the handout's public tests on the starter exited {r.returncode}, expected failures reported by "
+             f"Catch2:\n{(r.stdout + r.stderr)[-1500:]}")
+    print(f"handout: ctest lists {count.group(1)} public tests; on the starter {totals.group(1)} cases ran, "
+          f"{totals.group(3)} failed")
 
 
 def check_gradescope(args):
@@ -162,7 +177,10 @@ def check_gradescope(args):
     for exe in ("setup.sh", "run_autograder"):
         if not modes[exe] & 0o100:
             fail(f"{exe} is not executable in the autograder zip")
-    if any(n.startswith(("kit/tests/", "kit/grader/calibration/", "kit/build")) for n in names):
+    if not any(n.startswith("kit/tests/public/") and n.endswith(".cpp") for n in names):
+        fail("the autograder zip has no public tests (kit/tests/public/), which rt-grade compiles in")
+    if any((n.startswith("kit/tests/") and not n.startswith("kit/tests/public/"))
+           or n.startswith(("kit/grader/calibration/", "kit/build")) for n in names):
         fail("the autograder zip carries the project's own tests or a build folder")
     source = work / "autograder/source"
     unzip(zip_path, source)

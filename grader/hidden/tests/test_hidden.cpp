@@ -1,5 +1,5 @@
 // Hidden intersection tests: the handout does not carry them, so a submission cannot be fitted
-// to them. Same conventions as grader/tests (tags [sphere]/[triangle], [hit]/[miss]).
+// to them. Same conventions as tests/public (tags [sphere]/[triangle], [hit]/[miss]).
 #include "test_support.hpp"
 
 using namespace rt;
