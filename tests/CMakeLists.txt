@@ -11,7 +11,9 @@ if(RT_HAVE_SOLUTION)
   catch_discover_tests(rt-framework-tests PROPERTIES LABELS "framework")
 
   # The BVH against brute force: as the kit builds it (SSE where there is SSE2), with the fallback
-  # walk that machines without SSE2 get, in double, and with AVX where this machine runs it.
+  # walk that machines without SSE2 get, in double, and with AVX where this machine runs it. One
+  # label, "framework.bvh" (catch_discover_tests passes one value per property): ctest -L framework
+  # and -L bvh both pick it.
   set(bvh_variants simd scalar double)
   include(CheckCXXSourceRuns)
   set(CMAKE_REQUIRED_FLAGS -mavx)
@@ -34,7 +36,7 @@ if(RT_HAVE_SOLUTION)
       target_compile_options(rt-bvh-tests-${variant} PRIVATE -mavx)
     endif()
     rt_warnings(rt-bvh-tests-${variant})
-    catch_discover_tests(rt-bvh-tests-${variant} TEST_PREFIX "bvh ${variant}: " PROPERTIES LABELS "framework;bvh")
+    catch_discover_tests(rt-bvh-tests-${variant} TEST_PREFIX "bvh ${variant}: " PROPERTIES LABELS "framework.bvh")
   endforeach()
 
   add_test(NAME "starter is in sync with solution"

@@ -47,3 +47,17 @@ TEST_CASE("Schedule, an exception in a band is rethrown after the others stop", 
     CHECK(running == 0);  // no band still runs once the exception reaches the caller
     CHECK(started >= 11);
 }
+
+TEST_CASE("Schedule, on one thread no band starts after the one that threw", "[schedule]")
+{
+    // One thread takes the bands in order: which bands run is fixed, whatever the machine's speed.
+    std::vector<int> started;
+    CHECK_THROWS_WITH(forEachBand(100, {1, 1},
+                                  [&](int b, int) {
+                                      started.push_back(b);
+                                      if (b == 10) throw std::runtime_error("band 10 failed");
+                                  }),
+                      "band 10 failed");
+    REQUIRE(started.size() == 11);
+    for (int b = 0; b <= 10; ++b) CHECK(started[std::size_t(b)] == b);
+}
