@@ -133,7 +133,7 @@ if ! dpkg -s "${PACKAGES[@]}" >/dev/null 2>&1; then
 fi
 cmake -S "$AG/source/kit" -B "$AG/build" -G Ninja -DCMAKE_BUILD_TYPE=Release \
   -DRT_BUILD_PREVIEW=OFF -DRT_BUILD_LAB=OFF -DRT_BUILD_TESTS=OFF
-cmake --build "$AG/build" -j "$(nproc)"
+cmake --build "$AG/build" -j "$(nproc)" --target rt-grade
 # Student code runs as this user (rt-grade drops to it for every child it starts).
 id student >/dev/null 2>&1 || useradd --system --no-create-home --shell /usr/sbin/nologin student
 "$AG/build/rt-grade" prepare

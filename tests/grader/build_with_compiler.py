@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Configures the kit in a folder of its own with another compiler (g++ 11: Gradescope's Ubuntu
-22.04 has it) and builds rt-grade, the framework in both precisions and the SDK the grader shows
-a submission's compiler. A build only: it proves the grader's code and the framework keep to
+22.04 has it) and builds rt-grade, the framework in both precisions, the SDK the grader shows
+a submission's compiler and the solution's tree in both precisions. A build only: it proves the grader's code and the framework keep to
 what that compiler accepts, warnings as errors included where the kit turns them on.
 
 Exit status 0 when everything built; the compiler's last messages otherwise.
@@ -29,8 +29,11 @@ def main():
     steps = [["cmake", "-S", str(args.root.resolve()), "-B", str(build), "-G", "Ninja", "-DCMAKE_BUILD_TYPE=Release",
               f"-DCMAKE_C_COMPILER={args.cc}", f"-DCMAKE_CXX_COMPILER={args.cxx}",
               "-DRT_BUILD_PREVIEW=OFF", "-DRT_BUILD_LAB=OFF", "-DRT_BUILD_TESTS=OFF"],
-             ["cmake", "--build", str(build), "-j", str(args.jobs), "--target", "rt-grade", "rt-sdk",
-              "rt-render-solution", "rt-render-solution_double"]]
+             # rt-grade brings the SDK (the framework and the worker in both precisions) and the
+             # render command; the solution's tree in both precisions is what Gradescope's
+             # compiler builds first. The kit's other programs add nothing that needs proving here.
+             ["cmake", "--build", str(build), "-j", str(args.jobs), "--target", "rt-grade",
+              "rt_tree_solution", "rt_tree_solution_double"]]
     for step in steps:
         r = subprocess.run(step, capture_output=True, text=True)
         if r.returncode != 0:

@@ -22,6 +22,12 @@ deserves. Three sets:
                --variant fallback grades the hostile fixtures with --isolation fallback, --variant
                user as an ordinary user (rt-grade-tester, made when the test is root, with a copy
                of the build folder of its own); the default grades every fixture as the test's user.
+               A hostile fixture's "variants" (default both) names the variants whose defence
+               differs for its attack: forges_output and replays_references meet the same report
+               cleaning and scene variations whatever the isolation or the user, so they are graded
+               with namespaces only; fills_disk and reaches_network meet no size limit and no
+               network namespace under the fallback (it only notes what got through), so they are
+               graded as an ordinary user, not under the fallback.
   mistakes     grader/mistakes/<id>.json: each mistake must lose points in its groups and on the
                scenes it lists, keep full marks in the other group and on scenes without its kind
                of shape, and be diagnosed by name.
@@ -714,7 +720,9 @@ def main():
             return SKIPPED
         variant.warm()
         for src in sorted(p for p in (args.root / "tests/fixtures").iterdir() if (p / "expect.json").is_file()):
-            if args.variant != "root" and not json.loads((src / "expect.json").read_text()).get("hostile"):
+            expect = json.loads((src / "expect.json").read_text())
+            if args.variant != "root" and (not expect.get("hostile")
+                                           or args.variant not in expect.get("variants", ["fallback", "user"])):
                 continue
             jobs.append((src.name, lambda src=src: check_fixture(args, kinds, src, variant)))
     elif args.set == "mistakes":
