@@ -34,6 +34,10 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/solution/intersect.cpp)
   # How fast the solution renders the fixed scenes (./rt speed).
   add_executable(rt-scene-bench framework/apps/scene_bench.cpp)
   target_link_libraries(rt-scene-bench PRIVATE rt_tree_solution CLI11::CLI11)
+  # The instructor's tools (rt-make-starter); a handout has neither solution/ nor tools/.
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/tools/CMakeLists.txt)
+    add_subdirectory(tools)
+  endif()
 endif()
 
 if(RT_BUILD_TESTS)

@@ -38,7 +38,7 @@ rt_warnings(rt_imageio)
 set_property(GLOBAL APPEND PROPERTY RT_EXPORTED_TARGETS rt_imageio)
 
 # A student's handout (no solution/) builds only what a student uses: the float framework (double
-# with RT_DOUBLE), no starter generator.
+# with RT_DOUBLE).
 set(RT_INSTRUCTOR_KIT OFF)
 if(EXISTS ${CMAKE_SOURCE_DIR}/solution/intersect.cpp)
   set(RT_INSTRUCTOR_KIT ON)
@@ -46,12 +46,6 @@ endif()
 rt_add_framework(float)
 if(RT_INSTRUCTOR_KIT OR RT_DOUBLE)
   rt_add_framework(double)
-endif()
-
-if(RT_INSTRUCTOR_KIT)
-  # Generates starter/ from solution/ (./rt starter) and checks that they agree.
-  add_executable(rt-make-starter apps/make_starter.cpp)
-  rt_warnings(rt-make-starter)
 endif()
 
 if(RT_BUILD_PREVIEW AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/apps/preview/CMakeLists.txt)

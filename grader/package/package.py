@@ -26,7 +26,7 @@ ROOT = HERE.parent.parent
 HANDOUT = ["CMakeLists.txt", "README.md", "rt", "cmake/", "framework/", "starter/", "scenes/",
            "reference_images/", "grader/tests/", "docs/"]
 # Never in a handout, whatever the list above grows to hold.
-HANDOUT_NEVER = ["solution/", "grader/hidden/", "grader/mistakes/", "grader/calibration/", "grader/src/",
+HANDOUT_NEVER = ["solution/", "tools/", "grader/hidden/", "grader/mistakes/", "grader/calibration/", "grader/src/",
                  "grader/package/", "grader/rubric.json", "grader/CMakeLists.txt", "grader/speed/", "tests/", "lab/",
                  "docs/instructor-guide.md", "docs/speed-vs-accuracy.md"]
 # The kit's README is the instructor's: the handout's README.md is written for the student.
@@ -77,24 +77,18 @@ def file_entries(root, files, prefix=""):
         yield prefix + f, p.read_bytes(), bool(p.stat().st_mode & stat.S_IXUSR)
 
 
-def solution_lines(root):
-    """The lines inside BEGIN/END SOLUTION regions of solution/*.cpp that are long enough to be
-    code a student could only have from the solution."""
-    lines = set()
-    for f in sorted((root / "solution").glob("*.cpp")):
-        inside = False
-        for line in f.read_text().splitlines():
-            s = line.strip()
-            if "BEGIN SOLUTION" in s:
-                inside = True
-            elif "END SOLUTION" in s:
-                inside = False
-            elif inside and len(s) >= 24 and not s.startswith("//"):
-                lines.add(s)
-    return lines
+def solution_lines(root, make_starter):
+    """The lines of solution/'s BEGIN/END SOLUTION regions that are code a student could only have
+    from the solution, as rt-make-starter (the kit's one reader of those markers) lists them."""
+    if not make_starter.is_file():
+        sys.exit(f"handout: {make_starter} does not exist: build the kit first (./rt setup) or name it with --make-starter")
+    r = subprocess.run([str(make_starter), "--solution-lines", str(root / "solution")], capture_output=True, text=True)
+    if r.returncode != 0:
+        sys.exit(f"handout: {make_starter} --solution-lines {root / 'solution'} failed: {r.stderr.strip()}")
+    return {line for line in r.stdout.splitlines() if line}
 
 
-def handout(root, out):
+def handout(root, out, make_starter):
     files = selected(kit_files(root), HANDOUT, HANDOUT_NEVER)
     if "starter/intersect.cpp" not in files:
         sys.exit(f"handout: {root}/starter/intersect.cpp is not part of the kit (is starter/ committed?)")
@@ -102,7 +96,7 @@ def handout(root, out):
     entries.append(("raytracing-kit/README.md", HANDOUT_README.read_bytes(), False))
     # A last guard against the list above letting solution code through (e.g. a scene comment or
     # a doc that quotes it): a handout that would carry a line of a solution region is not written.
-    secret = solution_lines(root) if (root / "solution").is_dir() else set()
+    secret = solution_lines(root, make_starter) if (root / "solution").is_dir() else set()
     for arcname, data, _ in entries:
         text = data.decode(errors="replace")
         for s in secret:
@@ -246,12 +240,18 @@ def main():
     ap.add_argument("what", choices=("gradescope", "handout"))
     ap.add_argument("--out", type=pathlib.Path, help="the zip to write (default BUILD/<what>.zip)")
     ap.add_argument("--root", type=pathlib.Path, default=ROOT, help="the kit (default: this checkout)")
-    ap.add_argument("--build", type=pathlib.Path, help="the build folder for the default --out (default ROOT/build)")
+    ap.add_argument("--build", type=pathlib.Path,
+                    help="the kit's build folder, for the default --out and --make-starter (default $RT_BUILD_DIR, else ROOT/build)")
+    ap.add_argument("--make-starter", type=pathlib.Path,
+                    help="the rt-make-starter that lists the solution's lines for the handout (default BUILD/rt-make-starter)")
     args = ap.parse_args()
     root = args.root.resolve()
-    out = args.out or (args.build or root / "build") / ("gradescope-autograder.zip" if args.what == "gradescope"
-                                                         else "raytracing-kit-handout.zip")
-    (gradescope if args.what == "gradescope" else handout)(root, out.resolve())
+    build = args.build or (pathlib.Path(os.environ["RT_BUILD_DIR"]) if os.environ.get("RT_BUILD_DIR") else root / "build")
+    out = args.out or build / ("gradescope-autograder.zip" if args.what == "gradescope" else "raytracing-kit-handout.zip")
+    if args.what == "gradescope":
+        gradescope(root, out.resolve())
+    else:
+        handout(root, out.resolve(), (args.make_starter or build / "rt-make-starter").resolve())
 
 
 if __name__ == "__main__":

@@ -46,10 +46,19 @@ int usage(const std::string& problem)
     return 1;
 }
 
-// The packaging scripts (grader/package/): rt-grade only hands over.
+std::string selfPath()
+{
+    std::error_code ec;
+    const auto p = fs::read_symlink("/proc/self/exe", ec);
+    return ec ? "rt-grade" : p.string();
+}
+
+// The packaging scripts (grader/package/): rt-grade only hands over, naming its own build folder
+// (where the handout's script finds rt-make-starter) unless RT_BUILD_DIR already names one.
 int package(const std::string& what, int argc, char** argv)
 {
     const std::string dir = repoRoot() + "/grader/package/";
+    ::setenv("RT_BUILD_DIR", fs::path(selfPath()).parent_path().c_str(), 0);
     for (const std::string& name : {what, what + ".sh", what + ".py"}) {
         const std::string path = dir + name;
         if (::access(path.c_str(), X_OK) != 0) continue;
@@ -63,13 +72,6 @@ int package(const std::string& what, int argc, char** argv)
     }
     std::cerr << "rt-grade: no " << what << " script in " << dir << " (is grader/package/ part of this checkout?)\n";
     return 2;
-}
-
-std::string selfPath()
-{
-    std::error_code ec;
-    const auto p = fs::read_symlink("/proc/self/exe", ec);
-    return ec ? "rt-grade" : p.string();
 }
 
 std::string csvField(const std::string& s)

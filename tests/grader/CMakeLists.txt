@@ -93,7 +93,8 @@ endif()
 if(RT_HAVE_SOLUTION)
   add_test(NAME "grader.package: the handout unzips, builds on its own and holds no solution code"
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_packages.py handout
-                   --root ${CMAKE_SOURCE_DIR} --work ${CMAKE_CURRENT_BINARY_DIR}/packages)
+                   --root ${CMAKE_SOURCE_DIR} --work ${CMAKE_CURRENT_BINARY_DIR}/packages
+                   --make-starter $<TARGET_FILE:rt-make-starter>)
   set_tests_properties("grader.package: the handout unzips, builds on its own and holds no solution code"
                        PROPERTIES LABELS grader TIMEOUT 900 PROCESSORS 2)
   if(EXISTS ${CMAKE_SOURCE_DIR}/grader/CMakeLists.txt)

@@ -57,20 +57,13 @@ def unzip(zip_path, dest):
                 path.chmod(mode)
 
 
-def solution_lines(root):
-    lines = set()
-    for f in sorted((root / "solution").glob("*.cpp")):
-        inside = False
-        for line in f.read_text().splitlines():
-            s = line.strip()
-            if "BEGIN SOLUTION" in s:
-                inside = True
-            elif "END SOLUTION" in s:
-                inside = False
-            elif inside and len(s) >= 24 and not s.startswith("//"):
-                lines.add(s)
+def solution_lines(args):
+    """The solution's own lines, from rt-make-starter: the reader of the markers that package.py
+    uses too, so that the check and the packaging cannot disagree on what a region is."""
+    lines = {line for line in run([str(args.make_starter), "--solution-lines", str(args.root / "solution")]).stdout.splitlines()
+             if line}
     if len(lines) < 10:
-        fail(f"found only {len(lines)} solution lines in {root}/solution: the check would prove nothing")
+        fail(f"found only {len(lines)} solution lines in {args.root}/solution: the check would prove nothing")
     return lines
 
 
@@ -79,19 +72,20 @@ def check_handout(args):
     shutil.rmtree(work, ignore_errors=True)
     work.mkdir(parents=True)
     zip_path = work / "handout.zip"
-    run([sys.executable, str(args.root / "grader/package/package.py"), "handout", "--out", str(zip_path)])
+    run([sys.executable, str(args.root / "grader/package/package.py"), "handout", "--out", str(zip_path),
+         "--make-starter", str(args.make_starter)])
     unzip(zip_path, work / "unzipped")
     kit = work / "unzipped/raytracing-kit"
     if not (kit / "starter/intersect.cpp").is_file():
         fail("the handout has no raytracing-kit/starter/intersect.cpp")
     files = [p for p in kit.rglob("*") if p.is_file()]
     for forbidden in ("solution", "grader/hidden", "grader/mistakes", "grader/calibration", "grader/src",
-                      "grader/rubric.json", "tests/fixtures", "lab", "docs/instructor-guide.md"):
+                      "grader/rubric.json", "tests/fixtures", "lab", "tools", "docs/instructor-guide.md"):
         if (kit / forbidden).exists():
             fail(f"the handout holds {forbidden}")
     hidden = {p.name for p in (args.root / "grader/hidden").rglob("*") if p.is_file()} \
         if (args.root / "grader/hidden").is_dir() else set()
-    secret = solution_lines(args.root)
+    secret = solution_lines(args)
     for p in files:
         if p.name in hidden:
             fail(f"the handout holds {p.relative_to(kit)}, named like a hidden file")
@@ -280,6 +274,7 @@ def main():
     ap.add_argument("what", choices=("handout", "gradescope"))
     ap.add_argument("--root", required=True, type=pathlib.Path)
     ap.add_argument("--work", required=True, type=pathlib.Path)
+    ap.add_argument("--make-starter", type=pathlib.Path, help="the kit's rt-make-starter (default ROOT/build/rt-make-starter)")
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--preview", action="store_true", help="configure the handout's preview too")
     ap.add_argument("--all", action="store_true", help="build every target of the handout")
@@ -288,6 +283,7 @@ def main():
     args = ap.parse_args()
     args.root = args.root.resolve()
     args.work = args.work.resolve()
+    args.make_starter = (args.make_starter or args.root / "build/rt-make-starter").resolve()
     (check_handout if args.what == "handout" else check_gradescope)(args)
     print("ok")
 

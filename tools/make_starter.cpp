@@ -1,7 +1,11 @@
-// rt-make-starter: generates the starter tree from the annotated solution tree.
+// rt-make-starter: generates the starter tree from the annotated solution tree. The kit's one
+// reader of the solution markers: the handout's packaging (grader/package/package.py) and its
+// test (tests/grader/check_packages.py) ask it for the solution's lines instead of parsing.
 //
 //   rt-make-starter SOLUTION_DIR STARTER_DIR           write STARTER_DIR/<file> for every tree file
 //   rt-make-starter SOLUTION_DIR STARTER_DIR --check   exit 1 (and say where) if STARTER_DIR differs
+//   rt-make-starter --solution-lines SOLUTION_DIR      print the code lines of the solution regions,
+//                                                      one a line (see kSecretLength)
 //
 // In a solution file:
 //   // BEGIN SOLUTION ... // END SOLUTION   the lines between (and the markers) are left out
@@ -20,14 +24,26 @@ namespace {
 
 const char* const kTreeFiles[] = {"intersect.cpp", "trace.cpp"};
 
+// A line of a solution region, trimmed, counts as the solution's own code (what no handout file may
+// hold) when it is at least this long and not a comment: shorter lines (`return false;`, a brace)
+// are in any program.
+const std::size_t kSecretLength = 24;
+
 struct MarkerError {
     std::string message;
 };
 
+// A solution file split by its markers.
+struct Parsed {
+    std::string starter;                     // the starter's text
+    std::vector<std::string> solutionLines;  // the region lines that are the solution's own code
+};
+
 std::string trimmedStart(const std::string& line) { return line.substr(std::min(line.size(), line.find_first_not_of(" \t"))); }
 
-std::string generate(const std::string& text, const std::string& name)
+Parsed parse(const std::string& text, const std::string& name)
 {
+    Parsed parsed;
     std::istringstream in(text);
     std::ostringstream out;
     std::string line;
@@ -54,10 +70,16 @@ std::string generate(const std::string& text, const std::string& name)
             out << indent << stub << '\n';
             continue;
         }
-        if (!openedAt) out << line << '\n';
+        if (!openedAt) {
+            out << line << '\n';
+        } else {
+            const std::string code = body.substr(0, body.find_last_not_of(" \t\r") + 1);
+            if (code.size() >= kSecretLength && code.rfind("//", 0) != 0) parsed.solutionLines.push_back(code);
+        }
     }
     if (openedAt) throw MarkerError{name + ":" + std::to_string(openedAt) + ": BEGIN SOLUTION is never closed"};
-    return out.str();
+    parsed.starter = out.str();
+    return parsed;
 }
 
 bool readFile(const fs::path& path, std::string& text)
@@ -81,30 +103,50 @@ int firstDifferentLine(const std::string& a, const std::string& b)
     }
 }
 
+// Reads and parses SOLUTION_DIR/file; on a failure says why on stderr and returns false.
+bool parseTreeFile(const fs::path& solution, const char* file, Parsed& parsed)
+{
+    std::string text;
+    if (!readFile(solution / file, text)) {
+        std::cerr << "error: cannot read " << (solution / file).string() << '\n';
+        return false;
+    }
+    try {
+        parsed = parse(text, (solution / file).string());
+    } catch (const MarkerError& e) {
+        std::cerr << "error: " << e.message << '\n';
+        return false;
+    }
+    return true;
+}
+
+int printSolutionLines(const fs::path& solution)
+{
+    for (const char* file : kTreeFiles) {
+        Parsed parsed;
+        if (!parseTreeFile(solution, file, parsed)) return 2;
+        for (const std::string& line : parsed.solutionLines) std::cout << line << '\n';
+    }
+    return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv)
 {
+    if (argc == 3 && std::string(argv[1]) == "--solution-lines") return printSolutionLines(argv[2]);
     if (argc < 3 || argc > 4 || (argc == 4 && std::string(argv[3]) != "--check")) {
-        std::cerr << "usage: rt-make-starter SOLUTION_DIR STARTER_DIR [--check]\n";
+        std::cerr << "usage: rt-make-starter SOLUTION_DIR STARTER_DIR [--check]\n"
+                     "       rt-make-starter --solution-lines SOLUTION_DIR\n";
         return 2;
     }
     const fs::path solution = argv[1], starter = argv[2];
     const bool check = argc == 4;
     int stale = 0;
     for (const char* file : kTreeFiles) {
-        std::string text;
-        if (!readFile(solution / file, text)) {
-            std::cerr << "error: cannot read " << (solution / file).string() << '\n';
-            return 2;
-        }
-        std::string generated;
-        try {
-            generated = generate(text, (solution / file).string());
-        } catch (const MarkerError& e) {
-            std::cerr << "error: " << e.message << '\n';
-            return 2;
-        }
+        Parsed parsed;
+        if (!parseTreeFile(solution, file, parsed)) return 2;
+        const std::string& generated = parsed.starter;
         const fs::path target = starter / file;
         std::string current;
         const bool exists = readFile(target, current);
