@@ -17,11 +17,6 @@ double Band::score(double share, double points) const
     return points * (zeroFrom - share) / (zeroFrom - fullAt);
 }
 
-bool Rubric::isStabilityScene(const std::string& name) const
-{
-    return std::find(stabilityScenes.begin(), stabilityScenes.end(), name) != stabilityScenes.end();
-}
-
 double Rubric::testCasePoints(const std::string& name, const std::string& group, bool hidden) const
 {
     if (const auto it = testOverrides.find(name); it != testOverrides.end()) return it->second;

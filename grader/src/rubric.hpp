@@ -48,7 +48,6 @@ struct Rubric {
     std::size_t memoryBytes = 0;
 
     double imageScore(double fraction, double points) const { return image.score(fraction, points); }
-    bool isStabilityScene(const std::string& name) const;
     // The group's points for one test case (an entry of "tests" wins).
     double testCasePoints(const std::string& name, const std::string& group, bool hidden) const;
 };

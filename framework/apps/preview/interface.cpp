@@ -9,6 +9,8 @@
 
 #include <imgui.h>
 
+#include "rt/hit.hpp"
+
 namespace rt::preview {
 
 namespace fs = std::filesystem;
@@ -29,12 +31,11 @@ std::string vec(const double v[3])
 std::string hitText(const RtPixelProbe& p)
 {
     if (!p.hit) return "nothing (background)";
-    static const char* kinds[] = {"sphere", "triangle", "mesh"};
     char s[96];
     if (p.kind == 2)
         std::snprintf(s, sizeof s, "mesh %d, triangle %d", p.index, p.triangle);
     else
-        std::snprintf(s, sizeof s, "%s %d", kinds[std::clamp(p.kind, 0, 2)], p.index);
+        std::snprintf(s, sizeof s, "%s %d", kindName(ObjectId::Kind(std::clamp(p.kind, 0, 2))), p.index);
     return s;
 }
 
