@@ -5,6 +5,10 @@
 #include <random>
 #include <sstream>
 
+#include <glm/glm.hpp>
+
+#include "rt/oracle.hpp"
+
 namespace rt::grading {
 
 namespace {
@@ -15,16 +19,11 @@ using Rng = std::mt19937_64;
 // Every value goes through float: a float tree and a double tree then see the same numbers.
 double f(double x) { return double(float(x)); }
 
-struct V3 {
-    double x, y, z;
-};
-V3 operator+(V3 a, V3 b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
-V3 operator-(V3 a, V3 b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
-V3 operator*(double s, V3 a) { return {s * a.x, s * a.y, s * a.z}; }
-double dot(V3 a, V3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
-V3 cross(V3 a, V3 b) { return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x}; }
-double length(V3 a) { return std::sqrt(dot(a, a)); }
-V3 normalize(V3 a) { return (1.0 / length(a)) * a; }
+using V3 = glm::dvec3;
+using glm::cross;
+using glm::length;
+using glm::normalize;
+using LV = glm::vec<3, LD, glm::defaultp>;
 V3 rounded(V3 a) { return {f(a.x), f(a.y), f(a.z)}; }
 
 double uniform(Rng& rng, double lo, double hi) { return std::uniform_real_distribution<double>(lo, hi)(rng); }
@@ -97,48 +96,40 @@ std::string regression(const std::string& routine, const std::string& tag, const
     return out.str();
 }
 
-// The exact answer for a sphere, in long double, and whether it is clear-cut.
+// Whether a query is clear-cut is the grader's call, made here in long double: a ray that grazes
+// a sphere or an edge, or starts on the surface, is one where rounding may decide. The answer to
+// a clear-cut query, hit or miss and its t, is the oracle's (rt/oracle.hpp).
+
+// The exact answer for a sphere, and whether it is clear-cut.
 Truth sphereTruth(const SphereQuery& q)
 {
-    const LD s[3] = {q.ray[0], q.ray[1], q.ray[2]}, v[3] = {q.ray[3], q.ray[4], q.ray[5]};
-    const LD c[3] = {q.sphere[0], q.sphere[1], q.sphere[2]}, r = q.sphere[3];
-    LD qq = 0, qv = 0, vv = 0;
-    for (int i = 0; i < 3; ++i) {
-        const LD d = s[i] - c[i];
-        qq += d * d;
-        qv += d * v[i];
-        vv += v[i] * v[i];
-    }
+    const LV s(q.ray[0], q.ray[1], q.ray[2]), v(q.ray[3], q.ray[4], q.ray[5]);
+    const LV c(q.sphere[0], q.sphere[1], q.sphere[2]);
+    const LD r = q.sphere[3];
+    const LV d = s - c;
+    const LD qq = glm::dot(d, d), qv = glm::dot(d, v), vv = glm::dot(v, v);
     const LD lenV = std::sqrt(vv), lenQ = std::sqrt(qq);
-    Truth truth{Verdict::Miss};
-    truth.scale = double((lenQ + r) / lenV);
     // Distance of the line from the centre, and of the origin from the surface.
     const LD along = qv / vv;
-    const LD closest2 = std::max(LD(0), qq - along * along * vv);
-    const LD closest = std::sqrt(closest2);
+    const LD closest = std::sqrt(std::max(LD(0), qq - along * along * vv));
     if (std::fabs(closest - r) < 2e-3L * r) return {Verdict::Either};  // grazing
     if (std::fabs(lenQ - r) < 2e-3L * r) return {Verdict::Either};     // starts on the surface
-    if (closest > r) return truth;
-    const LD half = std::sqrt(r * r - closest2) / lenV;
-    const LD t1 = -along - half, t2 = -along + half;
-    if (t2 < 0) return truth;
-    truth.verdict = Verdict::Hit;
-    truth.t = double(t1 >= 0 ? t1 : t2);
+    const std::optional<LD> t = oracle::sphere(oracle::RayT<LD>{s, v}, oracle::SphereT<LD>{c, r});
+    Truth truth{t ? Verdict::Hit : Verdict::Miss, t ? double(*t) : 0};
+    truth.scale = double((lenQ + r) / lenV);
     return truth;
 }
 
+// The exact answer for a triangle, and whether it is clear-cut.
 Truth triangleTruth(const TriangleQuery& q)
 {
-    const V3 s{q.ray[0], q.ray[1], q.ray[2]}, v{q.ray[3], q.ray[4], q.ray[5]};
-    const V3 p0{q.p[0], q.p[1], q.p[2]}, p1{q.p[3], q.p[4], q.p[5]}, p2{q.p[6], q.p[7], q.p[8]};
-    const LD e1[3] = {LD(p1.x) - p0.x, LD(p1.y) - p0.y, LD(p1.z) - p0.z};
-    const LD e2[3] = {LD(p2.x) - p0.x, LD(p2.y) - p0.y, LD(p2.z) - p0.z};
-    const LD N[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
-    const LD nn = N[0] * N[0] + N[1] * N[1] + N[2] * N[2];
-    const LD nv = N[0] * v.x + N[1] * v.y + N[2] * v.z;
-    const LD vv = LD(v.x) * v.x + LD(v.y) * v.y + LD(v.z) * v.z;
-    const LD sp[3] = {LD(s.x) - p0.x, LD(s.y) - p0.y, LD(s.z) - p0.z};
-    const LD ns = N[0] * sp[0] + N[1] * sp[1] + N[2] * sp[2];
+    const LV s(q.ray[0], q.ray[1], q.ray[2]), v(q.ray[3], q.ray[4], q.ray[5]);
+    const LV p0(q.p[0], q.p[1], q.p[2]), p1(q.p[3], q.p[4], q.p[5]), p2(q.p[6], q.p[7], q.p[8]);
+    const LV e1 = p1 - p0, e2 = p2 - p0;
+    const LV N = glm::cross(e1, e2);
+    const LD nn = glm::dot(N, N), nv = glm::dot(N, v), vv = glm::dot(v, v);
+    const LV sp = s - p0;
+    const LD ns = glm::dot(N, sp);
     if (nv == 0) return {Verdict::Miss};  // exactly parallel: the slides say no intersection
     const LD cosine = std::fabs(nv) / std::sqrt(nn * vv);
     if (cosine < 1e-3L) return {Verdict::Either};  // nearly parallel: rounding decides
@@ -148,21 +139,17 @@ Truth triangleTruth(const TriangleQuery& q)
     if (distance < 1e-3L * size) return {Verdict::Either};  // starts on the plane
     if (t < 0) return {Verdict::Miss};
     // Barycentric coordinates of ip by signed areas against N.
-    LD ip[3];
-    for (int i = 0; i < 3; ++i) ip[i] = sp[i] + t * LD(i == 0 ? v.x : i == 1 ? v.y : v.z);  // relative to p0
-    auto signedArea = [&](const LD a[3], const LD b[3]) {
-        const LD c[3] = {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
-        return (c[0] * N[0] + c[1] * N[1] + c[2] * N[2]) / nn;
-    };
+    const LV ip = sp + t * v;  // relative to p0
+    const auto signedArea = [&](const LV& a, const LV& b) { return glm::dot(glm::cross(a, b), N) / nn; };
     const LD b2 = signedArea(e1, ip);  // weight of p2
     const LD b1 = signedArea(ip, e2);  // weight of p1
     const LD b0 = 1 - b1 - b2;
-    const LD lowest = std::min({b0, b1, b2});
     // The slides accept areas summing to 1.001 (about 0.0005 outside an edge): a band either way.
-    if (std::fabs(lowest) < 3e-3L) return {Verdict::Either};
-    if (lowest < 0) return {Verdict::Miss};
-    Truth truth{Verdict::Hit, double(t)};
-    truth.scale = std::max(double(t), double(std::sqrt(nn) / std::sqrt(vv)) * 1e-3) + double(distance / std::sqrt(vv));
+    if (std::fabs(std::min({b0, b1, b2})) < 3e-3L) return {Verdict::Either};
+    const std::optional<LD> hit = oracle::triangle(oracle::RayT<LD>{s, v}, oracle::TriangleT<LD>{{p0, p1, p2}});
+    if (!hit) return {Verdict::Miss};
+    Truth truth{Verdict::Hit, double(*hit)};
+    truth.scale = std::max(double(*hit), double(std::sqrt(nn) / std::sqrt(vv)) * 1e-3) + double(distance / std::sqrt(vv));
     return truth;
 }
 

@@ -2,7 +2,9 @@
 // code the bench runs, at a few fixed magnitudes).
 #include <catch2/catch.hpp>
 
+#include <cmath>
 #include <string>
+#include <type_traits>
 
 #include "stability.hpp"
 
@@ -181,4 +183,19 @@ TEST_CASE("Infinity: the watertight test's shear turns an infinite direction int
     CHECK(*t == 0.0f);
     CHECK_FALSE(triangleAreaSum(ray, tri));
     CHECK_FALSE(triangleMoller(ray, tri));
+}
+
+TEST_CASE("The oracle computes in long double: it resolves what double rounds away", "[lab][oracle]")
+{
+    // GLM's vectors keep their scalar: the oracle's dot products are long double ones.
+    static_assert(std::is_same_v<decltype(glm::dot(rt::oracle::ldvec3{}, rt::oracle::ldvec3{})), long double>);
+    // A sphere of radius 1 whose centre sits 1 + 2^-60 from a ray along x: double cannot tell the
+    // distance from 1 (2^-60 is below its half ulp), so at double's precision the ray grazes;
+    // in long double (64-bit significand) it misses, and the oracle must say so.
+    const long double eps = std::ldexp(1.0L, -60);
+    const RayT<long double> ray{{-10, 0, 0}, {1, 0, 0}};
+    const SphereT<long double> sphere{{0, 1 + eps, 0}, 1};
+    REQUIRE(double(1 + eps) == 1.0);
+    CHECK_FALSE(rt::oracle::sphere(ray, sphere));
+    CHECK(rt::oracle::sphere(to<double>(ray), to<double>(sphere)));
 }
