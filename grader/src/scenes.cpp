@@ -8,6 +8,8 @@
 #include <cstdlib>
 #include <stdexcept>
 
+#include <glm/glm.hpp>
+
 #include "build.hpp"
 #include "rt/scene.hpp"
 
@@ -43,7 +45,7 @@ void relocateMeshes(json& scene, const fs::path& from, const fs::path& dir)
     }
 }
 
-using Vec = std::array<double, 3>;
+using Vec = glm::dvec3;
 
 Vec vec(const json& j) { return {j.at(0).get<double>(), j.at(1).get<double>(), j.at(2).get<double>()}; }
 
@@ -51,18 +53,10 @@ Vec vec(const json& j) { return {j.at(0).get<double>(), j.at(1).get<double>(), j
 Vec rotate(Vec p, Vec k, double angle)
 {
     const double c = std::cos(angle), s = std::sin(angle);
-    const double kp = k[0] * p[0] + k[1] * p[1] + k[2] * p[2];
-    const Vec kxp = {k[1] * p[2] - k[2] * p[1], k[2] * p[0] - k[0] * p[2], k[0] * p[1] - k[1] * p[0]};
-    Vec r;
-    for (int i = 0; i < 3; ++i) r[i] = p[i] * c + kxp[i] * s + k[i] * kp * (1 - c);
-    return r;
+    return p * c + glm::cross(k, p) * s + k * glm::dot(k, p) * (1 - c);
 }
 
-Vec normalized(Vec v)
-{
-    const double l = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
-    return {v[0] / l, v[1] / l, v[2] / l};
-}
+Vec normalized(Vec v) { return v / glm::length(v); }
 
 // A view no submission has seen: the eye turned about the target by 6 to 18 degrees (around the
 // up hint, then a little up or down) and the light moved by up to a fifth of its distance.
@@ -74,18 +68,18 @@ json varied(json scene, std::mt19937_64& rng, int size)
     if (cam.contains("target") && cam.contains("eye")) {
         const Vec eye = vec(cam["eye"]), target = vec(cam["target"]);
         const Vec up = cam.contains("up") ? normalized(vec(cam["up"])) : Vec{0, 1, 0};
-        Vec offset = {eye[0] - target[0], eye[1] - target[1], eye[2] - target[2]};
+        Vec offset = eye - target;
         offset = rotate(offset, up, sign() * (6 + 12 * unit(rng)) * M_PI / 180);
-        const Vec side = normalized({up[1] * offset[2] - up[2] * offset[1], up[2] * offset[0] - up[0] * offset[2],
-                                     up[0] * offset[1] - up[1] * offset[0]});
+        const Vec side = normalized(glm::cross(up, offset));
         offset = rotate(offset, side, sign() * (2 + 6 * unit(rng)) * M_PI / 180);
-        cam["eye"] = {target[0] + offset[0], target[1] + offset[1], target[2] + offset[2]};
+        const Vec moved = target + offset;
+        cam["eye"] = {moved.x, moved.y, moved.z};
     }
     if (scene.contains("light") && scene["light"].contains("position")) {
         Vec light = vec(scene["light"]["position"]);
-        const double reach = std::sqrt(light[0] * light[0] + light[1] * light[1] + light[2] * light[2]);
-        for (double& x : light) x += 0.2 * reach * (2 * unit(rng) - 1) / std::sqrt(3.0);
-        scene["light"]["position"] = {light[0], light[1], light[2]};
+        const double reach = glm::length(light);
+        for (int i = 0; i < 3; ++i) light[i] += 0.2 * reach * (2 * unit(rng) - 1) / std::sqrt(3.0);
+        scene["light"]["position"] = {light.x, light.y, light.z};
     }
     scene["image"] = {{"width", size}, {"height", size}};
     scene["description"] = "A variation drawn for this grading run: " + scene.value("description", std::string());
