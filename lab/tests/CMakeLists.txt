@@ -10,6 +10,7 @@ catch_discover_tests(rt-lab-tests TEST_PREFIX "lab: " PROPERTIES LABELS "lab")
 # ./rt bench --quick, as CI runs it: it must finish, and its summary must name every variant.
 add_test(NAME "lab: rt-bench --quick writes every variant"
          COMMAND ${CMAKE_COMMAND} -DBENCH=$<TARGET_FILE:rt-bench> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/bench-quick
+                 -DSCENES=${CMAKE_SOURCE_DIR}/scenes
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/check_bench.cmake)
 set_tests_properties("lab: rt-bench --quick writes every variant" PROPERTIES LABELS "lab" TIMEOUT 180)
 

@@ -1,5 +1,6 @@
-# Runs rt-bench --quick into OUT and checks that its CSV files are there and name every variant
-# in both precisions. Invoked by ctest: cmake -DBENCH=... -DOUT=... -P check_bench.cmake
+# Runs rt-bench --quick into OUT and checks that its CSV files are there, name every variant in
+# both precisions and every scene of SCENES. Invoked by ctest:
+#   cmake -DBENCH=... -DOUT=... -DSCENES=... -P check_bench.cmake
 file(REMOVE_RECURSE ${OUT})
 execute_process(COMMAND ${BENCH} --quick --out ${OUT} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
 if(NOT rc EQUAL 0)
@@ -15,7 +16,6 @@ file(STRINGS ${OUT}/summary.csv rows)
 foreach(row "sphere,slides-quadratic" "sphere,stable-quadratic" "triangle,slides-area-sum" "triangle,edge-functions"
             "triangle,moller-trumbore" "triangle,watertight")
   foreach(precision float double)
-    list(FILTER rows INCLUDE REGEX ".*")
     set(found OFF)
     foreach(line IN LISTS rows)
       if(line MATCHES "^${row},${precision},")
@@ -27,10 +27,22 @@ foreach(row "sphere,slides-quadratic" "sphere,stable-quadratic" "triangle,slides
     endif()
   endforeach()
 endforeach()
-# The scenes table must cover every scene file.
+# The scenes table must cover every scene file of SCENES.
 file(STRINGS ${OUT}/scenes.csv sceneRows)
-list(LENGTH sceneRows n)
-if(n LESS 2)
-  message(FATAL_ERROR "${OUT}/scenes.csv has no scene rows")
+file(GLOB sceneFiles ${SCENES}/*.json)
+if(NOT sceneFiles)
+  message(FATAL_ERROR "no scene files in ${SCENES}")
 endif()
+foreach(file IN LISTS sceneFiles)
+  get_filename_component(scene ${file} NAME_WE)
+  set(found OFF)
+  foreach(line IN LISTS sceneRows)
+    if(line MATCHES "^${scene},")
+      set(found ON)
+    endif()
+  endforeach()
+  if(NOT found)
+    message(FATAL_ERROR "${OUT}/scenes.csv has no row for the scene ${file}")
+  endif()
+endforeach()
 message(STATUS "rt-bench --quick: every variant is in ${OUT}/summary.csv")
