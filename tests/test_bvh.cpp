@@ -1,12 +1,13 @@
 // The BVH gives exactly the hit that testing every triangle in index order gives, with the same
 // routine: on the kit's mesh, on triangle soups, from inside the mesh, with a routine that
-// answers negative t, and on degenerate input. Built as the kit builds it (the SIMD walk where
-// SSE2 is there), with RT_BVH_SCALAR (the fallback walk), in double, and with -mavx (8 boxes at a
-// time) where the machine runs AVX.
+// answers negative t, and on degenerate input. Built as the kit builds it (the SIMD walks where
+// SSE2 is there, AVX chosen at run time), with RT_BVH_SCALAR (the fallback walk), in double, and
+// with -mavx (the AVX walk alone) where the machine runs AVX.
 #include <catch2/catch.hpp>
 
 #include <cmath>
 #include <random>
+#include <string>
 
 #include "rt/student.hpp"
 #include "scene_files.hpp"
@@ -113,13 +114,20 @@ TEST_CASE("Bvh walks with SIMD exactly where the build allows it", "[bvh]")
 {
 #if defined(RT_BVH_SCALAR) || !defined(__SSE2__) || defined(RT_REAL_DOUBLE)
     CHECK(RT_BVH_SIMD == 0);
+    CHECK(RT_BVH_AVX == 0);
+    CHECK(std::string(Bvh::walkName()) == "scalar");
 #else
     CHECK(RT_BVH_SIMD == 1);
-#endif
-#if RT_BVH_SIMD && defined(__AVX__)
+    // GCC and Clang compile the AVX walk into every SIMD build; closestHit takes it where the
+    // processor runs AVX, and without asking in a build for AVX.
     CHECK(RT_BVH_AVX == 1);
+#if defined(__AVX__)
+    CHECK(RT_BVH_AVX_ONLY == 1);
+    CHECK(std::string(Bvh::walkName()) == "AVX");
 #else
-    CHECK(RT_BVH_AVX == 0);
+    CHECK(RT_BVH_AVX_ONLY == 0);
+    CHECK(std::string(Bvh::walkName()) == (Bvh::cpuRunsAvx() ? "AVX" : "SSE"));
+#endif
 #endif
 }
 
@@ -290,22 +298,33 @@ TEST_CASE("Bvh on degenerate input", "[bvh]")
 }
 
 #if RT_BVH_SIMD
-TEST_CASE("Bvh, the SIMD walk and the scalar walk ask about the same triangles and agree", "[bvh]")
+TEST_CASE("Bvh, the SIMD walks and the scalar walk ask about the same triangles and agree", "[bvh]")
 {
     const Scene scene = loadScene(rt::test::sourcePath("scenes/torus_knot_mesh.json"));
     const Mesh& mesh = scene.meshes.at(0);
+    const bool avx = RT_BVH_AVX && Bvh::cpuRunsAvx();
+    if (!avx) WARN("this processor does not run AVX: the AVX walk is left out");
     for (const Ray& ray : rays(3000, 21)) {
-        std::vector<std::uint32_t> askedSimd, askedScalar;
-        const Answer simd = mesh.bvh.closestHitSimd(ray, kInf, [&](std::uint32_t k) {
-            askedSimd.push_back(k);
+        std::vector<std::uint32_t> askedSse, askedAvx, askedScalar;
+        const Answer sse = mesh.bvh.closestHitSimd(ray, kInf, [&](std::uint32_t k) {
+            askedSse.push_back(k);
             return lineHit(ray, mesh.triangles[k]);
         });
         const Answer scalar = mesh.bvh.closestHitScalar(ray, kInf, [&](std::uint32_t k) {
             askedScalar.push_back(k);
             return lineHit(ray, mesh.triangles[k]);
         });
-        REQUIRE(askedSimd == askedScalar);
-        REQUIRE(simd == scalar);
+        REQUIRE(askedSse == askedScalar);
+        REQUIRE(sse == scalar);
+#if RT_BVH_AVX
+        if (!avx) continue;
+        const Answer withAvx = mesh.bvh.closestHitAvx(ray, kInf, [&](std::uint32_t k) {
+            askedAvx.push_back(k);
+            return lineHit(ray, mesh.triangles[k]);
+        });
+        REQUIRE(askedAvx == askedScalar);
+        REQUIRE(withAvx == scalar);
+#endif
     }
 }
 #endif

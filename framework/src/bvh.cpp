@@ -327,7 +327,18 @@ struct Builder {
 
 }  // namespace
 
-Bvh::Bvh(const std::vector<Triangle>& triangles, int threads)
+bool Bvh::cpuRunsAvx()
+{
+#if (defined(__GNUC__) || defined(__clang__)) && (defined(__x86_64__) || defined(__i386__))
+    // GCC's and Clang's check includes the operating system's saving of the AVX registers.
+    static const bool runs = __builtin_cpu_supports("avx");
+    return runs;
+#else
+    return false;
+#endif
+}
+
+Bvh::Bvh(const std::vector<Triangle>& triangles, int threads) : avx_(cpuRunsAvx())
 {
     if (triangles.empty()) return;
     if (triangles.size() > kMaxTriangles)

@@ -8,10 +8,12 @@
 //
 // The tree is 8 wide: each node holds the boxes of up to eight children side by side (x, y and z
 // of all eight lows, then of all eight highs), so that SIMD instructions compare a ray with four
-// boxes at once (SSE2, in every x86-64) or eight (AVX, where the build enables it). Where SSE2 is
-// missing (or RT_BVH_SCALAR is defined) the same nodes are walked one box at a time; every walk
-// gives the same answers. It is built with a binned surface-area heuristic on every hardware
-// thread.
+// boxes at once (SSE2, in every x86-64) or eight (AVX). The AVX walk is compiled into every x86
+// build by GCC and Clang and chosen at run time where the processor has AVX, so that one binary
+// runs everywhere; a build for AVX (-mavx, -march=...) walks with it alone. Where SSE2 is
+// missing (or RT_BVH_SCALAR is defined) the same nodes are walked one box at a time. Every walk
+// gives the same answers, and all of them are one loop (walk()) around a different box test. The
+// tree is built with a binned surface-area heuristic on every hardware thread.
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -20,17 +22,34 @@
 #include <utility>
 #include <vector>
 
-// The SIMD walk is in float: the double build (RT_REAL_DOUBLE) walks one box at a time.
+// The SIMD walks are in float: the double build (RT_REAL_DOUBLE) walks one box at a time.
 #if defined(__SSE2__) && !defined(RT_BVH_SCALAR) && !defined(RT_REAL_DOUBLE)
 #include <immintrin.h>
 #define RT_BVH_SIMD 1
 #else
 #define RT_BVH_SIMD 0
 #endif
+// RT_BVH_AVX: the AVX walk is compiled in. RT_BVH_AVX_ONLY: the build targets AVX, so that it is
+// the walk without asking the processor.
 #if RT_BVH_SIMD && defined(__AVX__)
 #define RT_BVH_AVX 1
+#define RT_BVH_AVX_ONLY 1
+#elif RT_BVH_SIMD && (defined(__GNUC__) || defined(__clang__))
+#define RT_BVH_AVX 1
+#define RT_BVH_AVX_ONLY 0
 #else
 #define RT_BVH_AVX 0
+#define RT_BVH_AVX_ONLY 0
+#endif
+#if RT_BVH_AVX && !RT_BVH_AVX_ONLY
+#define RT_BVH_TARGET_AVX __attribute__((target("avx")))
+#else
+#define RT_BVH_TARGET_AVX
+#endif
+#if defined(__GNUC__) || defined(__clang__)
+#define RT_BVH_INLINE __attribute__((always_inline)) inline
+#else
+#define RT_BVH_INLINE inline
 #endif
 
 #include "rt/geometry.hpp"
@@ -99,28 +118,66 @@ public:
     template <class Intersect>
     std::optional<std::pair<std::uint32_t, real>> closestHit(const Ray& ray, real tMax, Intersect&& intersect) const
     {
-#if RT_BVH_SIMD
+#if RT_BVH_AVX_ONLY
+        return closestHitAvx(ray, tMax, intersect);
+#elif RT_BVH_AVX
+        if (avx_) return closestHitAvx(ray, tMax, intersect);
+        return closestHitSimd(ray, tMax, intersect);
+#elif RT_BVH_SIMD
         return closestHitSimd(ray, tMax, intersect);
 #else
         return closestHitScalar(ray, tMax, intersect);
 #endif
     }
 
+    // The box tests closestHit() uses on this processor: "AVX", "SSE" or "scalar".
+    static const char* walkName()
+    {
+#if RT_BVH_AVX_ONLY
+        return "AVX";
+#elif RT_BVH_AVX
+        return cpuRunsAvx() ? "AVX" : "SSE";
+#elif RT_BVH_SIMD
+        return "SSE";
+#else
+        return "scalar";
+#endif
+    }
+    // Whether this processor (and its operating system) runs AVX instructions.
+    static bool cpuRunsAvx();
+
     // The walk one box at a time, the fallback where SSE2 is missing; compiled everywhere so that it
     // stays tested.
     template <class Intersect>
-    std::optional<std::pair<std::uint32_t, real>> closestHitScalar(const Ray& ray, real tMax, Intersect&& intersect) const;
+    std::optional<std::pair<std::uint32_t, real>> closestHitScalar(const Ray& ray, real tMax, Intersect&& intersect) const
+    {
+        return walk<ScalarBoxes>(ray, tMax, intersect);
+    }
 
 #if RT_BVH_SIMD
-    // Four or eight boxes at a time (float only).
+    // Four boxes at a time (float only).
     template <class Intersect>
-    std::optional<std::pair<std::uint32_t, real>> closestHitSimd(const Ray& ray, real tMax, Intersect&& intersect) const;
+    std::optional<std::pair<std::uint32_t, real>> closestHitSimd(const Ray& ray, real tMax, Intersect&& intersect) const
+    {
+        return walk<SseBoxes>(ray, tMax, intersect);
+    }
+#endif
+
+#if RT_BVH_AVX
+    // Eight boxes at a time (float only). Only where cpuRunsAvx().
+    template <class Intersect>
+    RT_BVH_TARGET_AVX std::optional<std::pair<std::uint32_t, real>> closestHitAvx(const Ray& ray, real tMax,
+                                                                                 Intersect&& intersect) const
+    {
+        return walk<AvxBoxes>(ray, tMax, intersect);
+    }
 #endif
 
 private:
     std::vector<Node> nodes_;
     std::vector<std::uint32_t> order_;
     Aabb bounds_;
+    bool avx_ = false;  // cpuRunsAvx(), asked once by the build
 
     // The deepest a walk can go is bounded by the build (see bvh.cpp): every wide level pushes at
     // most kWidth - 1 children.
@@ -145,7 +202,7 @@ private:
         std::uint32_t tri = 0;
         bool found = false;
 
-        void leaf(const std::uint32_t* order, std::uint32_t ref)
+        RT_BVH_INLINE void leaf(const std::uint32_t* order, std::uint32_t ref)
         {
             const std::uint32_t* p = order + leafFirst(ref);
             for (const std::uint32_t* end = p + leafCount(ref); p != end; ++p) {
@@ -179,111 +236,50 @@ private:
         }
     };
 
-    // Pushes the entered children of a node nearest last, so that the nearest is walked first,
-    // and returns the nearest (or nothing to walk when none is entered).
-    static bool sortEntered(Entry* stack, int& top, Entry* hit, int n, Entry& next)
-    {
-        if (n == 0) return false;
-        // Insertion sort, farthest first: n <= kWidth.
-        for (int i = 1; i < n; ++i) {
-            const Entry e = hit[i];
-            int j = i;
-            for (; j > 0 && hit[j - 1].enter < e.enter; --j) hit[j] = hit[j - 1];
-            hit[j] = e;
-        }
-        for (int i = 0; i < n - 1; ++i) stack[top++] = hit[i];
-        next = hit[n - 1];
-        return true;
-    }
-};
-
-template <class Intersect>
-std::optional<std::pair<std::uint32_t, real>> Bvh::closestHitScalar(const Ray& ray, real tMax, Intersect&& intersect) const
-{
-    if (nodes_.empty()) return std::nullopt;
-    const Slabs s(ray);
-    Best<Intersect> best{intersect, tMax};
-    Entry stack[kStackSize];
-    int top = 0;
-    Entry next{0, -std::numeric_limits<real>::infinity()};
-    for (;;) {
-        if (isLeaf(next.ref)) {
-            best.leaf(order_.data(), next.ref);
-        } else {
-            const Node& node = nodes_[next.ref];
-            Entry hit[kWidth];
-            int n = 0;
-            const real leaveMax = best.t;
+    // The box tests. test(node, tBest, enters) returns the mask of the children the ray enters
+    // before tBest (bit i for child i) and writes each child's widened entry distance to enters[i].
+    // All of them do the same operations in the same order: NaN (0 * inf on a slab boundary) is
+    // skipped by the comparisons, so it never rejects a box; _mm_max_ps(a, b) is a > b ? a : b
+    // and _mm_min_ps(a, b) is a < b ? a : b, as in the scalar test.
+    struct ScalarBoxes {
+        Slabs s;
+        explicit ScalarBoxes(const Ray& ray) : s(ray) {}
+        unsigned test(const Node& node, real tBest, real* enters) const
+        {
+            unsigned mask = 0;
             for (int i = 0; i < kWidth; ++i) {
-                // The same operations in the same order as the SIMD walk: NaN (0 * inf on a slab
-                // boundary) is skipped by the comparisons, so it never rejects a box.
-                real enter = -std::numeric_limits<real>::infinity(), leave = leaveMax;
+                real enter = -std::numeric_limits<real>::infinity(), leave = tBest;
                 for (int a = 2; a >= 0; --a) {
                     const real tNear = (node.bound[s.nearRow[a]][i] - s.origin[a]) * s.invDir[a];
                     const real tFar = (node.bound[s.farRow[a]][i] - s.origin[a]) * s.invDir[a];
                     enter = tNear > enter ? tNear : enter;
                     leave = tFar < leave ? tFar : leave;
                 }
-                const real enterW = widenDown(enter);
-                if (enterW <= widenUp(leave)) hit[n++] = Entry{node.child[i], enterW};
+                enters[i] = widenDown(enter);
+                if (enters[i] <= widenUp(leave)) mask |= 1u << i;
             }
-            if (sortEntered(stack, top, hit, n, next)) continue;
+            return mask;
         }
-        for (;;) {
-            if (top == 0) return best.result();
-            next = stack[--top];
-            if (next.enter <= widenUp(best.t)) break;
-        }
-    }
-}
+    };
 
 #if RT_BVH_SIMD
-template <class Intersect>
-std::optional<std::pair<std::uint32_t, real>> Bvh::closestHitSimd(const Ray& ray, real tMax, Intersect&& intersect) const
-{
-    static_assert(std::is_same_v<real, float>, "the SIMD walk is in float");
-    if (nodes_.empty()) return std::nullopt;
-    const Slabs s(ray);
-    Best<Intersect> best{intersect, tMax};
-#if RT_BVH_AVX
-    const __m256 origin8[3] = {_mm256_set1_ps(s.origin.x), _mm256_set1_ps(s.origin.y), _mm256_set1_ps(s.origin.z)};
-    const __m256 invDir8[3] = {_mm256_set1_ps(s.invDir.x), _mm256_set1_ps(s.invDir.y), _mm256_set1_ps(s.invDir.z)};
-    const __m256 absMask8 = _mm256_castsi256_ps(_mm256_set1_epi32(0x7fffffff));
-    const __m256 slack8 = _mm256_set1_ps(kSlack);
-#else
-    const __m128 origin[3] = {_mm_set1_ps(s.origin.x), _mm_set1_ps(s.origin.y), _mm_set1_ps(s.origin.z)};
-    const __m128 invDir[3] = {_mm_set1_ps(s.invDir.x), _mm_set1_ps(s.invDir.y), _mm_set1_ps(s.invDir.z)};
-    const __m128 absMask = _mm_castsi128_ps(_mm_set1_epi32(0x7fffffff));
-    const __m128 slack = _mm_set1_ps(kSlack);
-    const __m128 minusInf = _mm_set1_ps(-std::numeric_limits<float>::infinity());
-#endif
-    Entry stack[kStackSize];
-    int top = 0;
-    Entry next{0, -std::numeric_limits<real>::infinity()};
-    for (;;) {
-        if (isLeaf(next.ref)) {
-            best.leaf(order_.data(), next.ref);
-        } else {
-            const Node& node = nodes_[next.ref];
-            // _mm_max_ps(a, b) is a > b ? a : b and _mm_min_ps(a, b) is a < b ? a : b, as in the
-            // scalar walk: a NaN slab distance leaves enter and leave as they were.
-            alignas(32) float enters[kWidth];
-#if RT_BVH_AVX
-            __m256 enter = _mm256_set1_ps(-std::numeric_limits<float>::infinity()), leave = _mm256_set1_ps(best.t);
-            for (int a = 2; a >= 0; --a) {
-                const __m256 tNear = _mm256_mul_ps(_mm256_sub_ps(_mm256_load_ps(node.bound[s.nearRow[a]]), origin8[a]), invDir8[a]);
-                const __m256 tFar = _mm256_mul_ps(_mm256_sub_ps(_mm256_load_ps(node.bound[s.farRow[a]]), origin8[a]), invDir8[a]);
-                enter = _mm256_max_ps(tNear, enter);
-                leave = _mm256_min_ps(tFar, leave);
+    struct SseBoxes {
+        Slabs s;
+        __m128 origin[3], invDir[3];
+        explicit SseBoxes(const Ray& ray) : s(ray)
+        {
+            for (int a = 0; a < 3; ++a) {
+                origin[a] = _mm_set1_ps(s.origin[a]);
+                invDir[a] = _mm_set1_ps(s.invDir[a]);
             }
-            const __m256 enterW = _mm256_sub_ps(enter, _mm256_mul_ps(_mm256_and_ps(enter, absMask8), slack8));
-            const __m256 leaveW = _mm256_add_ps(leave, _mm256_mul_ps(_mm256_and_ps(leave, absMask8), slack8));
-            int mask = _mm256_movemask_ps(_mm256_cmp_ps(enterW, leaveW, _CMP_LE_OQ));
-            _mm256_store_ps(enters, enterW);
-#else
-            int mask = 0;
+        }
+        unsigned test(const Node& node, real tBest, real* enters) const
+        {
+            const __m128 absMask = _mm_castsi128_ps(_mm_set1_epi32(0x7fffffff));
+            const __m128 slack = _mm_set1_ps(kSlack);
+            unsigned mask = 0;
             for (int h = 0; h < kWidth; h += 4) {
-                __m128 enter = minusInf, leave = _mm_set1_ps(best.t);
+                __m128 enter = _mm_set1_ps(-std::numeric_limits<float>::infinity()), leave = _mm_set1_ps(tBest);
                 for (int a = 2; a >= 0; --a) {
                     const __m128 tNear = _mm_mul_ps(_mm_sub_ps(_mm_load_ps(node.bound[s.nearRow[a]] + h), origin[a]), invDir[a]);
                     const __m128 tFar = _mm_mul_ps(_mm_sub_ps(_mm_load_ps(node.bound[s.farRow[a]] + h), origin[a]), invDir[a]);
@@ -292,38 +288,125 @@ std::optional<std::pair<std::uint32_t, real>> Bvh::closestHitSimd(const Ray& ray
                 }
                 const __m128 enterW = _mm_sub_ps(enter, _mm_mul_ps(_mm_and_ps(enter, absMask), slack));
                 const __m128 leaveW = _mm_add_ps(leave, _mm_mul_ps(_mm_and_ps(leave, absMask), slack));
-                mask |= _mm_movemask_ps(_mm_cmple_ps(enterW, leaveW)) << h;
+                mask |= unsigned(_mm_movemask_ps(_mm_cmple_ps(enterW, leaveW))) << h;
                 _mm_store_ps(enters + h, enterW);
             }
+            return mask;
+        }
+    };
 #endif
-            if (mask != 0) {
-                if ((mask & (mask - 1)) == 0) {
-                    const int i = __builtin_ctz(unsigned(mask));
-                    next = Entry{node.child[i], enters[i]};
-                    continue;
-                }
-                Entry hit[kWidth];
-                int n = 0;
-                for (; mask != 0; mask &= mask - 1) {
-                    const int i = __builtin_ctz(unsigned(mask));
-                    hit[n++] = Entry{node.child[i], enters[i]};
-                    // The children waiting on the stack are fetched from memory meanwhile.
-                    if (!isLeaf(node.child[i])) {
-                        const char* p = reinterpret_cast<const char*>(&nodes_[node.child[i]]);
-                        for (std::size_t line = 0; line < sizeof(Node); line += 64) _mm_prefetch(p + line, _MM_HINT_T0);
-                    }
-                }
-                sortEntered(stack, top, hit, n, next);
-                continue;
+
+#if RT_BVH_AVX
+    // All eight boxes in one pass.
+    struct AvxBoxes {
+        Slabs s;
+        __m256 origin[3], invDir[3];
+        RT_BVH_TARGET_AVX explicit AvxBoxes(const Ray& ray) : s(ray)
+        {
+            for (int a = 0; a < 3; ++a) {
+                origin[a] = _mm256_set1_ps(s.origin[a]);
+                invDir[a] = _mm256_set1_ps(s.invDir[a]);
             }
         }
+        RT_BVH_TARGET_AVX unsigned test(const Node& node, real tBest, real* enters) const
+        {
+            const __m256 absMask = _mm256_castsi256_ps(_mm256_set1_epi32(0x7fffffff));
+            const __m256 slack = _mm256_set1_ps(kSlack);
+            __m256 enter = _mm256_set1_ps(-std::numeric_limits<float>::infinity()), leave = _mm256_set1_ps(tBest);
+            for (int a = 2; a >= 0; --a) {
+                const __m256 tNear = _mm256_mul_ps(_mm256_sub_ps(_mm256_load_ps(node.bound[s.nearRow[a]]), origin[a]), invDir[a]);
+                const __m256 tFar = _mm256_mul_ps(_mm256_sub_ps(_mm256_load_ps(node.bound[s.farRow[a]]), origin[a]), invDir[a]);
+                enter = _mm256_max_ps(tNear, enter);
+                leave = _mm256_min_ps(tFar, leave);
+            }
+            const __m256 enterW = _mm256_sub_ps(enter, _mm256_mul_ps(_mm256_and_ps(enter, absMask), slack));
+            const __m256 leaveW = _mm256_add_ps(leave, _mm256_mul_ps(_mm256_and_ps(leave, absMask), slack));
+            _mm256_store_ps(enters, enterW);
+            return unsigned(_mm256_movemask_ps(_mm256_cmp_ps(enterW, leaveW, _CMP_LE_OQ)));
+        }
+    };
+#endif
+
+    static int lowestBit(unsigned mask)
+    {
+#if defined(__GNUC__) || defined(__clang__)
+        return __builtin_ctz(mask);
+#else
+        int i = 0;
+        for (; (mask & 1u) == 0; mask >>= 1) ++i;
+        return i;
+#endif
+    }
+
+    // Asks for the node's cache lines ahead of the walk's arrival there.
+    static void prefetch(const Node& node)
+    {
+#if defined(__GNUC__) || defined(__clang__)
+        const char* p = reinterpret_cast<const char*>(&node);
+        for (std::size_t line = 0; line < sizeof(Node); line += 64) __builtin_prefetch(p + line);
+#else
+        (void)node;
+#endif
+    }
+
+    // Pushes the entered children of a node nearest last, so that the nearest is walked first,
+    // and returns the nearest.
+    static Entry sortEntered(Entry* stack, int& top, Entry* hit, int n)
+    {
+        // Insertion sort, farthest first: n <= kWidth.
+        for (int i = 1; i < n; ++i) {
+            const Entry e = hit[i];
+            int j = i;
+            for (; j > 0 && hit[j - 1].enter < e.enter; --j) hit[j] = hit[j - 1];
+            hit[j] = e;
+        }
+        for (int i = 0; i < n - 1; ++i) stack[top++] = hit[i];
+        return hit[n - 1];
+    }
+
+    // The walk, nearest child first, with the box test of Boxes. Inlined into each closestHit*
+    // so that the AVX one is compiled for AVX as a whole.
+    template <class Boxes, class Intersect>
+    RT_BVH_INLINE std::optional<std::pair<std::uint32_t, real>> walk(const Ray& ray, real tMax, Intersect& intersect) const
+    {
+        if (nodes_.empty()) return std::nullopt;
+        const Boxes boxes(ray);
+        Best<Intersect> best{intersect, tMax};
+        Entry stack[kStackSize];
+        int top = 0;
+        Entry next{0, -std::numeric_limits<real>::infinity()};
         for (;;) {
-            if (top == 0) return best.result();
-            next = stack[--top];
-            if (next.enter <= widenUp(best.t)) break;
+            if (isLeaf(next.ref)) {
+                best.leaf(order_.data(), next.ref);
+            } else {
+                const Node& node = nodes_[next.ref];
+                alignas(32) real enters[kWidth];
+                unsigned mask = boxes.test(node, best.t, enters);
+                if (mask != 0) {
+                    if ((mask & (mask - 1)) == 0) {
+                        const int i = lowestBit(mask);
+                        next = Entry{node.child[i], enters[i]};
+                        continue;
+                    }
+                    Entry hit[kWidth];
+                    int n = 0;
+                    for (; mask != 0; mask &= mask - 1) {
+                        const int i = lowestBit(mask);
+                        hit[n++] = Entry{node.child[i], enters[i]};
+                        // The children waiting on the stack are fetched from memory meanwhile.
+                        if (!isLeaf(node.child[i])) prefetch(nodes_[node.child[i]]);
+                    }
+                    next = sortEntered(stack, top, hit, n);
+                    continue;
+                }
+            }
+            for (;;) {
+                if (top == 0) return best.result();
+                next = stack[--top];
+                if (next.enter <= widenUp(best.t)) break;
+            }
         }
     }
-}
-#endif
+};
 
 }  // namespace rt
