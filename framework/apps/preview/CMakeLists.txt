@@ -37,7 +37,7 @@ target_link_libraries(rt-preview-server PRIVATE rt::framework_float Threads::Thr
 rt_warnings(rt-preview-server)
 set_target_properties(rt-preview-server PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
-add_executable(rt-preview preview.cpp canvas.cpp gl_context.cpp interface.cpp imgui_gl.cpp bench.cpp)
+add_executable(rt-preview preview.cpp canvas.cpp gl_context.cpp gl_program.cpp interface.cpp imgui_gl.cpp bench.cpp)
 target_include_directories(rt-preview PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(rt-preview PRIVATE rt_preview_core rt_glad glfw PkgConfig::OSMesa PkgConfig::imgui
                                          CLI11::CLI11 Threads::Threads ${CMAKE_DL_LIBS})

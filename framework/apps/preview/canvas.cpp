@@ -8,6 +8,8 @@
 
 #include <glad/gl.h>
 
+#include "gl_program.hpp"
+
 namespace rt::preview {
 
 namespace {
@@ -77,36 +79,20 @@ void main()
 }
 )";
 
-unsigned compile(GLenum type, const char* source)
+// Nearest texels, clamped at the edges: the image's pixels exactly, and its row mask.
+void nearestSampling()
 {
-    const GLuint shader = glCreateShader(type);
-    glShaderSource(shader, 1, &source, nullptr);
-    glCompileShader(shader);
-    GLint ok = 0;
-    glGetShaderiv(shader, GL_COMPILE_STATUS, &ok);
-    if (!ok) {
-        char log[2048];
-        glGetShaderInfoLog(shader, sizeof log, nullptr, log);
-        throw std::runtime_error(std::string("the preview's shader does not compile: ") + log);
-    }
-    return shader;
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
 }
 
 }  // namespace
 
 Canvas::Canvas()
 {
-    const GLuint vs = compile(GL_VERTEX_SHADER, kVertexShader);
-    const GLuint fs = compile(GL_FRAGMENT_SHADER, kFragmentShader);
-    program_ = glCreateProgram();
-    glAttachShader(program_, vs);
-    glAttachShader(program_, fs);
-    glLinkProgram(program_);
-    glDeleteShader(vs);
-    glDeleteShader(fs);
-    GLint ok = 0;
-    glGetProgramiv(program_, GL_LINK_STATUS, &ok);
-    if (!ok) throw std::runtime_error("the preview's shader program does not link");
+    program_ = linkProgram(kVertexShader, kFragmentShader, "the preview's shader");
     glUseProgram(program_);
     glUniform1i(glGetUniformLocation(program_, "imageA"), 0);
     glUniform1i(glGetUniformLocation(program_, "imageB"), 1);
@@ -136,10 +122,7 @@ void Canvas::uploadMask(Texture& t)
     glBindTexture(GL_TEXTURE_2D, t.mask);
     glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
     glTexImage2D(GL_TEXTURE_2D, 0, GL_R8, 1, std::max(1, t.height), 0, GL_RED, GL_UNSIGNED_BYTE, t.rows.data());
-    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
-    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
-    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
-    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+    nearestSampling();
 }
 
 void Canvas::forget(Slot slot)
@@ -167,10 +150,7 @@ void Canvas::upload(Slot slot, const Image& image, int rowBegin, int rowEnd)
         // Float texels keep the render's values until the framebuffer rounds them, once, as
         // the window shows them.
         glTexImage2D(GL_TEXTURE_2D, 0, GL_RGB32F, t.width, t.height, 0, GL_RGB, GL_FLOAT, nullptr);
-        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
-        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
-        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
-        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+        nearestSampling();
         rowBegin = 0;
         rowEnd = t.height;
         // A new size: the rows hold the last frame's pixels rescaled, or none at all.

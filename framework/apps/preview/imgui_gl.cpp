@@ -1,5 +1,7 @@
 #include "imgui_gl.hpp"
 
+#include "gl_program.hpp"
+
 #include <cstddef>
 #include <stdexcept>
 #include <string>
@@ -34,32 +36,11 @@ out vec4 fragColor;
 void main() { fragColor = tint * texture(atlas, uv); }
 )";
 
-GLuint compileShader(GLenum type, const char* source)
-{
-    const GLuint shader = glCreateShader(type);
-    glShaderSource(shader, 1, &source, nullptr);
-    glCompileShader(shader);
-    GLint ok = 0;
-    glGetShaderiv(shader, GL_COMPILE_STATUS, &ok);
-    if (!ok) {
-        char log[1024];
-        glGetShaderInfoLog(shader, sizeof log, nullptr, log);
-        throw std::runtime_error(std::string("the interface's shader does not compile: ") + log);
-    }
-    return shader;
-}
-
 }  // namespace
 
 ImGuiRenderer::ImGuiRenderer()
 {
-    const GLuint vs = compileShader(GL_VERTEX_SHADER, kVertex), fs = compileShader(GL_FRAGMENT_SHADER, kFragment);
-    program_ = glCreateProgram();
-    glAttachShader(program_, vs);
-    glAttachShader(program_, fs);
-    glLinkProgram(program_);
-    glDeleteShader(vs);
-    glDeleteShader(fs);
+    program_ = linkProgram(kVertex, kFragment, "the interface's shader");
     projection_ = glGetUniformLocation(program_, "projection");
     glUseProgram(program_);
     glUniform1i(glGetUniformLocation(program_, "atlas"), 0);
