@@ -79,6 +79,32 @@ void toDoubles(rt::vec3 v, double out[3])
     for (int a = 0; a < 3; ++a) out[a] = double(v[a]);
 }
 
+// The scene and the pixel this thread works on from now on (pixx -1: only the row is known).
+void recordPixel(const rt::Scene* scene, int pixx, int pixy)
+{
+    siteScene = scene;
+    if (!site) return;
+    site->pixx = pixx;
+    site->pixy = pixy;
+    site->object = site->mesh = -1;
+}
+
+// Runs the tree's code in f; what it throws comes back as a message and 1, as no C++ exception
+// may cross the module's C boundary.
+template <typename F>
+int guarded(const char* what, char* error, int errorSize, F&& f)
+{
+    try {
+        f();
+        return 0;
+    } catch (const std::exception& e) {
+        copyMessage(std::string(what) + " threw: " + e.what(), error, errorSize);
+    } catch (...) {
+        copyMessage(std::string(what) + " threw an exception that is not a std::exception", error, errorSize);
+    }
+    return 1;
+}
+
 rt::vec3 fromDoubles(const double v[3]) { return rt::vec3(rt::real(v[0]), rt::real(v[1]), rt::real(v[2])); }
 
 void* loadScene(const char* path, char* error, int errorSize)
@@ -115,34 +141,18 @@ void setView(void* handle, const RtCameraState* camera, int width, int height)
 
 int render(const void* handle, void* image, int rowBegin, int rowEnd, char* error, int errorSize)
 {
-    siteScene = static_cast<const rt::Scene*>(handle);
-    if (site) {
-        site->pixx = -1;
-        site->pixy = rowBegin;
-        site->object = site->mesh = -1;
-    }
+    recordPixel(static_cast<const rt::Scene*>(handle), -1, rowBegin);
     const Calling calling(RT_ROUTINE_RENDER);
-    try {
+    return guarded("render()", error, errorSize, [&] {
         rt::render(*static_cast<const rt::Scene*>(handle), *static_cast<rt::Image*>(image), rowBegin, rowEnd);
-        return 0;
-    } catch (const std::exception& e) {
-        copyMessage(std::string("render() threw: ") + e.what(), error, errorSize);
-    } catch (...) {
-        copyMessage("render() threw an exception that is not a std::exception", error, errorSize);
-    }
-    return 1;
+    });
 }
 
 int probe(const void* handle, int pixx, int pixy, RtPixelProbe* out, char* error, int errorSize)
 {
     const rt::Scene& scene = *static_cast<const rt::Scene*>(handle);
-    siteScene = &scene;
-    if (site) {
-        site->pixx = pixx;
-        site->pixy = pixy;
-        site->object = site->mesh = -1;
-    }
-    try {
+    recordPixel(&scene, pixx, pixy);
+    return guarded("inspecting the pixel", error, errorSize, [&] {
         *out = RtPixelProbe{};
         const rt::Ray ray = [&] {
             const Calling calling(RT_ROUTINE_PRIMARY_RAY);
@@ -166,13 +176,7 @@ int probe(const void* handle, int pixx, int pixy, RtPixelProbe* out, char* error
             return rt::traceRay(scene, ray);
         }();
         for (int a = 0; a < 3; ++a) out->color[a] = float(color[a]);
-        return 0;
-    } catch (const std::exception& e) {
-        copyMessage(std::string("inspecting the pixel threw: ") + e.what(), error, errorSize);
-    } catch (...) {
-        copyMessage("inspecting the pixel threw an exception that is not a std::exception", error, errorSize);
-    }
-    return 1;
+    });
 }
 
 void recordCalls(RtCallSite* where) { site = where; }
