@@ -72,12 +72,7 @@ bool RenderProcess::growShared(std::size_t bytes)
     if (bytes <= sharedBytes_) return true;
     bytes = std::max(bytes, proto::sharedBytes(512, 512));
     if (::ftruncate(sharedFd_, off_t(bytes)) != 0) return false;
-    void* p = ::mmap(nullptr, bytes, PROT_READ | PROT_WRITE, MAP_SHARED, sharedFd_, 0);
-    if (p == MAP_FAILED) return false;
-    if (shared_) ::munmap(shared_, sharedBytes_);
-    shared_ = static_cast<proto::Shared*>(p);
-    sharedBytes_ = bytes;
-    return true;
+    return proto::remap(sharedFd_, bytes, &shared_, &sharedBytes_);
 }
 
 bool RenderProcess::ensureChild()
@@ -188,12 +183,8 @@ void RenderProcess::startFrame(const RtCameraState& camera, int width, int heigh
         fail("failed", "cannot grow the shared memory to " + std::to_string(width) + "x" + std::to_string(height));
         return;
     }
-    proto::Request request{};
-    request.kind = proto::Kind::Render;
+    proto::Request request = proto::viewRequest(proto::Kind::Render, camera, width, height);
     request.frame = frame_;
-    request.camera = camera;
-    request.width = width;
-    request.height = height;
     request.threads = threads;
     request.sharedBytes = sharedBytes_;
     send(request);
@@ -208,11 +199,7 @@ void RenderProcess::probe(const RtCameraState& camera, int width, int height, in
         probeAnswer_ = ProbeAnswer{false, {}, failure_};
         return;
     }
-    proto::Request request{};
-    request.kind = proto::Kind::Probe;
-    request.camera = camera;
-    request.width = width;
-    request.height = height;
+    proto::Request request = proto::viewRequest(proto::Kind::Probe, camera, width, height);
     request.pixx = pixx;
     request.pixy = pixy;
     send(request);

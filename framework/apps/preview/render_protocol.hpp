@@ -7,6 +7,8 @@
 #include <cstddef>
 #include <cstdint>
 
+#include <sys/mman.h>
+
 #include "tree_module.h"
 
 namespace rt::preview::protocol {
@@ -57,6 +59,30 @@ inline constexpr std::size_t sharedBytes(int width, int height)
 {
     return pixelsOffset() + std::size_t(width) * std::size_t(height) * 3 * sizeof(float);
 }
+// Maps the first `bytes` of the shared memory again, larger, in place of the mapping `*shared`
+// of `*mapped` bytes (none when null). The window grows the memory for a larger frame and the
+// server follows it. False, with the old mapping kept, when mmap fails.
+inline bool remap(int fd, std::size_t bytes, Shared** shared, std::size_t* mapped)
+{
+    void* p = ::mmap(nullptr, bytes, PROT_READ | PROT_WRITE, MAP_SHARED, fd, 0);
+    if (p == MAP_FAILED) return false;
+    if (*shared) ::munmap(*shared, *mapped);
+    *shared = static_cast<Shared*>(p);
+    *mapped = bytes;
+    return true;
+}
+
+// A request about the view: a frame or a pixel, of an image of width x height seen by camera.
+inline Request viewRequest(Kind kind, const RtCameraState& camera, int width, int height)
+{
+    Request request{};
+    request.kind = kind;
+    request.camera = camera;
+    request.width = width;
+    request.height = height;
+    return request;
+}
+
 inline float* pixels(Shared* shared)
 {
     return reinterpret_cast<float*>(reinterpret_cast<char*>(shared) + pixelsOffset());

@@ -46,13 +46,7 @@ void onFatalSignal(int signal)
 
 bool mapShared(std::size_t bytes)
 {
-    if (bytes <= mappedBytes) return true;
-    void* p = ::mmap(nullptr, bytes, PROT_READ | PROT_WRITE, MAP_SHARED, sharedFd, 0);
-    if (p == MAP_FAILED) return false;
-    if (shared) ::munmap(shared, mappedBytes);
-    shared = static_cast<proto::Shared*>(p);
-    mappedBytes = bytes;
-    return true;
+    return bytes <= mappedBytes || proto::remap(sharedFd, bytes, &shared, &mappedBytes);
 }
 
 void copyText(const std::string& text, char* out, std::size_t size) { std::snprintf(out, size, "%s", text.c_str()); }
