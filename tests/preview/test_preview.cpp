@@ -4,58 +4,18 @@
 //
 // The screenshots are compared exactly, not within 1/255: the preview's shader rounds each colour
 // to 8 bits as writeImage does, so the framebuffer only ever receives k / 255 and stores k.
-#include <array>
-#include <cstdio>
-#include <cstdlib>
 #include <filesystem>
 #include <string>
-#include <sys/wait.h>
 
 #include <catch2/catch.hpp>
 
+#include "preview_test_support.hpp"
 #include "rt/image_io.hpp"
 
 namespace fs = std::filesystem;
+using namespace rt::preview::test;
 
 namespace {
-
-struct Run {
-    int status = -1;
-    std::string output;
-};
-
-Run run(const std::string& command)
-{
-    Run r;
-    FILE* pipe = ::popen((command + " 2>&1").c_str(), "r");
-    REQUIRE(pipe);
-    std::array<char, 4096> chunk;
-    while (std::size_t n = std::fread(chunk.data(), 1, chunk.size(), pipe)) r.output.append(chunk.data(), n);
-    const int status = ::pclose(pipe);
-    r.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    return r;
-}
-
-std::string quote(const fs::path& p) { return "'" + p.string() + "'"; }
-
-fs::path scene(const std::string& name) { return fs::path(RT_SOURCE_DIR) / "scenes" / (name + ".json"); }
-
-// A fresh folder per test case: ctest runs them in parallel.
-fs::path outDir(const std::string& name)
-{
-    const fs::path dir = fs::path(RT_TEST_OUT) / name;
-    fs::remove_all(dir);
-    fs::create_directories(dir);
-    return dir;
-}
-
-// Runs a command that needs an X display: under xvfb-run when this process has none, as in CI.
-std::string withDisplay(const std::string& command)
-{
-    const char* display = std::getenv("DISPLAY");
-    if (display && *display) return command;
-    return "xvfb-run -a -s '-screen 0 1280x1024x24' " + command;
-}
 
 fs::path render(const char* renderer, const std::string& name, const fs::path& dir)
 {
@@ -93,6 +53,19 @@ void requireSameImage(const fs::path& shot, const fs::path& reference)
     CHECK(d.pixels == 0);
 }
 
+// The preview's bare screenshot through OSMesa (`args`: the tree, the view), which must be
+// taken: the image as the window shows it.
+rt::Image headlessShot(const std::string& name, const std::string& args, const fs::path& shot)
+{
+    const Run r = run(std::string(RT_PREVIEW) + " " + quote(scene(name)) + " " + args + " --headless --screenshot " + quote(shot));
+    INFO(r.output);
+    REQUIRE(r.status == 0);
+    return rt::readImage(shot.string());
+}
+
+// Pixels of the image that are not black.
+long notBlack(const rt::Image& image) { return compare(image, rt::Image(image.width(), image.height(), rt::Color(0))).pixels; }
+
 }  // namespace
 
 TEST_CASE("preview --headless: the OSMesa screenshot holds the bytes of ./rt render's PNG", "[preview][headless]")
@@ -100,9 +73,7 @@ TEST_CASE("preview --headless: the OSMesa screenshot holds the bytes of ./rt ren
     const fs::path dir = outDir("headless");
     for (const char* name : {"one_sphere", "spheres_and_triangles", "torus_knot_mesh"}) {
         const fs::path shot = dir / (std::string(name) + ".png");
-        const Run r = run(std::string(RT_PREVIEW) + " " + quote(scene(name)) + " --tree solution --headless --screenshot " + quote(shot));
-        INFO(r.output);
-        REQUIRE(r.status == 0);
+        headlessShot(name, "--tree solution", shot);
         requireSameImage(shot, render(RT_RENDER_SOLUTION, name, dir));
     }
 }
@@ -123,28 +94,16 @@ TEST_CASE("preview window: under X the window's screenshot holds the bytes of ./
 TEST_CASE("preview heat map: the solution against itself is black", "[preview][heat]")
 {
     const fs::path dir = outDir("heat-self");
-    const fs::path shot = dir / "heat.png";
     // --tree solution loads a second, separate copy of the solution's module beside the first.
-    const Run r = run(std::string(RT_PREVIEW) + " " + quote(scene("spheres_and_triangles")) +
-                      " --tree solution --view diff --headless --screenshot " + quote(shot));
-    INFO(r.output);
-    REQUIRE(r.status == 0);
-    const rt::Image heat = rt::readImage(shot.string());
-    const rt::Image black(heat.width(), heat.height(), rt::Color(0));
-    const Difference d = compare(heat, black);
-    INFO(d.pixels << " pixels are not black");
-    CHECK(d.pixels == 0);
+    const long lit = notBlack(headlessShot("spheres_and_triangles", "--tree solution --view diff", dir / "heat.png"));
+    INFO(lit << " pixels are not black");
+    CHECK(lit == 0);
 }
 
 TEST_CASE("preview heat map: black exactly where the starter and the solution agree", "[preview][heat]")
 {
     const fs::path dir = outDir("heat-starter");
-    const fs::path shot = dir / "heat.png";
-    const Run r = run(std::string(RT_PREVIEW) + " " + quote(scene("spheres_and_triangles")) +
-                      " --tree starter --view diff --headless --screenshot " + quote(shot));
-    INFO(r.output);
-    REQUIRE(r.status == 0);
-    const rt::Image heat = rt::readImage(shot.string());
+    const rt::Image heat = headlessShot("spheres_and_triangles", "--tree starter --view diff", dir / "heat.png");
     const rt::Image starter = rt::readImage(render(RT_RENDER_STARTER, "spheres_and_triangles", dir).string());
     const rt::Image solution = rt::readImage(render(RT_RENDER_SOLUTION, "spheres_and_triangles", dir).string());
     REQUIRE(heat.width() == solution.width());
@@ -165,15 +124,9 @@ TEST_CASE("preview heat map: the solution against its reference image is black",
     // reference_images/ holds the solution's renders (./rt references): view 5 reads the PNG
     // and compares it with the float render, both rounded to 8 bits.
     const fs::path dir = outDir("heat-reference");
-    const fs::path shot = dir / "heat.png";
-    const Run r = run(std::string(RT_PREVIEW) + " " + quote(scene("overlapping_spheres")) +
-                      " --tree solution --view diff-reference --headless --screenshot " + quote(shot));
-    INFO(r.output);
-    REQUIRE(r.status == 0);
-    const rt::Image heat = rt::readImage(shot.string());
-    const Difference d = compare(heat, rt::Image(heat.width(), heat.height(), rt::Color(0)));
-    INFO(d.pixels << " pixels are not black: is reference_images/overlapping_spheres.png out of date?");
-    CHECK(d.pixels == 0);
+    const long lit = notBlack(headlessShot("overlapping_spheres", "--tree solution --view diff-reference", dir / "heat.png"));
+    INFO(lit << " pixels are not black: is reference_images/overlapping_spheres.png out of date?");
+    CHECK(lit == 0);
 }
 
 TEST_CASE("preview --tree PATH: builds a tree folder and shows its pixels", "[preview][tree]")
@@ -184,10 +137,7 @@ TEST_CASE("preview --tree PATH: builds a tree folder and shows its pixels", "[pr
     for (const char* f : {"intersect.cpp", "trace.cpp"})
         fs::copy_file(fs::path(RT_SOURCE_DIR) / "solution" / f, tree / f);
     const fs::path shot = dir / "shot.png";
-    const Run r = run(std::string(RT_PREVIEW) + " " + quote(scene("one_sphere")) + " --tree " + quote(tree) +
-                      " --headless --screenshot " + quote(shot));
-    INFO(r.output);
-    REQUIRE(r.status == 0);
+    headlessShot("one_sphere", "--tree " + quote(tree), shot);
     requireSameImage(shot, render(RT_RENDER_SOLUTION, "one_sphere", dir));
 }
 
