@@ -6,67 +6,23 @@
 // The window's interface screenshots are compared with the same screenshots drawn through
 // OSMesa (--headless): the image area byte for byte, the panel within a few pixels where the
 // frame's time is printed (it differs from run to run).
-#include <array>
-#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 #include <string>
-#include <sys/wait.h>
 
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
+#include "preview_test_support.hpp"
 #include "rt/image_io.hpp"
 
 namespace fs = std::filesystem;
+using namespace rt::preview::test;
 
 namespace {
 
 constexpr int kPanelWidth = 380;  // Interface::kPanelWidth
-
-struct Run {
-    int status = -1;
-    std::string output;
-};
-
-Run run(const std::string& command)
-{
-    Run r;
-    FILE* pipe = ::popen((command + " 2>&1").c_str(), "r");
-    REQUIRE(pipe);
-    std::array<char, 4096> chunk;
-    while (std::size_t n = std::fread(chunk.data(), 1, chunk.size(), pipe)) r.output.append(chunk.data(), n);
-    const int status = ::pclose(pipe);
-    r.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    return r;
-}
-
-std::string quote(const fs::path& p) { return "'" + p.string() + "'"; }
-fs::path scene(const std::string& name) { return fs::path(RT_SOURCE_DIR) / "scenes" / (name + ".json"); }
-
-fs::path outDir(const std::string& name)
-{
-    const fs::path dir = fs::path(RT_TEST_OUT) / name;
-    fs::remove_all(dir);
-    fs::create_directories(dir);
-    return dir;
-}
-
-std::string readFile(const fs::path& p)
-{
-    std::ifstream in(p);
-    std::stringstream s;
-    s << in.rdbuf();
-    return s.str();
-}
-
-void writeFile(const fs::path& p, const std::string& text)
-{
-    std::ofstream out(p);
-    out << text;
-}
 
 // Removes the build folder of a tree folder (build/trees/MD5), so that the preview builds it
 // afresh and renders nothing before the build is done.
@@ -98,10 +54,11 @@ fs::path fixtureTree(const fs::path& dir, const std::string& fixture)
     return tree;
 }
 
-// The script's common part: start the preview, find its window, send keys to it.
-std::string prelude(const fs::path& dir, const std::string& previewArgs)
+// The script's common part: start the preview, find its window, send keys to it. setup runs
+// before the preview starts.
+std::string prelude(const fs::path& dir, const std::string& previewArgs, const std::string& setup = "")
 {
-    return "set -u\ncd " + quote(dir) + "\n" +
+    return "set -u\ncd " + quote(dir) + "\n" + setup + "\n" +
            R"(wait_for() { for i in $(seq 1 $(( $3 * 10 ))); do grep -q -- "$1" "$2" 2>/dev/null && return 0; sleep 0.1; done; echo "timed out waiting for '$1' in $2" >> result.txt; return 1; }
 now() { date +%s.%N; }
 )" + std::string(RT_PREVIEW) + " " + previewArgs + R"( > out.txt 2> err.txt &
@@ -122,15 +79,34 @@ quit() {
 )";
 }
 
+// What a script driving the window left: its own output, its result.txt, and the preview's
+// stdout (reports) and stderr (progress).
+struct Driven {
+    std::string output, result, out, err;
+    std::string log() const { return output + "\n--- result:\n" + result + "\n--- out:\n" + out + "\n--- err:\n" + err; }
+};
+
 // Runs the script with a display: this one's, or a fresh Xvfb.
-Run runInX(const fs::path& dir, const std::string& script)
+Driven drive(const fs::path& dir, const std::string& script)
 {
     writeFile(dir / "drive.sh", script);
-    const char* display = std::getenv("DISPLAY");
-    const std::string command = "bash " + quote(dir / "drive.sh");
-    if (display && *display) return run(command);
-    return run("xvfb-run -a -s '-screen 0 1280x1024x24' " + command);
+    Driven d;
+    d.output = run(withDisplay("bash " + quote(dir / "drive.sh"))).output;
+    d.result = readFile(dir / "result.txt");
+    d.out = readFile(dir / "out.txt");
+    d.err = readFile(dir / "err.txt");
+    return d;
 }
+
+// Holds every scene load of the preview a script starts (through RT_PREVIEW_LOAD_GATE_FD) until
+// the script calls `release`: the preview's fd 3 is a pipe from a tail that follows gate.txt,
+// and each load waits for a byte of it. At the end the tail writes into a closed pipe and goes.
+const char* const kLoadGate = R"(: > gate.txt
+export RT_PREVIEW_LOAD_GATE_FD=3
+release() { echo go >> gate.txt; }
+trap release EXIT
+)";
+const char* const kGateArgs = " 3< <(exec tail -n +1 -f gate.txt 2>/dev/null)";
 
 struct Difference {
     long pixels = 0;
@@ -192,9 +168,9 @@ key s
 wait_for "saved preview-one_sphere-1-window.png" err.txt 30
 quit
 )";
-    const Run r = runInX(dir, script);
-    const std::string result = readFile(dir / "result.txt"), out = readFile(dir / "out.txt");
-    INFO(r.output << "\n--- result:\n" << result << "\n--- out:\n" << out << "\n--- err:\n" << readFile(dir / "err.txt"));
+    const Driven d = drive(dir, script);
+    INFO(d.log());
+    const std::string &result = d.result, &out = d.out;
     CHECK(out.find("ran for more than 2.0 s") != std::string::npos);
     CHECK(out.find("in intersectSphere") != std::string::npos);
     CHECK(out.find("scene one_sphere") != std::string::npos);
@@ -227,9 +203,9 @@ key s
 wait_for "saved preview-one_triangle-1-window.png" err.txt 30
 quit
 )";
-    const Run r = runInX(dir, script);
-    const std::string result = readFile(dir / "result.txt"), out = readFile(dir / "out.txt");
-    INFO(r.output << "\n--- result:\n" << result << "\n--- out:\n" << out << "\n--- err:\n" << readFile(dir / "err.txt"));
+    const Driven d = drive(dir, script);
+    INFO(d.log());
+    const std::string &result = d.result, &out = d.out;
     CHECK(out.find("SIGSEGV") != std::string::npos);
     CHECK(out.find("in intersectTriangle") != std::string::npos);
     CHECK(out.find("scene one_triangle") != std::string::npos);
@@ -244,9 +220,9 @@ quit
                       " --headless --screenshot-ui " + quote(headless));
     INFO(h.output);
     REQUIRE(fs::exists(headless));
-    const Difference d = compare(window, rt::readImage(headless.string()), window.width() - kPanelWidth);
-    INFO(d.pixels << " pixels differ between the window and OSMesa, " << d.inImage << " of them in the image");
-    CHECK(d.pixels == 0);
+    const Difference diff = compare(window, rt::readImage(headless.string()), window.width() - kPanelWidth);
+    INFO(diff.pixels << " pixels differ between the window and OSMesa, " << diff.inImage << " of them in the image");
+    CHECK(diff.pixels == 0);
 }
 
 TEST_CASE("preview window: R after a compile error shows the error, with file and line, in the window", "[preview][window][xdotool]")
@@ -269,9 +245,9 @@ key s
 wait_for "saved preview-one_sphere-2-window.png" err.txt 30
 quit
 )";
-    const Run r = runInX(dir, script);
-    const std::string result = readFile(dir / "result.txt"), out = readFile(dir / "out.txt");
-    INFO(r.output << "\n--- result:\n" << result << "\n--- out:\n" << out << "\n--- err:\n" << readFile(dir / "err.txt"));
+    const Driven d = drive(dir, script);
+    INFO(d.log());
+    const std::string &result = d.result, &out = d.out;
     CHECK(out.find("intersect.cpp:") != std::string::npos);
     CHECK(result.find("exit 0") != std::string::npos);
     REQUIRE(fs::exists(dir / "preview-one_sphere-1-window.png"));
@@ -300,9 +276,9 @@ key s
 wait_for "saved preview-spheres_and_triangles-2-window.png" err.txt 30
 quit
 )";
-    const Run r = runInX(dir, script);
-    const std::string result = readFile(dir / "result.txt"), out = readFile(dir / "out.txt");
-    INFO(r.output << "\n--- result:\n" << result << "\n--- out:\n" << out << "\n--- err:\n" << readFile(dir / "err.txt"));
+    const Driven d = drive(dir, script);
+    INFO(d.log());
+    const std::string &result = d.result, &out = d.out;
     CHECK(out.find("pixel (256, 300) of spheres_and_triangles") != std::string::npos);
     CHECK(out.find("hit             triangle 1") != std::string::npos);
     CHECK(result.find("exit 0") != std::string::npos);
@@ -327,8 +303,7 @@ TEST_CASE("preview --screenshot-ui: the window and OSMesa draw the same interfac
     const fs::path dir = outDir("window-ui");
     const fs::path window = dir / "window.png", headless = dir / "headless.png";
     const std::string args = quote(scene("spheres_and_triangles")) + " --tree starter --view diff --screenshot-ui ";
-    const Run w = run(std::string(std::getenv("DISPLAY") && *std::getenv("DISPLAY") ? "" : "xvfb-run -a -s '-screen 0 1280x1024x24' ") +
-                      "timeout 120 " + RT_PREVIEW + " " + args + quote(window));
+    const Run w = run(withDisplay("timeout 120 " + std::string(RT_PREVIEW) + " " + args + quote(window)));
     INFO(w.output);
     REQUIRE(w.status == 0);
     const Run h = run(std::string("timeout 120 ") + RT_PREVIEW + " " + args + quote(headless) + " --headless");
@@ -340,4 +315,94 @@ TEST_CASE("preview --screenshot-ui: the window and OSMesa draw the same interfac
     INFO(d.pixels << " of " << a.width() * a.height() << " pixels differ, " << d.inImage << " in the image");
     CHECK(d.inImage == 0);
     CHECK(d.pixels < 1500);
+}
+
+TEST_CASE("preview window: while a scene loads the window keeps drawing its progress and takes keys, then shows the first image",
+          "[preview][window][xdotool][loading]")
+{
+    const fs::path dir = outDir("window-loading");
+    // The load is held at its start until the script releases it: it is still loading, however
+    // fast the machine, when the keys below arrive.
+    const std::string script = prelude(dir, quote(scene("torus_knot_mesh")) + " --tree solution" + kGateArgs, kLoadGate) + R"(
+wait_for "loading" err.txt 30 || { kill -9 $PID; exit 1; }
+key s
+wait_for "saved preview-torus_knot_mesh-1-window.png" err.txt 30
+sleep 0.5  # the panel's load timer moves on
+key s
+wait_for "saved preview-torus_knot_mesh-2-window.png" err.txt 30
+grep -q "torus_knot_mesh loaded" err.txt && echo "loaded while held" >> result.txt
+release
+wait_for "the tree's image: a full frame" err.txt 120 || { kill -9 $PID; exit 1; }
+key s
+wait_for "saved preview-torus_knot_mesh-3.png" err.txt 30
+quit
+)";
+    const Driven d = drive(dir, script);
+    INFO(d.log());
+    CHECK(d.result.find("loaded while held") == std::string::npos);
+    CHECK(d.result.find("exit 0") != std::string::npos);
+    // Two screenshots while loading: the window kept drawing (its timer moved), and no image yet.
+    REQUIRE(fs::exists(dir / "preview-torus_knot_mesh-1-window.png"));
+    REQUIRE(fs::exists(dir / "preview-torus_knot_mesh-2-window.png"));
+    CHECK_FALSE(fs::exists(dir / "preview-torus_knot_mesh-1.png"));
+    const rt::Image first = rt::readImage((dir / "preview-torus_knot_mesh-1-window.png").string());
+    const rt::Image second = rt::readImage((dir / "preview-torus_knot_mesh-2-window.png").string());
+    CHECK(compare(first, second, first.width() - kPanelWidth).pixels > 0);
+    // Then the scene's first image, the bytes of ./rt render.
+    REQUIRE(fs::exists(dir / "preview-torus_knot_mesh-3.png"));
+    const fs::path render = dir / "render.png";
+    REQUIRE(run(std::string(RT_RENDER_SOLUTION) + " " + quote(scene("torus_knot_mesh")) + " -q -o " + quote(render)).status == 0);
+    CHECK(rt::readImage((dir / "preview-torus_knot_mesh-3.png").string()).pixels() == rt::readImage(render.string()).pixels());
+}
+
+TEST_CASE("preview window: Q quits at once while the scene is still loading, leaving no server behind", "[preview][window][xdotool][loading]")
+{
+    const fs::path dir = outDir("window-loading-quit");
+    const std::string script = prelude(dir, quote(scene("torus_knot_mesh")) + " --tree solution" + kGateArgs, kLoadGate) + R"(
+wait_for "loading" err.txt 30 || { kill -9 $PID; exit 1; }
+key 2
+quit
+)";
+    const Driven d = drive(dir, script);
+    INFO(d.log());
+    CHECK(d.err.find("loaded") == std::string::npos);  // held to the end
+    CHECK(d.result.find("quit in") != std::string::npos);
+    CHECK(d.result.find("still running") == std::string::npos);
+    CHECK(d.result.find("left behind") == std::string::npos);
+    CHECK(d.result.find("exit 0") != std::string::npos);
+}
+
+TEST_CASE("preview window: a scene that does not load shows its error, with file and line, and loads once the file is fixed",
+          "[preview][window][xdotool][loading]")
+{
+    const fs::path dir = outDir("window-bad-scene");
+    const fs::path scenes = dir / "scenes";
+    fs::create_directories(scenes);
+    const fs::path bad = scenes / "broken.json";
+    writeFile(bad, "{\"image\": {\"width\": 512, \"height\": 512},\n \"spheres\": [{\"center\": [0, 0, 0], \"radius\": -1}]}\n");
+    const std::string script = prelude(dir, quote(bad) + " --tree solution") + R"(
+wait_for "broken.json:2:" err.txt 30 || { kill -9 $PID; exit 1; }
+key s
+wait_for "saved preview-broken-1-window.png" err.txt 30
+cp )" + quote(scene("one_sphere")) + " " + quote(scenes / "fixed.tmp") + " && mv " + quote(scenes / "fixed.tmp") + " " + quote(bad) + R"(
+wait_for "broken loaded" err.txt 30 || { kill -9 $PID; exit 1; }
+wait_for "the tree's image: a full frame" err.txt 60 || { kill -9 $PID; exit 1; }
+key s
+wait_for "saved preview-broken-2-window.png" err.txt 30
+quit
+)";
+    const Driven d = drive(dir, script);
+    INFO(d.log());
+    CHECK(d.err.find("broken.json:2: spheres[0].radius") != std::string::npos);
+    CHECK(d.result.find("exit 0") != std::string::npos);
+    REQUIRE(fs::exists(dir / "preview-broken-1-window.png"));
+    CHECK_FALSE(fs::exists(dir / "preview-broken-1.png"));  // no image to save
+    const rt::Image broken = rt::readImage((dir / "preview-broken-1-window.png").string());
+    CHECK(redPanelPixels(broken) > 200);  // the loader's message, in the panel
+    // Fixed: the scene loads by itself, and its image is the bytes of ./rt render.
+    REQUIRE(fs::exists(dir / "preview-broken-2.png"));
+    const fs::path render = dir / "render.png";
+    REQUIRE(run(std::string(RT_RENDER_SOLUTION) + " " + quote(scene("one_sphere")) + " -q -o " + quote(render)).status == 0);
+    CHECK(rt::readImage((dir / "preview-broken-2.png").string()).pixels() == rt::readImage(render.string()).pixels());
+    CHECK(redPanelPixels(rt::readImage((dir / "preview-broken-2-window.png").string())) < redPanelPixels(broken));
 }

@@ -97,7 +97,7 @@ int runBench(Session& session, Canvas& canvas, const std::vector<std::filesystem
     bool allMet = true;
     for (const auto& path : scenes) {
         try {
-            session.open(path);
+            session.openNow(path);
         } catch (const std::exception& e) {
             std::printf("%-24s error: %s\n", path.stem().string().c_str(), e.what());
             allMet = false;

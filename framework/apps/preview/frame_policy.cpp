@@ -36,7 +36,11 @@ int FramePolicy::next(Clock::time_point now, bool running, int runningScale, dou
         return coarseScale_;
     }
     if (moving_ && !running && now - lastMove_ > std::chrono::milliseconds(150)) {
-        moving_ = false;
+        moving_ = changed_ = false;
+        return 1;
+    }
+    if (changed_ && !moving_) {
+        changed_ = false;
         return 1;
     }
     return 0;

@@ -1,7 +1,9 @@
 #pragma once
 // When the window starts which frame: coarse frames while the camera moves (each with the
 // newest camera, coarser when they take too long, finer again when there is time to spare), then the
-// full-size frame once the camera has rested for a moment.
+// full-size frame once the camera has rested for a moment; a full frame at once when what is on
+// screen is out of date otherwise (a new scene, view or tree). The window decides every frame it
+// starts from this state alone.
 #include <chrono>
 
 namespace rt::preview {
@@ -17,6 +19,10 @@ public:
 
     // The camera moved (a drag or a scroll).
     void moved(Clock::time_point now);
+    // The image on screen is out of date (another scene, view or tree, the scene's camera):
+    // the next frame is a full one, started at once unless the camera is moving.
+    void changed() { changed_ = true; }
+    bool pending() const { return changed_ || moved_ || moving_; }
     // The frame at `scale` finished after `seconds`.
     void finished(int scale, double seconds);
     // The scale of the frame to start now, or 0 for none. running: a frame is in flight, at
@@ -27,7 +33,7 @@ public:
     int coarseScale() const { return coarseScale_; }
 
 private:
-    bool moved_ = false, moving_ = false;
+    bool moved_ = false, moving_ = false, changed_ = false;
     int coarseScale_ = nextCoarseScale(0, 0);
     Clock::time_point lastMove_{};
 };

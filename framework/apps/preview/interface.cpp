@@ -106,6 +106,20 @@ void BuildState::setError(const std::string& log)
     }
 }
 
+void Actions::merge(const Actions& later)
+{
+    if (later.view) view = later.view;
+    if (later.scene) scene = later.scene;
+    sceneStep += later.sceneStep;
+    rebuild = rebuild || later.rebuild;
+    resetCamera = resetCamera || later.resetCamera;
+    screenshot = screenshot || later.screenshot;
+    help = help || later.help;
+    quit = quit || later.quit;
+    if (later.inspect) inspect = later.inspect;
+    moves.insert(moves.end(), later.moves.begin(), later.moves.end());
+}
+
 Canvas::Area Interface::imageArea(int imageWidth, int imageHeight, int framebufferWidth, int framebufferHeight, double& scale)
 {
     const int freeW = std::max(1, framebufferWidth - kPanelWidth), freeH = std::max(1, framebufferHeight);
@@ -168,12 +182,26 @@ Actions Interface::build(const Session& session, const BuildState& build, const 
 
     // On the image: the view's label, and the inspected pixel's marker.
     ImDrawList* over = ImGui::GetForegroundDrawList();
+    const std::string shown = session.shownPath().stem().string();
     char label[256];
-    std::snprintf(label, sizeof label, " %s | %s ", viewTitle(view), session.sceneName().c_str());
+    std::snprintf(label, sizeof label, " %s | %s ", viewTitle(view), session.hasScene() ? session.sceneName().c_str() : shown.c_str());
     const ImVec2 size = ImGui::CalcTextSize(label);
     over->AddRectFilled(ImVec2(float(area.x) + 4, float(area.y) + 4), ImVec2(float(area.x) + 8 + size.x, float(area.y) + 8 + size.y),
                         IM_COL32(0, 0, 0, 190), 3);
     over->AddText(ImVec2(float(area.x) + 6, float(area.y) + 6), IM_COL32(255, 255, 255, 255), label);
+    // While a scene loads, or when the first one failed to, say so over the image itself.
+    const bool loading = session.loading();
+    if (loading || !session.hasScene()) {
+        char text[320];
+        if (loading)
+            std::snprintf(text, sizeof text, "loading %s... %.1f s", shown.c_str(), session.loadProgress().seconds);
+        else
+            std::snprintf(text, sizeof text, "%s does not load (see the panel)", shown.c_str());
+        const ImVec2 t = ImGui::CalcTextSize(text);
+        const float x = float(area.x) + std::max(8.0f, (float(area.width) - t.x) / 2), y = float(area.y) + float(area.height) / 2 - t.y;
+        over->AddRectFilled(ImVec2(x - 6, y - 4), ImVec2(x + t.x + 6, y + t.y + 4), IM_COL32(0, 0, 0, 190), 3);
+        over->AddText(ImVec2(x, y), loading ? IM_COL32(255, 255, 255, 255) : IM_COL32(255, 115, 100, 255), text);
+    }
     const Inspection& in = session.inspection();
     if (in.active) {
         const float cx = float(area.x) + (float(in.x) + 0.5f) * float(scale), cy = float(area.y) + (float(in.y) + 0.5f) * float(scale);
@@ -191,7 +219,10 @@ Actions Interface::build(const Session& session, const BuildState& build, const 
     ImGui::Begin("rt-preview", nullptr,
                  ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoCollapse | ImGuiWindowFlags_NoSavedSettings |
                      ImGuiWindowFlags_NoTitleBar);
-    ImGui::Text("scene %s  (%dx%d)", session.sceneName().c_str(), session.width(), session.height());
+    if (session.hasScene())
+        ImGui::Text("scene %s  (%dx%d)", session.sceneName().c_str(), session.width(), session.height());
+    else
+        ImGui::Text("scene %s", shown.c_str());
     ImGui::TextWrapped("tree %s", session.treeLabel().c_str());
     if (scale < 1.0) ImGui::TextColored(kGrey, "shown at %.0f%% (the window is smaller than the image)", scale * 100);
 
@@ -212,9 +243,36 @@ Actions Interface::build(const Session& session, const BuildState& build, const 
     ImGui::Text("view: %s", viewTitle(view));
     if (view == View::Solution || view == View::DiffSolution) ImGui::TextColored(kGrey, "against the %s", session.solutionName().c_str());
 
+    // The scene's load: the window's own copy (the meshes and their BVHs), then each render
+    // server's. The image on screen stays until the new scene's first frame replaces it.
+    if (loading) {
+        ImGui::Separator();
+        const LoadProgress p = session.loadProgress();
+        char text[320];
+        std::snprintf(text, sizeof text, "loading %s: %.1f s", p.scene.c_str(), p.seconds);
+        ImGui::ProgressBar(float(p.fraction()), ImVec2(-1, 0), text);
+        for (const LoadProgress::Step& step : p.steps)
+            ImGui::TextColored(step.done ? kGreen : kGrey, "%s %s", step.done ? "done:  " : "...    ", step.what.c_str());
+    }
+    if (!session.loadError().empty()) {
+        ImGui::Separator();
+        ImGui::PushStyleColor(ImGuiCol_Text, kRed);
+        ImGui::TextWrapped("the scene does not load:");
+        ImGui::TextWrapped("%s", session.loadError().c_str());
+        ImGui::PopStyleColor();
+        ImGui::PushStyleColor(ImGuiCol_Text, kGrey);
+        ImGui::TextWrapped(session.hasScene() ? "The scene that loaded last stays. Fix the file and save it: it loads again by itself."
+                                              : "Fix the file and save it: it loads again by itself.");
+        ImGui::PopStyleColor();
+    }
+
     // The frame.
     ImGui::Separator();
-    if (session.rendering()) {
+    if (loading) {
+        ImGui::TextColored(kGrey, "the scene's first frame comes once it is loaded");
+    } else if (!session.hasScene()) {
+        ImGui::TextColored(kGrey, "no frame");
+    } else if (session.rendering()) {
         char progress[64];
         std::snprintf(progress, sizeof progress, "rendering %.0f%%", session.progress() * 100);
         ImGui::ProgressBar(float(session.progress()), ImVec2(-1, 0), progress);
@@ -334,7 +392,7 @@ Actions Interface::build(const Session& session, const BuildState& build, const 
     ImGui::Text("scenes (N / P)");
     if (ImGui::BeginListBox("##scenes", ImVec2(-1, 7 * ImGui::GetTextLineHeightWithSpacing()))) {
         for (const fs::path& s : scenes) {
-            const bool selected = s == session.scenePath();
+            const bool selected = s == session.shownPath();
             if (ImGui::Selectable(s.stem().string().c_str(), selected)) actions.scene = s;
         }
         ImGui::EndListBox();

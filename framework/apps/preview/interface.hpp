@@ -23,11 +23,24 @@ struct BuildState {
     void setError(const std::string& log);
 };
 
-// What the person asked for through the interface in this frame.
+// What the person asked for since the window's last step, by key, mouse or the panel's
+// buttons: gathered as it comes and applied in one place (the window's step).
 struct Actions {
     std::optional<View> view;
     std::optional<std::filesystem::path> scene;
-    bool rebuild = false, resetCamera = false, screenshot = false;
+    int sceneStep = 0;  // N: +1, P: -1
+    bool rebuild = false, resetCamera = false, screenshot = false, help = false, quit = false;
+    std::optional<std::pair<int, int>> inspect;  // a click on this pixel of the image
+    // Drags and scrolls, in order: orbit or pan by (dx, dy) mouse pixels of an image `size`
+    // pixels high, or zoom by dy steps.
+    struct Move {
+        enum Kind { Orbit, Pan, Zoom } kind;
+        double dx, dy;
+        int size;
+    };
+    std::vector<Move> moves;
+    // Adds what `later` asks for to this.
+    void merge(const Actions& later);
 };
 
 class Interface {

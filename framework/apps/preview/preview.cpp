@@ -160,106 +160,48 @@ private:
     std::string error_;
 };
 
-// The preview without its window: what it shows and what the keys and the interface do to it.
-// The window and --headless both drive one.
+// The preview without its window: what it shows, and the one place where what the person asked
+// for, the scene's load, the tree's build and the render servers' rows change it. The window
+// and --headless both drive one, a step at a time:
+//   step(actions): apply the keys, mouse and buttons; take a finished load or build; look at
+//                  the scene file; start the frame the frame policy calls for; take the rows.
 class Preview {
 public:
-    Preview(Session& session, TreePlugin& tree, const Options& options) : session_(session), tree_(tree), options_(options)
+    Preview(Session& session, TreePlugin& tree) : session_(session), tree_(tree)
     {
-        scenes_ = scenesBeside(session_.scenePath());
+        watched_ = session_.shownPath();
+        scenes_ = scenesBeside(watched_);
+        sceneTime_ = modified(watched_);
+        if (session_.hasScene()) policy_.changed();
     }
 
     Session& session() { return session_; }
     Canvas& canvas() { return *canvas_; }
     void setCanvas(Canvas& canvas) { canvas_ = &canvas; }
-    BuildState& build() { return build_; }
-    Builder& builder() { return builder_; }
+    const BuildState& build() const { return build_; }
     const std::vector<fs::path>& scenes() const { return scenes_; }
-    bool busy() const { return session_.rendering() || builder_.running() || policy_.moving() || session_.inspection().active; }
-
-    void startFull()
+    // Work in progress that the window should keep drawing for.
+    bool busy() const
     {
-        session_.startFrame(*canvas_, 1);
+        return session_.loading() || session_.rendering() || builder_.running() || policy_.pending() || session_.inspection().active;
     }
 
-    // One step: the build, the scene file, the frame policy, the servers' rows. Returns true
-    // when the window should redraw.
-    void update()
+    void step(const Actions& a)
     {
         const auto now = Clock::now();
+        apply(a, now);
         finishBuild();
-        if (now - lastSceneCheck_ > std::chrono::milliseconds(400)) {
-            lastSceneCheck_ = now;
-            const auto t = modified(session_.scenePath());
-            if (t && t != sceneTime_) {
-                if (sceneTime_) {
-                    std::fprintf(stderr, "rt-preview: %s changed, reloading\n", session_.scenePath().c_str());
-                    openScene(session_.scenePath(), true);
-                }
-                sceneTime_ = t;
-            }
+        watchScene(now);
+        if (session_.update()) loaded();
+        // What to render: the frame policy's state alone decides, once there is a scene.
+        if (session_.hasScene() && !session_.loadPending()) {
+            const int scale = policy_.next(now, session_.rendering(), session_.scale(), session_.frameSeconds());
+            if (scale > 0) session_.startFrame(*canvas_, scale);
         }
-        const int scale = policy_.next(now, session_.rendering(), session_.scale(), session_.frameSeconds());
-        if (scale > 0) session_.startFrame(*canvas_, scale);
         const bool wasRendering = session_.rendering();
         session_.pump(*canvas_);
-        if (wasRendering && !session_.rendering() && session_.frameDone()) {
-            policy_.finished(session_.scale(), session_.frameSeconds());
-            if (session_.scale() == 1 && !firstFrameSaid_) {
-                firstFrameSaid_ = true;
-                std::fprintf(stderr, "rt-preview: %s, %s: a full frame in %.1f ms (%.1f Mrays/s)\n", session_.sceneName().c_str(),
-                             viewTitle(session_.view()), session_.renderSeconds() * 1e3, session_.frameMrays());
-            }
-        }
+        if (wasRendering && !session_.rendering() && session_.frameDone()) frameFinished();
         report();
-    }
-
-    void apply(const Actions& a)
-    {
-        if (a.view) selectView(*a.view);
-        if (a.scene) openScene(*a.scene, false);
-        if (a.rebuild) rebuild();
-        if (a.resetCamera) {
-            session_.resetCamera();
-            startFull();
-        }
-    }
-
-    void selectView(View v)
-    {
-        const std::string why = session_.select(v);
-        if (!why.empty()) {
-            std::fprintf(stderr, "rt-preview: no %s view: %s\n", viewName(v), why.c_str());
-            return;
-        }
-        if (v == View::DiffReference || v == View::Reference) {
-            const Orbit home = Orbit::fromScene(session_.info());
-            if (session_.orbit.eye != home.eye || session_.orbit.look != home.look)
-                std::fprintf(stderr, "rt-preview: the reference image is of the scene's own camera (C goes back to it)\n");
-        }
-        startFull();
-    }
-
-    void openScene(const fs::path& path, bool keepCamera)
-    {
-        try {
-            session_.open(path, keepCamera);
-        } catch (const std::exception& e) {
-            std::fprintf(stderr, "rt-preview: %s\n", e.what());
-        }
-        sceneTime_ = modified(session_.scenePath());
-        firstFrameSaid_ = false;
-        startFull();
-    }
-
-    void nextScene(int step)
-    {
-        if (scenes_.empty()) return;
-        auto it = std::find(scenes_.begin(), scenes_.end(), session_.scenePath());
-        long i = it == scenes_.end() ? 0 : long(it - scenes_.begin());
-        i = (i + step + long(scenes_.size())) % long(scenes_.size());
-        std::fprintf(stderr, "rt-preview: %s\n", scenes_[std::size_t(i)].c_str());
-        openScene(scenes_[std::size_t(i)], false);
     }
 
     // R: the build runs on its own thread while the old server keeps rendering; the new
@@ -277,6 +219,93 @@ public:
         build_.building = true;
     }
 
+    // The frame is complete at full size (or has failed): a screenshot may be taken.
+    bool settled() const
+    {
+        return session_.hasScene() && !session_.loading() && !builder_.running() && !policy_.pending() && !session_.rendering() &&
+               session_.scale() == 1 && (session_.frameDone() || session_.frameFailed());
+    }
+
+private:
+    void apply(const Actions& a, Clock::time_point now)
+    {
+        if (a.help) {
+            std::fputs(kHelp, stdout);
+            std::fflush(stdout);
+        }
+        if (a.view) selectView(*a.view);
+        if (a.sceneStep != 0) nextScene(a.sceneStep);
+        if (a.scene) open(*a.scene, false);
+        if (a.rebuild) rebuild();
+        if (!session_.hasScene()) return;  // no camera to move yet
+        if (a.resetCamera) {
+            session_.resetCamera();
+            policy_.changed();
+        }
+        for (const Actions::Move& m : a.moves) {
+            if (m.kind == Actions::Move::Orbit) session_.orbit.rotate(m.dx, m.dy, m.size);
+            else if (m.kind == Actions::Move::Pan) session_.orbit.pan(m.dx, m.dy, m.size);
+            else session_.orbit.zoom(m.dy);
+        }
+        if (!a.moves.empty()) policy_.moved(now);
+        if (a.inspect) session_.inspect(a.inspect->first, a.inspect->second);
+    }
+
+    void selectView(View v)
+    {
+        const std::string why = session_.select(v);
+        if (!why.empty()) {
+            std::fprintf(stderr, "rt-preview: no %s view: %s\n", viewName(v), why.c_str());
+            return;
+        }
+        if (session_.hasScene() && (v == View::DiffReference || v == View::Reference)) {
+            const Orbit home = Orbit::fromScene(session_.info());
+            if (session_.orbit.eye != home.eye || session_.orbit.look != home.look)
+                std::fprintf(stderr, "rt-preview: the reference image is of the scene's own camera (C goes back to it)\n");
+        }
+        policy_.changed();
+    }
+
+    void open(const fs::path& path, bool keepCamera)
+    {
+        std::fprintf(stderr, "rt-preview: loading %s\n", path.string().c_str());
+        session_.open(path, keepCamera);
+        watched_ = path;
+        sceneTime_ = modified(path);
+    }
+
+    // A load has finished: its first frame, or its error (the scene that was open stays).
+    void loaded()
+    {
+        if (!session_.loadError().empty()) {
+            std::fprintf(stderr, "rt-preview: %s\n", session_.loadError().c_str());
+            return;
+        }
+        std::fprintf(stderr, "rt-preview: %s loaded\n", session_.sceneName().c_str());
+        firstFrameSaid_ = false;
+        policy_.changed();
+    }
+
+    void watchScene(Clock::time_point now)
+    {
+        if (now - lastSceneCheck_ < std::chrono::milliseconds(400) || session_.loadPending()) return;
+        lastSceneCheck_ = now;
+        const auto t = modified(watched_);
+        if (!t || t == sceneTime_) return;
+        std::fprintf(stderr, "rt-preview: %s changed, reloading\n", watched_.c_str());
+        open(watched_, true);
+    }
+
+    void nextScene(int step)
+    {
+        if (scenes_.empty()) return;
+        auto it = std::find(scenes_.begin(), scenes_.end(), session_.shownPath());
+        long i = it == scenes_.end() ? 0 : long(it - scenes_.begin());
+        const long n = long(scenes_.size());
+        i = ((i + step) % n + n) % n;
+        open(scenes_[std::size_t(i)], false);
+    }
+
     void finishBuild()
     {
         if (builder_.running()) build_.progress = builder_.progress();
@@ -288,23 +317,28 @@ public:
             rebuild();
             return;
         }
+        build_.setError(error);
         if (!error.empty()) {
-            build_.setError(error);
             std::printf("rt-preview: %s\n(the tree that was loaded stays)\n", error.c_str());
             std::fflush(stdout);
             return;
         }
-        build_.setError("");
         std::fprintf(stderr, "rt-preview: %s built; its render server restarts\n", tree_.label().c_str());
         session_.treeProcess().setModule(tree_.modulePath());
         session_.restartTree();
         firstFrameSaid_ = false;
-        startFull();
+        policy_.changed();
     }
 
-    void moved() { policy_.moved(Clock::now()); }
-
-    void inspect(int x, int y) { session_.inspect(x, y); }
+    void frameFinished()
+    {
+        policy_.finished(session_.scale(), session_.frameSeconds());
+        if (session_.scale() == 1 && !firstFrameSaid_) {
+            firstFrameSaid_ = true;
+            std::fprintf(stderr, "rt-preview: %s, %s: a full frame in %.1f ms (%.1f Mrays/s)\n", session_.sceneName().c_str(),
+                         viewTitle(session_.view()), session_.renderSeconds() * 1e3, session_.frameMrays());
+        }
+    }
 
     // What the panel reports, also printed, once each: a terminal (or a test) reads it there.
     void report()
@@ -323,22 +357,14 @@ public:
         }
     }
 
-    // The frame is complete at full size (or has failed): a screenshot may be taken.
-    bool settled() const
-    {
-        return !builder_.running() && !policy_.moving() && !session_.rendering() && session_.scale() == 1 &&
-               (session_.frameDone() || session_.frameFailed());
-    }
-
-private:
     Session& session_;
     TreePlugin& tree_;
-    const Options& options_;
     Canvas* canvas_ = nullptr;
     BuildState build_;
     Builder builder_;
     FramePolicy policy_;
     std::vector<fs::path> scenes_;
+    fs::path watched_;  // the scene file last asked for: it loads again when it changes
     std::optional<fs::file_time_type> sceneTime_;
     Clock::time_point lastSceneCheck_ = Clock::now();
     std::string lastFailure_;
@@ -369,11 +395,13 @@ public:
     Actions draw(Preview& preview, int fbWidth, int fbHeight, bool headless)
     {
         Session& session = preview.session();
-        area_ = Interface::imageArea(session.width(), session.height(), fbWidth, fbHeight, scale_);
+        int width = 0, height = 0;
+        imageSize(session, width, height);
+        area_ = Interface::imageArea(width, height, fbWidth, fbHeight, scale_);
         glViewport(0, 0, fbWidth, fbHeight);
         glClearColor(0.12f, 0.12f, 0.12f, 1.0f);
         glClear(GL_COLOR_BUFFER_BIT);
-        session.draw(preview.canvas(), area_, fbHeight);
+        if (session.hasScene()) session.draw(preview.canvas(), area_, fbHeight);
         ImGuiIO& io = ImGui::GetIO();
         if (headless || fixedMouse_) {
             io.DisplaySize = ImVec2(float(fbWidth), float(fbHeight));
@@ -389,6 +417,12 @@ public:
 
     const Canvas::Area& area() const { return area_; }
     double scale() const { return scale_; }
+    // The image's size; before the first scene has loaded, the scenes' usual 512 x 512.
+    static void imageSize(Session& session, int& width, int& height)
+    {
+        width = session.hasScene() ? session.width() : 512;
+        height = session.hasScene() ? session.height() : 512;
+    }
     // Screenshots of the interface: the same panel whatever the mouse does.
     void fixMouse(bool fixed) { fixedMouse_ = fixed; }
 
@@ -400,10 +434,13 @@ private:
     bool fixedMouse_ = false;
 };
 
-// The window: the preview on screen, and the mouse and keys that steer it.
+// The window: the preview on screen. Its loop, as in GLFW's examples:
+//   poll the events (the callbacks only note what was asked for, in input_)
+//   -> step the preview (apply it, start the frame the state calls for, take the rows)
+//   -> draw the image and the panel (the panel's buttons are the next step's input) -> swap.
 class Window {
 public:
-    Window(Preview& preview, const Options& options) : preview_(preview), options_(options), context_(initialWidth(preview), initialHeight(preview), "rt-preview")
+    Window(Preview& preview, const Options& options) : preview_(preview), options_(options), context_(windowWidth(preview), windowHeight(preview), "rt-preview")
     {
         GLFWwindow* w = context_.window();
         glfwSetWindowUserPointer(w, this);
@@ -421,6 +458,7 @@ public:
         ImGui_ImplGlfw_InitForOpenGL(w, true);
         overlay_->fixMouse(!options_.screenshotUi.empty());
         preview_.setCanvas(*canvas_);
+        sized_ = preview_.session().hasScene();
     }
     ~Window()
     {
@@ -434,42 +472,59 @@ public:
     int run()
     {
         GLFWwindow* w = context_.window();
-        start();
-        if (options_.screenshot.empty() && options_.screenshotUi.empty()) std::fputs("rt-preview: press H for the controls\n", stdout);
+        const bool screenshotting = !options_.screenshot.empty() || !options_.screenshotUi.empty();
+        if (!screenshotting) std::fputs("rt-preview: press H for the controls\n", stdout);
         int settledFrames = 0;
         while (!glfwWindowShouldClose(w)) {
-            preview_.update();
+            glfwWaitEventsTimeout(preview_.busy() ? 1.0 / 60 : 0.1);  // the servers need the cores more than the panel
+            const Actions actions = std::exchange(input_, Actions{});
+            preview_.step(actions);
+            if (actions.quit) break;
+            Session& session = preview_.session();
+            if (screenshotting && !session.hasScene() && !session.loadPending()) return 2;  // the scene does not load
+            if (!sized_ && session.hasScene()) {
+                sized_ = true;
+                fitToScene();
+            }
             int fw = 0, fh = 0;
             glfwGetFramebufferSize(w, &fw, &fh);
             ImGui_ImplGlfw_NewFrame();
-            preview_.apply(overlay_->draw(preview_, fw, fh, false));
+            input_.merge(overlay_->draw(preview_, fw, fh, false));
+            if (actions.screenshot) screenshot(fw, fh);
             // A screenshot once the frame is complete, and the interface has had a few frames to settle.
             settledFrames = preview_.settled() ? settledFrames + 1 : 0;
-            if (settledFrames >= 3 && (!options_.screenshot.empty() || !options_.screenshotUi.empty())) return screenshotAndExit(fw, fh);
+            if (settledFrames >= 3 && screenshotting) return screenshotAndExit(fw, fh);
             glfwSwapBuffers(w);
-            glfwWaitEventsTimeout(preview_.busy() ? 1.0 / 60 : 0.1);  // the servers need the cores more than the panel
         }
         return 0;
     }
 
 private:
     static Window& self(GLFWwindow* w) { return *static_cast<Window*>(glfwGetWindowUserPointer(w)); }
-    static int initialWidth(const Preview& p)
+    static void windowSize(Preview& p, int& width, int& height)
     {
         int w = 0, h = 0;
-        Interface::windowSize(const_cast<Preview&>(p).session().width(), const_cast<Preview&>(p).session().height(), w, h);
+        Overlay::imageSize(p.session(), w, h);
+        Interface::windowSize(w, h, width, height);
+    }
+    static int windowWidth(Preview& p)
+    {
+        int w = 0, h = 0;
+        windowSize(p, w, h);
         return w;
     }
-    static int initialHeight(const Preview& p)
+    static int windowHeight(Preview& p)
     {
         int w = 0, h = 0;
-        Interface::windowSize(const_cast<Preview&>(p).session().width(), const_cast<Preview&>(p).session().height(), w, h);
+        windowSize(p, w, h);
         return h;
     }
-
-    void start()
+    // The image 1:1 beside the panel, when a scene of another size has loaded.
+    void fitToScene()
     {
-        preview_.startFull();
+        int w = 0, h = 0;
+        windowSize(preview_, w, h);
+        context_.resize(w, h);
     }
 
     int screenshotAndExit(int fw, int fh)
@@ -486,48 +541,36 @@ private:
         return session.frameDone() ? 0 : 4;
     }
 
-    void screenshot()
+    // S: the image as graded, and the window as drawn into the back buffer just now (reading
+    // the front buffer gave black under Xvfb).
+    void screenshot(int fw, int fh)
     {
         Session& session = preview_.session();
-        const std::string base = "preview-" + session.sceneName() + "-" + std::to_string(++shots_);
-        save(base + ".png", session.bareImage(*canvas_));
-        int fw = 0, fh = 0;
-        glfwGetFramebufferSize(context_.window(), &fw, &fh);
-        // What is on screen, drawn again into the back buffer and read there: reading the
-        // front buffer gave black under Xvfb. The drawing is the same, so are the pixels.
-        overlay_->draw(preview_, fw, fh, false);
+        const std::string base = "preview-" + session.shownPath().stem().string() + "-" + std::to_string(++shots_);
         glReadBuffer(GL_BACK);
-        save(base + "-window.png", Canvas::readBack(Canvas::Area{0, 0, fw, fh}, fh));
+        const Image window = Canvas::readBack(Canvas::Area{0, 0, fw, fh}, fh);
+        if (session.hasScene()) save(base + ".png", session.bareImage(*canvas_));
+        save(base + "-window.png", window);
     }
 
     void onKey(int key)
     {
         if (ImGui::GetIO().WantTextInput) return;
         switch (key) {
-        case GLFW_KEY_H: std::fputs(kHelp, stdout); std::fflush(stdout); break;
-        case GLFW_KEY_N: preview_.nextScene(1); resizeToScene(); break;
-        case GLFW_KEY_P: preview_.nextScene(-1); resizeToScene(); break;
-        case GLFW_KEY_R: preview_.rebuild(); break;
+        case GLFW_KEY_H: input_.help = true; break;
+        case GLFW_KEY_N: input_.sceneStep += 1; break;
+        case GLFW_KEY_P: input_.sceneStep -= 1; break;
+        case GLFW_KEY_R: input_.rebuild = true; break;
         case GLFW_KEY_1: case GLFW_KEY_2: case GLFW_KEY_3: case GLFW_KEY_4: case GLFW_KEY_5: {
             static const View views[] = {View::Tree, View::Solution, View::Reference, View::DiffSolution, View::DiffReference};
-            preview_.selectView(views[key - GLFW_KEY_1]);
+            input_.view = views[key - GLFW_KEY_1];
             break;
         }
-        case GLFW_KEY_C:
-            preview_.session().resetCamera();
-            preview_.startFull();
-            break;
-        case GLFW_KEY_S: screenshot(); break;
-        case GLFW_KEY_Q: case GLFW_KEY_ESCAPE: glfwSetWindowShouldClose(context_.window(), GLFW_TRUE); break;
+        case GLFW_KEY_C: input_.resetCamera = true; break;
+        case GLFW_KEY_S: input_.screenshot = true; break;
+        case GLFW_KEY_Q: case GLFW_KEY_ESCAPE: input_.quit = true; break;
         default: break;
         }
-    }
-
-    void resizeToScene()
-    {
-        int w = 0, h = 0;
-        Interface::windowSize(preview_.session().width(), preview_.session().height(), w, h);
-        context_.resize(w, h);
     }
 
     // Window coordinates to the image's pixels.
@@ -561,7 +604,7 @@ private:
         int px = 0, py = 0;
         if (action == GLFW_RELEASE && button == GLFW_MOUSE_BUTTON_LEFT && !dragged_ && dragButton_ == GLFW_MOUSE_BUTTON_LEFT &&
             toPixel(x, y, px, py))
-            preview_.inspect(px, py);
+            input_.inspect = std::pair{px, py};
         dragButton_ = -1;
     }
 
@@ -574,18 +617,13 @@ private:
         lastX_ = x;
         lastY_ = y;
         const int size = std::max(1, overlay_->area().height);
-        if (dragButton_ == GLFW_MOUSE_BUTTON_LEFT)
-            preview_.session().orbit.rotate(dx, dy, size);
-        else
-            preview_.session().orbit.pan(dx, dy, size);
-        preview_.moved();
+        input_.moves.push_back({dragButton_ == GLFW_MOUSE_BUTTON_LEFT ? Actions::Move::Orbit : Actions::Move::Pan, dx, dy, size});
     }
 
     void onScroll(double dy)
     {
         if (ImGui::GetIO().WantCaptureMouse) return;
-        preview_.session().orbit.zoom(dy);
-        preview_.moved();
+        input_.moves.push_back({Actions::Move::Zoom, 0, dy, 0});
     }
 
     Preview& preview_;
@@ -593,7 +631,8 @@ private:
     WindowContext context_;
     std::unique_ptr<Canvas> canvas_;
     std::unique_ptr<Overlay> overlay_;
-    bool dragged_ = false;
+    Actions input_;  // asked for since the last step
+    bool sized_ = false, dragged_ = false;
     int dragButton_ = -1, shots_ = 0;
     double pressX_ = 0, pressY_ = 0, lastX_ = 0, lastY_ = 0;
 };
@@ -607,15 +646,15 @@ int runHeadless(Preview& preview, const Options& options, const std::vector<fs::
     Canvas canvas;
     preview.setCanvas(canvas);
     if (options.bench) return runBench(session, canvas, benchScenes, options.frames, context.renderer());
-    session.startFrame(canvas, 1);
+    preview.step({});  // the first frame
     session.waitFrame(canvas);
-    preview.report();
+    preview.step({});
     if (!options.screenshotUi.empty()) {
         Overlay overlay;
         // The same few frames as the window draws before its screenshot: ImGui lays out a
         // window in its first frames.
         for (int k = 0; k < 4; ++k) {
-            preview.update();
+            preview.step({});
             overlay.draw(preview, width, height, true);
         }
         if (!save(options.screenshotUi, Canvas::readBack(Canvas::Area{0, 0, width, height}, height))) return 3;
@@ -729,11 +768,18 @@ int main(int argc, char** argv)
     if (!rubricError.empty()) std::cerr << "rt-preview: " << rubricError << " (no grades in the heat map)\n";
     Session session(*treeProcess, solutionProcess.get(), doubleProcess.get(), scoring, options.threads, options.size);
     session.setTimeLimit(options.timeLimit);
-    try {
+    // The window opens at once and loads the scene while it draws; without a window there is
+    // nothing to keep drawing, so the load comes first.
+    if (options.headless || options.bench) {
+        try {
+            session.openNow(scenes.front());
+        } catch (const std::exception& e) {
+            std::cerr << "rt-preview: " << e.what() << '\n';
+            return 2;
+        }
+    } else {
+        std::fprintf(stderr, "rt-preview: loading %s\n", scenes.front().string().c_str());
         session.open(scenes.front());
-    } catch (const std::exception& e) {
-        std::cerr << "rt-preview: " << e.what() << '\n';
-        return 2;
     }
     if (const std::string why = session.select(*view); !why.empty()) {
         std::cerr << "rt-preview: no " << options.view << " view: " << why << '\n';
@@ -741,7 +787,7 @@ int main(int argc, char** argv)
     }
 
     try {
-        Preview preview(session, *tree, options);
+        Preview preview(session, *tree);
         if (options.headless || options.bench) return runHeadless(preview, options, scenes);
         Window window(preview, options);
         const bool folder = options.tree != "starter" && options.tree != "solution" && options.tree != "solution_double";

@@ -67,6 +67,11 @@ void RenderProcess::setScene(const fs::path& scene, const std::string& sceneName
     if (pid_ >= 0) sendLoad();
 }
 
+void RenderProcess::preload()
+{
+    if (!module_.empty() && !scene_.empty()) ensureChild();
+}
+
 bool RenderProcess::growShared(std::size_t bytes)
 {
     if (bytes <= sharedBytes_) return true;
@@ -285,6 +290,8 @@ bool RenderProcess::poll()
     }
     return changed;
 }
+
+bool RenderProcess::loadingScene() const { return !outstanding_.empty() && outstanding_.front() == proto::Kind::Load; }
 
 void RenderProcess::waitFrame()
 {

@@ -41,6 +41,9 @@ public:
     void setModule(const std::filesystem::path& module);
     // The scene the child renders; the child loads it at its next request.
     void setScene(const std::filesystem::path& scene, const std::string& sceneName);
+    // Starts the server now, where the module is built, so that it loads the scene while the
+    // window does (a first scene: nothing else is on screen to keep).
+    void preload();
     // A frame that runs longer than this is stopped and reported as a hang.
     void setTimeLimit(double seconds) { limitSeconds_ = seconds; }
     double timeLimit() const { return limitSeconds_; }
@@ -59,6 +62,9 @@ public:
     enum class State { Idle, Rendering, Done, Failed };
     State state() const { return state_; }
     bool rendering() const { return state_ == State::Rendering; }
+    // The server is loading the scene (the framework's work: the meshes and their BVHs).
+    bool loadingScene() const;
+    bool sceneLoaded() const { return sceneLoaded_; }
     int width() const { return width_; }
     int height() const { return height_; }
     // Rows of this frame done so far, and the time since it was asked for (or its length).

@@ -1,10 +1,15 @@
 #include "session.hpp"
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
+#include <condition_variable>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
+
+#include <unistd.h>
 
 #include <nlohmann/json.hpp>
 
@@ -120,6 +125,72 @@ bool sameCamera(const RtCameraState& a, const RtCameraState& b) { return std::me
 
 }  // namespace
 
+struct SceneLoad::Shared {
+    mutable std::mutex mutex;
+    std::condition_variable finished;
+    bool done = false;
+    Result result;
+    std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now(), end;
+};
+
+SceneLoad::SceneLoad(fs::path path) : path_(std::move(path)), shared_(std::make_shared<Shared>())
+{
+    int gate = -1;
+    if (const char* fd = std::getenv("RT_PREVIEW_LOAD_GATE_FD"); fd && *fd) gate = std::atoi(fd);
+    // The thread owns its share of the state: it may outlive this object (a scene asked for
+    // meanwhile, or the window closing), and then nobody reads what it leaves.
+    std::thread([shared = shared_, path = path_, gate] {
+        if (gate >= 0) {
+            char byte = 0;
+            while (::read(gate, &byte, 1) < 0 && errno == EINTR) {
+            }
+        }
+        Result result;
+        try {
+            const Scene scene = loadScene(path.string());
+            describeLoadedScene(scene, &result.info);
+            result.background = Color(scene.background);
+        } catch (const std::exception& e) {
+            result.error = e.what();
+        }
+        std::lock_guard<std::mutex> lock(shared->mutex);
+        shared->result = std::move(result);
+        shared->end = std::chrono::steady_clock::now();
+        shared->done = true;
+        shared->finished.notify_all();
+    }).detach();
+}
+
+SceneLoad::~SceneLoad() = default;
+
+std::optional<SceneLoad::Result> SceneLoad::result() const
+{
+    std::lock_guard<std::mutex> lock(shared_->mutex);
+    if (!shared_->done) return std::nullopt;
+    return shared_->result;
+}
+
+SceneLoad::Result SceneLoad::wait() const
+{
+    std::unique_lock<std::mutex> lock(shared_->mutex);
+    shared_->finished.wait(lock, [&] { return shared_->done; });
+    return shared_->result;
+}
+
+double SceneLoad::seconds() const
+{
+    std::lock_guard<std::mutex> lock(shared_->mutex);
+    return std::chrono::duration<double>((shared_->done ? shared_->end : std::chrono::steady_clock::now()) - shared_->start).count();
+}
+
+double LoadProgress::fraction() const
+{
+    if (steps.empty()) return 0;
+    long done = 0;
+    for (const Step& s : steps) done += s.done ? 1 : 0;
+    return double(done) / double(steps.size());
+}
+
 Session::Session(RenderProcess& tree, RenderProcess* solution, RenderProcess* solutionDouble, ImageScoring scoring,
                  int threads, int size) :
     tree_(tree), solution_(solution), solutionDouble_(solutionDouble), scoring_(std::move(scoring)), threads_(threads),
@@ -132,10 +203,12 @@ Session::Session(RenderProcess& tree, RenderProcess* solution, RenderProcess* so
     floatLayer_.shown = false;
 }
 
-RenderProcess* Session::solutionFor() const
+RenderProcess* Session::solutionFor() const { return solutionFor(scenePath_); }
+
+RenderProcess* Session::solutionFor(const fs::path& scene) const
 {
     // The grader holds the precision scenes to the solution in double.
-    if (solutionDouble_ && scoring_.isStability(sceneName())) return solutionDouble_;
+    if (solutionDouble_ && scoring_.isStability(scene.stem().string())) return solutionDouble_;
     return solution_;
 }
 
@@ -146,21 +219,88 @@ std::string Session::solutionName() const
 
 void Session::open(const fs::path& scenePath, bool keepCamera)
 {
-    // The window's own load, through the framework: a scene that fails to load leaves the
+    load_ = std::make_unique<SceneLoad>(scenePath);
+    requested_ = scenePath;
+    loadKeepsCamera_ = keepCamera;
+    preloaded_.clear();
+    if (hasScene()) return;
+    // The first scene: the view's render servers load it beside the window's own load, on the
+    // other cores. (Later scenes wait for the window's load: a scene that fails to load must
+    // leave the servers with the scene on screen.)
+    for (Layer* layer : layersFor(view_)) {
+        RenderProcess* p = layer == &solutionLayer_ ? solutionFor(scenePath) : layer->process;
+        if (!p || std::find(preloaded_.begin(), preloaded_.end(), p) != preloaded_.end()) continue;
+        p->setScene(scenePath, scenePath.stem().string());
+        p->preload();
+        preloaded_.push_back(p);
+    }
+}
+
+void Session::openNow(const fs::path& scenePath)
+{
+    const SceneLoad::Result loaded = SceneLoad(scenePath).wait();
+    if (!loaded.error.empty()) throw std::runtime_error(loaded.error);
+    load_.reset();
+    preloaded_.clear();
+    loadError_.clear();
+    apply(scenePath, loaded, false);
+}
+
+bool Session::update()
+{
+    if (!load_) return false;
+    const std::optional<SceneLoad::Result> loaded = load_->result();
+    if (!loaded) return false;
+    const std::unique_ptr<SceneLoad> load = std::move(load_);
+    loadError_ = loaded->error;
+    if (loadError_.empty()) apply(load->path(), *loaded, loadKeepsCamera_);
+    return true;
+}
+
+bool Session::loading() const
+{
+    if (load_) return true;
+    for (const Layer* layer : active_)
+        if (layer->process->loadingScene()) return true;
+    return false;
+}
+
+LoadProgress Session::loadProgress() const
+{
+    LoadProgress p;
+    p.scene = shownPath().stem().string();
+    if (load_) {
+        p.seconds = load_->seconds();
+        p.steps.push_back({"reading " + load_->path().filename().string() + " and its meshes", false});
+        for (const RenderProcess* server : preloaded_)
+            p.steps.push_back({"the render server of " + server->label(), server->sceneLoaded()});
+        return p;
+    }
+    p.steps.push_back({"read " + scenePath_.filename().string(), true});
+    for (const Layer* layer : active_) {
+        p.steps.push_back({"the render server of " + layer->process->label(), !layer->process->loadingScene()});
+        p.seconds = std::max(p.seconds, layer->process->seconds());
+    }
+    return p;
+}
+
+void Session::apply(const fs::path& scenePath, const SceneLoad::Result& loaded, bool keepCamera)
+{
+    // The window's own copy, through the framework: a scene that fails to load leaves the
     // open one untouched, and no tree code runs in the window.
-    const Scene scene = loadScene(scenePath.string());
     const RtSceneInfo previous = info_;
     const Orbit previousOrbit = orbit;
     const bool hadScene = !scenePath_.empty();
     scenePath_ = scenePath;
-    describeLoadedScene(scene, &info_);
-    background_ = Color(scene.background);
+    info_ = loaded.info;
+    background_ = loaded.background;
     width_ = size_ > 0 ? size_ : info_.width;
     height_ = size_ > 0 ? size_ : info_.height;
     resetCamera();
     if (keepCamera && hadScene && sameCamera(previous.camera, info_.camera)) orbit = previousOrbit;
     for (RenderProcess* p : {&tree_, solution_, solutionDouble_})
-        if (p) p->setScene(scenePath, sceneName());
+        if (p && std::find(preloaded_.begin(), preloaded_.end(), p) == preloaded_.end()) p->setScene(scenePath, sceneName());
+    preloaded_.clear();
     solutionLayer_.process = solutionFor();
     solutionFullSeconds_ = 0;
     grading_ = Grading{};
@@ -185,6 +325,7 @@ void Session::open(const fs::path& scenePath, bool keepCamera)
     treeLayer_.image = Image();
     solutionLayer_.image = Image();
     floatLayer_.image = Image();
+    active_.clear();
 }
 
 void Session::restartTree()

@@ -5,6 +5,8 @@
 #include <chrono>
 #include <filesystem>
 #include <memory>
+#include <mutex>
+#include <thread>
 #include <optional>
 #include <string>
 #include <vector>
@@ -59,6 +61,51 @@ struct Inspection {
     std::string verdict;
 };
 
+// A scene file read on a thread of its own with the framework's loader (the mesh files and
+// their BVHs), so that the window keeps drawing and answering while a big scene loads. Keeps
+// what the window needs of it (its size, camera, bounds and background) and frees the rest.
+// A load that is no longer wanted runs out on its own: the loader cannot be interrupted, and
+// the window must not wait for it.
+//
+// With RT_PREVIEW_LOAD_GATE_FD=N in the environment, each load first reads a byte (or the end)
+// from file descriptor N: a test holds a load at its start for as long as it likes.
+class SceneLoad {
+public:
+    explicit SceneLoad(std::filesystem::path path);
+    ~SceneLoad();
+    SceneLoad(const SceneLoad&) = delete;
+    SceneLoad& operator=(const SceneLoad&) = delete;
+
+    struct Result {
+        RtSceneInfo info{};
+        Color background{0};
+        std::string error;  // the loader's message ("file:line: what was expected"), or empty
+    };
+    const std::filesystem::path& path() const { return path_; }
+    // The result once the load has finished, else nothing.
+    std::optional<Result> result() const;
+    Result wait() const;  // blocks until the load has finished
+    double seconds() const;  // since the load began, or its length once done
+
+private:
+    struct Shared;
+    std::filesystem::path path_;
+    std::shared_ptr<Shared> shared_;
+};
+
+// How far a scene's load has come, for the panel: the window's own copy first, then each
+// render server of the view.
+struct LoadProgress {
+    std::string scene;  // the file's stem
+    double seconds = 0;
+    struct Step {
+        std::string what;
+        bool done = false;
+    };
+    std::vector<Step> steps;
+    double fraction() const;
+};
+
 class Session {
 public:
     // solution and solutionDouble may be null (a handout has none); threads 0: all cores;
@@ -66,10 +113,26 @@ public:
     Session(RenderProcess& tree, RenderProcess* solution, RenderProcess* solutionDouble, ImageScoring scoring, int threads,
             int size);
 
-    // Loads the scene (the window's own copy, for its size and camera) and hands it to the
-    // render servers. On failure throws std::runtime_error naming the file and keeps the scene
-    // that was open. keepCamera: keep the user's camera if the file's is unchanged.
+    // Starts loading the scene (the window's own copy, for its size and camera, on a thread of
+    // its own); update() hands it to the render servers once it is loaded. A scene that fails
+    // to load leaves the open one as it was, and loadError() says why. keepCamera: keep the
+    // user's camera if the file's is unchanged. A scene asked for while another loads replaces it.
     void open(const std::filesystem::path& scenePath, bool keepCamera = false);
+    // The same, waiting for the load: throws std::runtime_error with the loader's message.
+    void openNow(const std::filesystem::path& scenePath);
+    // Takes a finished load: true when a load finished since the last call, either way.
+    bool update();
+    // The window's load is running, or a render server of the view still loads the scene.
+    bool loading() const;
+    bool loadPending() const { return load_ != nullptr; }  // the window's load is running
+    LoadProgress loadProgress() const;
+    // The last load's failure ("file:line: ..."), or empty; cleared by a load that works.
+    const std::string& loadError() const { return loadError_; }
+    // A scene is open (a first load may still be running, or may have failed).
+    bool hasScene() const { return !scenePath_.empty(); }
+    // The scene being loaded, else the open one.
+    // The scene being loaded, else the open one, else the one that failed to load.
+    std::filesystem::path shownPath() const { return load_ ? load_->path() : hasScene() ? scenePath_ : requested_; }
     const std::filesystem::path& scenePath() const { return scenePath_; }
     std::string sceneName() const { return scenePath_.stem().string(); }
     const RtSceneInfo& info() const { return info_; }
@@ -132,8 +195,10 @@ private:
     };
     std::vector<Layer*> layersFor(View view);
     RenderProcess* solutionFor() const;
+    RenderProcess* solutionFor(const std::filesystem::path& scene) const;
     void finishFrame();
     void computeGrading();
+    void apply(const std::filesystem::path& scenePath, const SceneLoad::Result& loaded, bool keepCamera);
 
     RenderProcess& tree_;
     RenderProcess* solution_;
@@ -142,6 +207,11 @@ private:
     int threads_, size_;
     Layer treeLayer_, solutionLayer_, floatLayer_;
     std::filesystem::path scenePath_;
+    std::unique_ptr<SceneLoad> load_;
+    std::filesystem::path requested_;  // the scene last asked for
+    bool loadKeepsCamera_ = false;
+    std::vector<RenderProcess*> preloaded_;  // servers given the first scene before the window had it
+    std::string loadError_;
     RtSceneInfo info_{};
     Color background_{0};
     int width_ = 0, height_ = 0;
