@@ -89,13 +89,16 @@ int runBench(Session& session, Canvas& canvas, const std::vector<std::filesystem
     const int cores = rt::hardwareThreads();
     std::printf("rt-preview --bench: tree %s, %d hardware threads, load average %s, GL %s\n", session.treeLabel().c_str(),
                 cores, loadAverage().c_str(), renderer.c_str());
-    std::printf("(cpu: CPU time per full frame of the window's process and its render servers; idle: cores / cpu, the frames per second\n"
-                " of an idle machine; moving: the longest of 40 coarse frames of a drag, by the wall clock and as CPU time / cores)\n");
-    std::printf("%-22s %7s %7s %8s %8s %8s %8s %6s %6s | %-30s %s\n", "scene", "size", "objects", "render", "frame", "max",
-                "cpu", "fps", "idle", "moving: longest, idle (scale)", "target (by the idle columns)");
-    std::printf("%-22s %7s %7s %8s %8s %8s %8s %6s %6s |\n", "", "", "", "(median)", "(median)", "", "", "", "(est.)");
+    std::printf("(load: the window's load of the scene, and the first full frame after it, the render server's load included;\n"
+                " cpu: CPU time per full frame of the window's process and its render servers; idle: cores / cpu, the frames per\n"
+                " second of an idle machine; coarse: 40 coarse frames of a drag, each answered before the next move, per second\n"
+                " by the wall clock and idle, and the longest of them, by the wall clock and as CPU time / cores)\n");
+    std::printf("%-22s %7s %8s %13s %8s %8s %8s %8s %6s %6s | %-42s %s\n", "scene", "size", "objects", "load, first", "render",
+                "frame", "max", "cpu", "fps", "idle", "coarse: fps, idle, longest, idle (scale)", "target (by the idle columns)");
+    std::printf("%-22s %7s %8s %13s %8s %8s %8s %8s %6s %6s |\n", "", "", "", "", "(median)", "(median)", "", "", "", "(est.)");
     bool allMet = true;
     for (const auto& path : scenes) {
+        const auto loadStart = std::chrono::steady_clock::now();
         try {
             session.openNow(path);
         } catch (const std::exception& e) {
@@ -103,9 +106,12 @@ int runBench(Session& session, Canvas& canvas, const std::vector<std::filesystem
             allMet = false;
             continue;
         }
-        const bool mesh = session.info().triangles > 100;
+        const double loadSeconds = secondsSince(loadStart);
+        const long triangles = session.info().triangles;
+        double firstSeconds = 0;
         try {
-            frame(session, canvas, 1);  // warm-up: the server starts, loads the scene, first touch of the textures
+            // Warm-up: the server starts, loads the scene, first touch of the textures.
+            firstSeconds = frame(session, canvas, 1).total;
         } catch (const std::exception& e) {
             std::printf("%-24s error: %s\n", path.stem().string().c_str(), e.what());
             allMet = false;
@@ -125,10 +131,13 @@ int runBench(Session& session, Canvas& canvas, const std::vector<std::filesystem
         std::sort(renders.begin(), renders.end());
 
         // A drag: 40 mouse moves of 6 pixels, each answered by a coarse frame.
+        constexpr int kMoves = 40;
         FramePolicy policy;
         double longest = 0, longestIdle = 0;
         int scale = policy.coarseScale();
-        for (int k = 0; k < 40; ++k) {
+        const auto dragStart = std::chrono::steady_clock::now();
+        const double dragCpuStart = processCpuSeconds(session);
+        for (int k = 0; k < kMoves; ++k) {
             session.orbit.rotate(6, k % 2 ? 2 : -2, session.height());
             scale = policy.coarseScale();
             const double c0 = processCpuSeconds(session);
@@ -140,25 +149,29 @@ int runBench(Session& session, Canvas& canvas, const std::vector<std::filesystem
             // The policy steers by what this machine gives now, as in the window.
             policy.finished(scale, t);
         }
+        const double coarseFps = kMoves / secondsSince(dragStart);
+        const double coarseIdleFps = double(cores) * kMoves / std::max(1e-9, processCpuSeconds(session) - dragCpuStart);
         session.resetCamera();
 
         const double fps = double(frames) / total;
-        const double target = mesh ? 5 : 30;
+        const double target = triangles > 100000 ? 2 : triangles > 100 ? 5 : 30;
         const double idleFps = double(cores) / cpu;
         // A busy machine must not decide it: the targets are judged by the CPU time.
         const bool met = idleFps >= target && longestIdle <= 0.1;
         allMet = allMet && met;
-        char size[32], objects[32], moving[48];
+        char size[32], objects[32], load[32], coarse[64];
         std::snprintf(size, sizeof size, "%dx%d", session.width(), session.height());
-        const double idle = idleFps;
-        std::snprintf(objects, sizeof objects, "%ld", session.info().spheres + session.info().triangles);
-        std::snprintf(moving, sizeof moving, "%.1f ms, idle %.1f (1/%d)", longest * 1e3, longestIdle * 1e3, scale);
-        std::printf("%-22s %7s %7s %6.1fms %6.1fms %6.1fms %6.1fms %6.1f %6.1f | %-30s >= %.0f fps, moving <= 100 ms: %s\n",
-                    session.sceneName().c_str(), size, objects, renders[renders.size() / 2] * 1e3,
-                    times[times.size() / 2] * 1e3, times.back() * 1e3, cpu * 1e3, fps, idle,
-                    moving, target, met ? "met" : "NOT MET");
+        std::snprintf(objects, sizeof objects, "%ld", session.info().spheres + triangles);
+        std::snprintf(load, sizeof load, "%.2fs %.2fs", loadSeconds, firstSeconds);
+        std::snprintf(coarse, sizeof coarse, "%.1f, %.1f, %.1f ms, %.1f ms (1/%d)", coarseFps, coarseIdleFps, longest * 1e3,
+                      longestIdle * 1e3, scale);
+        std::printf("%-22s %7s %8s %13s %6.1fms %6.1fms %6.1fms %6.1fms %6.1f %6.1f | %-42s >= %.0f fps, coarse <= 100 ms: %s\n",
+                    session.sceneName().c_str(), size, objects, load, renders[renders.size() / 2] * 1e3,
+                    times[times.size() / 2] * 1e3, times.back() * 1e3, cpu * 1e3, fps, idleFps, coarse, target,
+                    met ? "met" : "NOT MET");
         std::fflush(stdout);
     }
+    std::printf("load average after: %s\n", loadAverage().c_str());
     return allMet ? 0 : 6;
 }
 

@@ -7,6 +7,7 @@
 //   rt-preview SCENE --screenshot FILE.png [--headless]     render until complete, save the image, exit
 //   rt-preview SCENE --screenshot-ui FILE.png [--headless]  the same with the interface
 //   rt-preview --bench [SCENE...] [--frames N]               frame times, through OSMesa
+//   rt-preview --bench-mesh N                                the same on a generated mesh of N triangles
 //
 // Exit status: 0 done, 1 bad command line, 2 bad scene, 3 screenshot not written,
 // 4 the tree does not build or render, 5 no display, 6 a benchmark target not met.
@@ -16,6 +17,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <memory>
 #include <mutex>
@@ -41,6 +43,7 @@
 #include "preview.hpp"
 #include "render_process.hpp"
 #include "rt/image_io.hpp"
+#include "rt/scene.hpp"
 #include "session.hpp"
 #include "tree_plugin.hpp"
 
@@ -72,6 +75,7 @@ struct Options {
     std::string view = "tree";
     bool headless = false, bench = false;
     int size = 0, threads = 0, frames = 30;
+    long benchMesh = 0;
     double timeLimit = 3;
 };
 
@@ -91,6 +95,32 @@ std::optional<fs::file_time_type> modified(const fs::path& p)
     const auto t = fs::last_write_time(p, ec);
     if (ec) return std::nullopt;
     return t;
+}
+
+// The generated torus knot of about `triangles` triangles (scenes/meshes/make_mesh.py) and a
+// scene that frames it, made in `dir` the first time (as the lab's benchmark makes them).
+fs::path generatedMeshScene(const fs::path& sourceDir, const fs::path& dir, long triangles)
+{
+    fs::create_directories(dir);
+    const std::string name = "knot_" + std::to_string(triangles);
+    const fs::path obj = dir / (name + ".obj"), scene = dir / (name + ".json");
+    if (!fs::exists(obj)) {
+        std::fprintf(stderr, "rt-preview: generating %s ...\n", obj.c_str());
+        const fs::path tmp = obj.string() + ".tmp";
+        const std::string command = "python3 '" + (sourceDir / "scenes" / "meshes" / "make_mesh.py").string() + "' " +
+                                    std::to_string(triangles) + " > '" + tmp.string() + "'";
+        if (std::system(command.c_str()) != 0) {
+            fs::remove(tmp);
+            throw std::runtime_error("could not generate " + obj.string() + ": " + command + " failed");
+        }
+        fs::rename(tmp, obj);
+    }
+    std::ofstream(scene) << "{\"description\": \"A generated torus knot (scenes/meshes/make_mesh.py " << triangles << ")\",\n"
+                            " \"image\": {\"width\": 512, \"height\": 512},\n"
+                            " \"camera\": {\"eye\": [0, 0.6, 4.5], \"target\": [0, 0, 0], \"up\": [0, 1, 0], \"half_angle\": 25},\n"
+                            " \"light\": {\"position\": [3, 4, 6]}, \"background\": [0.1, 0.1, 0.15],\n"
+                            " \"meshes\": [{\"file\": \"" << obj.filename().string() << "\", \"color\": [0.8, 0.7, 0.4]}]}\n";
+    return scene;
 }
 
 bool save(const std::string& path, const Image& image)
@@ -694,8 +724,12 @@ int main(int argc, char** argv)
         ->check(CLI::Range(0.1, 3600.0));
     app.add_flag("--bench", options.bench, "print full and moving frame times of the scenes (OSMesa, no window needed)");
     app.add_option("--frames", options.frames, "full frames per scene in --bench")->check(CLI::Range(1, 10000));
+    app.add_option("--bench-mesh", options.benchMesh,
+                   "--bench on a generated torus knot of about N triangles (scenes/meshes/make_mesh.py; made once in the build folder)")
+        ->check(CLI::Range(18L, long(rt::kMaxMeshTriangles)));
     CLI11_PARSE(app, argc, argv);
     std::signal(SIGPIPE, SIG_IGN);
+    if (options.benchMesh > 0) options.bench = true;
 
     const bool screenshotting = !options.screenshot.empty() || !options.screenshotUi.empty();
     if (options.headless && !screenshotting && !options.bench) {
@@ -719,7 +753,14 @@ int main(int argc, char** argv)
     }
     std::vector<fs::path> scenes;
     for (const std::string& s : options.scenes) scenes.emplace_back(s);
-    if (scenes.empty()) {
+    if (options.benchMesh > 0) {
+        try {
+            scenes.push_back(generatedMeshScene(sourceDir, buildDir / "preview-meshes", options.benchMesh));
+        } catch (const std::exception& e) {
+            std::cerr << "rt-preview: " << e.what() << '\n';
+            return 2;
+        }
+    } else if (scenes.empty()) {
         if (options.bench)
             scenes = scenesBeside(sourceDir / "scenes" / "one_sphere.json");
         else
