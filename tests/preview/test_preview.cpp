@@ -63,8 +63,15 @@ rt::Image headlessShot(const std::string& name, const std::string& args, const f
     return rt::readImage(shot.string());
 }
 
-// Pixels of the image that are not black.
-long notBlack(const rt::Image& image) { return compare(image, rt::Image(image.width(), image.height(), rt::Color(0))).pixels; }
+// The heat map of the scene with these options (the tree, the view) is black: the same bytes
+// everywhere. why: what to suspect when it is not.
+void requireBlackHeatMap(const std::string& test, const std::string& name, const std::string& args, const std::string& why)
+{
+    const rt::Image heat = headlessShot(name, args, outDir(test) / "heat.png");
+    const long lit = compare(heat, rt::Image(heat.width(), heat.height(), rt::Color(0))).pixels;
+    INFO(lit << " pixels are not black" << why);
+    CHECK(lit == 0);
+}
 
 }  // namespace
 
@@ -93,11 +100,8 @@ TEST_CASE("preview window: under X the window's screenshot holds the bytes of ./
 
 TEST_CASE("preview heat map: the solution against itself is black", "[preview][heat]")
 {
-    const fs::path dir = outDir("heat-self");
     // --tree solution loads a second, separate copy of the solution's module beside the first.
-    const long lit = notBlack(headlessShot("spheres_and_triangles", "--tree solution --view diff", dir / "heat.png"));
-    INFO(lit << " pixels are not black");
-    CHECK(lit == 0);
+    requireBlackHeatMap("heat-self", "spheres_and_triangles", "--tree solution --view diff", "");
 }
 
 TEST_CASE("preview heat map: black exactly where the starter and the solution agree", "[preview][heat]")
@@ -123,10 +127,8 @@ TEST_CASE("preview heat map: the solution against its reference image is black",
 {
     // reference_images/ holds the solution's renders (./rt references): view 5 reads the PNG
     // and compares it with the float render, both rounded to 8 bits.
-    const fs::path dir = outDir("heat-reference");
-    const long lit = notBlack(headlessShot("overlapping_spheres", "--tree solution --view diff-reference", dir / "heat.png"));
-    INFO(lit << " pixels are not black: is reference_images/overlapping_spheres.png out of date?");
-    CHECK(lit == 0);
+    requireBlackHeatMap("heat-reference", "overlapping_spheres", "--tree solution --view diff-reference",
+                        ": is reference_images/overlapping_spheres.png out of date?");
 }
 
 TEST_CASE("preview --tree PATH: builds a tree folder and shows its pixels", "[preview][tree]")

@@ -8,19 +8,26 @@ namespace rt::preview {
 
 namespace {
 
+// Throws `message` and the object's log, after deleting the object, unless its `status` is set:
+// for a shader (glGetShaderiv, ...) and a program (glGetProgramiv, ...) alike.
+void require(GLuint object, GLenum status, PFNGLGETSHADERIVPROC getIv, PFNGLGETSHADERINFOLOGPROC getLog,
+             PFNGLDELETESHADERPROC remove, const std::string& message)
+{
+    GLint ok = 0;
+    getIv(object, status, &ok);
+    if (ok) return;
+    char log[2048] = "";
+    getLog(object, sizeof log, nullptr, log);
+    remove(object);
+    throw std::runtime_error(message + ": " + log);
+}
+
 GLuint compile(GLenum type, const char* source, const std::string& what)
 {
     const GLuint shader = glCreateShader(type);
     glShaderSource(shader, 1, &source, nullptr);
     glCompileShader(shader);
-    GLint ok = 0;
-    glGetShaderiv(shader, GL_COMPILE_STATUS, &ok);
-    if (!ok) {
-        char log[2048];
-        glGetShaderInfoLog(shader, sizeof log, nullptr, log);
-        glDeleteShader(shader);
-        throw std::runtime_error(what + " does not compile: " + log);
-    }
+    require(shader, GL_COMPILE_STATUS, glGetShaderiv, glGetShaderInfoLog, glDeleteShader, what + " does not compile");
     return shader;
 }
 
@@ -42,14 +49,7 @@ unsigned linkProgram(const char* vertexSource, const char* fragmentSource, const
     glLinkProgram(program);
     glDeleteShader(vs);
     glDeleteShader(fs);
-    GLint ok = 0;
-    glGetProgramiv(program, GL_LINK_STATUS, &ok);
-    if (!ok) {
-        char log[2048];
-        glGetProgramInfoLog(program, sizeof log, nullptr, log);
-        glDeleteProgram(program);
-        throw std::runtime_error(what + " program does not link: " + log);
-    }
+    require(program, GL_LINK_STATUS, glGetProgramiv, glGetProgramInfoLog, glDeleteProgram, what + " program does not link");
     return program;
 }
 
