@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <initializer_list>
 #include <sstream>
 #include <string>
 #include <sys/wait.h>
@@ -67,6 +68,23 @@ inline std::string withDisplay(const std::string& command)
     const char* display = std::getenv("DISPLAY");
     if (display && *display) return command;
     return "xvfb-run -a -s '-screen 0 1280x1024x24' " + command;
+}
+
+// Checks that the text says each of the phrases, or none of them: one check each, naming it.
+inline void checkSays(const std::string& text, std::initializer_list<const char*> phrases)
+{
+    for (const char* phrase : phrases) {
+        INFO("expected to find: " << phrase);
+        CHECK(text.find(phrase) != std::string::npos);
+    }
+}
+
+inline void checkDoesNotSay(const std::string& text, std::initializer_list<const char*> phrases)
+{
+    for (const char* phrase : phrases) {
+        INFO("expected not to find: " << phrase);
+        CHECK(text.find(phrase) == std::string::npos);
+    }
 }
 
 }  // namespace rt::preview::test

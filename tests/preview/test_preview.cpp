@@ -159,8 +159,7 @@ TEST_CASE("preview --tree PATH: a tree that does not compile is reported with th
                       " --headless --screenshot " + quote(dir / "shot.png"));
     INFO(r.output);
     CHECK(r.status == 4);
-    CHECK(r.output.find("does not compile") != std::string::npos);
-    CHECK(r.output.find("intersect.cpp") != std::string::npos);
+    checkSays(r.output, {"does not compile", "intersect.cpp"});
     CHECK_FALSE(fs::exists(dir / "shot.png"));
 }
 
@@ -169,8 +168,7 @@ TEST_CASE("preview without a display: names the missing DISPLAY and --headless, 
     const Run r = run("env -u DISPLAY " + std::string(RT_PREVIEW) + " " + quote(scene("one_sphere")));
     INFO(r.output);
     CHECK(r.status == 5);
-    CHECK(r.output.find("DISPLAY") != std::string::npos);
-    CHECK(r.output.find("--headless") != std::string::npos);
+    checkSays(r.output, {"DISPLAY", "--headless"});
     CHECK(r.output.find("GLFW error") == std::string::npos);
 }
 
@@ -199,20 +197,18 @@ TEST_CASE("preview heat map: counts differing pixels as the grader does, against
                 " --tree solution --view diff --headless --screenshot " + quote(dir / "a.png"));
     INFO(r.output);
     REQUIRE(r.status == 0);
-    CHECK(r.output.find("against the solution, as the grader counts: 0 pixels differ") != std::string::npos);
-    CHECK(r.output.find("grade 4.00 of 4") != std::string::npos);  // rubric.json: spheres_and_triangles is worth 4
+    // rubric.json: spheres_and_triangles is worth 4
+    checkSays(r.output, {"against the solution, as the grader counts: 0 pixels differ", "grade 4.00 of 4"});
     // The starter renders background only: every object pixel differs, no points.
     r = run(std::string(RT_PREVIEW) + " " + quote(scene("spheres_and_triangles")) + " --tree starter --view diff --headless --screenshot " +
             quote(dir / "b.png"));
     INFO(r.output);
-    CHECK(r.output.find("100.000% of the object pixels") != std::string::npos);
-    CHECK(r.output.find("grade 0.00 of 4") != std::string::npos);
+    checkSays(r.output, {"100.000% of the object pixels", "grade 0.00 of 4"});
     // A precision scene: the truth is the solution in double, and the float solution passes
     // with the grader's allowance.
     r = run(std::string(RT_PREVIEW) + " " + quote(scene("small_sphere_far_away")) + " --tree solution --view diff --headless --screenshot " +
             quote(dir / "c.png"));
     INFO(r.output);
     REQUIRE(r.status == 0);
-    CHECK(r.output.find("against the solution in double") != std::string::npos);
-    CHECK(r.output.find("grade 3.00 of 3") != std::string::npos);
+    checkSays(r.output, {"against the solution in double", "grade 3.00 of 3"});
 }

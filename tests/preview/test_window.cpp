@@ -68,6 +68,10 @@ WID=$(timeout 60 xdotool search --sync --onlyvisible --name '^rt-preview' | head
 [ -n "$WID" ] || { echo "no window" >> result.txt; kill -9 $PID; exit 1; }
 xdotool mousemove 1270 1015  # off the window: no hover in the screenshots
 key() { xdotool windowfocus --sync "$WID" 2>/dev/null; xdotool key "$1"; }
+# must TEXT FILE SECONDS: wait for it, or give up on the whole script
+must() { wait_for "$@" || { kill -9 $PID; exit 1; }; }
+# shot NAME: S, and wait for the window's screenshot NAME-window.png
+shot() { key s; wait_for "saved $1-window.png" err.txt 30; }
 quit() {
   SERVERS=$(pgrep -P $PID -d ' ' rt-preview-serv || true)
   T=$(now); key q
@@ -107,6 +111,13 @@ release() { echo go >> gate.txt; }
 trap release EXIT
 )";
 const char* const kGateArgs = " 3< <(exec tail -n +1 -f gate.txt 2>/dev/null)";
+
+// The script's quit(): Q closed the window in time, its servers went with it, and it exited 0.
+void checkQuitCleanly(const std::string& result)
+{
+    checkSays(result, {"quit in", "exit 0"});
+    checkDoesNotSay(result, {"still running", "left behind"});
+}
 
 struct Difference {
     long pixels = 0;
@@ -158,23 +169,19 @@ TEST_CASE("preview window: a hanging tree is stopped and reported in time, the w
     const fs::path tree = fixtureTree(dir, "infinite_loop");
     const double limit = 2;
     const std::string script = prelude(dir, quote(scene("one_sphere")) + " --tree " + quote(tree) + " --time-limit 2") + R"(
-wait_for "built; its render server restarts" err.txt 240 || { kill -9 $PID; exit 1; }
+must "built; its render server restarts" err.txt 240
 T0=$(now)
-wait_for "without finishing the frame" out.txt 30 || { kill -9 $PID; exit 1; }
+must "without finishing the frame" out.txt 30
 echo "hang reported after $(awk "BEGIN{print $(now) - $T0}") s" >> result.txt
 key 2
 wait_for "the solution's image: a full frame" err.txt 30
-key s
-wait_for "saved preview-one_sphere-1-window.png" err.txt 30
+shot preview-one_sphere-1
 quit
 )";
     const Driven d = drive(dir, script);
     INFO(d.log());
     const std::string &result = d.result, &out = d.out;
-    CHECK(out.find("ran for more than 2.0 s") != std::string::npos);
-    CHECK(out.find("in intersectSphere") != std::string::npos);
-    CHECK(out.find("scene one_sphere") != std::string::npos);
-    CHECK(out.find("pixel (") != std::string::npos);
+    checkSays(out, {"ran for more than 2.0 s", "in intersectSphere", "scene one_sphere", "pixel ("});
     double after = 1e9;
     if (const std::size_t at = result.find("hang reported after "); at != std::string::npos)
         after = std::stod(result.substr(at + 20));
@@ -184,10 +191,7 @@ quit
     const fs::path render = dir / "render.png";
     REQUIRE(run(std::string(RT_RENDER_SOLUTION) + " " + quote(scene("one_sphere")) + " -q -o " + quote(render)).status == 0);
     CHECK(rt::readImage((dir / "preview-one_sphere-1.png").string()).pixels() == rt::readImage(render.string()).pixels());
-    CHECK(result.find("quit in") != std::string::npos);
-    CHECK(result.find("still running") == std::string::npos);
-    CHECK(result.find("left behind") == std::string::npos);
-    CHECK(result.find("exit 0") != std::string::npos);
+    checkQuitCleanly(result);
 }
 
 TEST_CASE("preview window: a crashing tree's report names the signal, the routine and the scene, as OSMesa draws it too",
@@ -197,18 +201,15 @@ TEST_CASE("preview window: a crashing tree's report names the signal, the routin
     const fs::path tree = fixtureTree(dir, "crash_in_triangle");
     // One thread: with two, which one crashes first (row 0 or row 8) is a race, and the report says which.
     const std::string script = prelude(dir, quote(scene("one_triangle")) + " --threads 1 --tree " + quote(tree)) + R"(
-wait_for "built; its render server restarts" err.txt 240 || { kill -9 $PID; exit 1; }
-wait_for "crashed with" out.txt 30 || { kill -9 $PID; exit 1; }
-key s
-wait_for "saved preview-one_triangle-1-window.png" err.txt 30
+must "built; its render server restarts" err.txt 240
+must "crashed with" out.txt 30
+shot preview-one_triangle-1
 quit
 )";
     const Driven d = drive(dir, script);
     INFO(d.log());
     const std::string &result = d.result, &out = d.out;
-    CHECK(out.find("SIGSEGV") != std::string::npos);
-    CHECK(out.find("in intersectTriangle") != std::string::npos);
-    CHECK(out.find("scene one_triangle") != std::string::npos);
+    checkSays(out, {"SIGSEGV", "in intersectTriangle", "scene one_triangle"});
     CHECK(result.find("exit 0") != std::string::npos);
     REQUIRE(fs::exists(dir / "preview-one_triangle-1-window.png"));
     const rt::Image window = rt::readImage((dir / "preview-one_triangle-1-window.png").string());
@@ -233,16 +234,14 @@ TEST_CASE("preview window: R after a compile error shows the error, with file an
     for (const char* f : {"intersect.cpp", "trace.cpp"}) fs::copy_file(fs::path(RT_SOURCE_DIR) / "solution" / f, tree / f);
     forgetBuild(tree);
     const std::string script = prelude(dir, quote(scene("one_sphere")) + " --tree " + quote(tree)) + R"(
-wait_for "built; its render server restarts" err.txt 240 || { kill -9 $PID; exit 1; }
-wait_for "the tree's image: a full frame" err.txt 60 || { kill -9 $PID; exit 1; }
-key s
-wait_for "saved preview-one_sphere-1-window.png" err.txt 30
+must "built; its render server restarts" err.txt 240
+must "the tree's image: a full frame" err.txt 60
+shot preview-one_sphere-1
 printf '\nnamespace rt { this is not C++ }\n' >> )" + quote(tree / "intersect.cpp") + R"(
 key r
-wait_for "does not compile" out.txt 240 || { kill -9 $PID; exit 1; }
+must "does not compile" out.txt 240
 sleep 0.5
-key s
-wait_for "saved preview-one_sphere-2-window.png" err.txt 30
+shot preview-one_sphere-2
 quit
 )";
     const Driven d = drive(dir, script);
@@ -265,22 +264,19 @@ TEST_CASE("preview window: a click shows the inspector panel and a marker on the
 {
     const fs::path dir = outDir("window-click");
     const std::string script = prelude(dir, quote(scene("spheres_and_triangles")) + " --tree solution") + R"(
-wait_for "the tree's image: a full frame" err.txt 60 || { kill -9 $PID; exit 1; }
-key s
-wait_for "saved preview-spheres_and_triangles-1-window.png" err.txt 30
+must "the tree's image: a full frame" err.txt 60
+shot preview-spheres_and_triangles-1
 xdotool mousemove --window "$WID" 256 300 click 1
 wait_for "pixel (256, 300) of spheres_and_triangles" out.txt 30
 sleep 0.3
 xdotool mousemove --window "$WID" 600 630
-key s
-wait_for "saved preview-spheres_and_triangles-2-window.png" err.txt 30
+shot preview-spheres_and_triangles-2
 quit
 )";
     const Driven d = drive(dir, script);
     INFO(d.log());
     const std::string &result = d.result, &out = d.out;
-    CHECK(out.find("pixel (256, 300) of spheres_and_triangles") != std::string::npos);
-    CHECK(out.find("hit             triangle 1") != std::string::npos);
+    checkSays(out, {"pixel (256, 300) of spheres_and_triangles", "hit             triangle 1"});
     CHECK(result.find("exit 0") != std::string::npos);
     REQUIRE(fs::exists(dir / "preview-spheres_and_triangles-2-window.png"));
     const rt::Image before = rt::readImage((dir / "preview-spheres_and_triangles-1-window.png").string());
@@ -324,15 +320,13 @@ TEST_CASE("preview window: while a scene loads the window keeps drawing its prog
     // The load is held at its start until the script releases it: it is still loading, however
     // fast the machine, when the keys below arrive.
     const std::string script = prelude(dir, quote(scene("torus_knot_mesh")) + " --tree solution" + kGateArgs, kLoadGate) + R"(
-wait_for "loading" err.txt 30 || { kill -9 $PID; exit 1; }
-key s
-wait_for "saved preview-torus_knot_mesh-1-window.png" err.txt 30
+must "loading" err.txt 30
+shot preview-torus_knot_mesh-1
 sleep 0.5  # the panel's load timer moves on
-key s
-wait_for "saved preview-torus_knot_mesh-2-window.png" err.txt 30
+shot preview-torus_knot_mesh-2
 grep -q "torus_knot_mesh loaded" err.txt && echo "loaded while held" >> result.txt
 release
-wait_for "the tree's image: a full frame" err.txt 120 || { kill -9 $PID; exit 1; }
+must "the tree's image: a full frame" err.txt 120
 key s
 wait_for "saved preview-torus_knot_mesh-3.png" err.txt 30
 quit
@@ -359,17 +353,14 @@ TEST_CASE("preview window: Q quits at once while the scene is still loading, lea
 {
     const fs::path dir = outDir("window-loading-quit");
     const std::string script = prelude(dir, quote(scene("torus_knot_mesh")) + " --tree solution" + kGateArgs, kLoadGate) + R"(
-wait_for "loading" err.txt 30 || { kill -9 $PID; exit 1; }
+must "loading" err.txt 30
 key 2
 quit
 )";
     const Driven d = drive(dir, script);
     INFO(d.log());
     CHECK(d.err.find("loaded") == std::string::npos);  // held to the end
-    CHECK(d.result.find("quit in") != std::string::npos);
-    CHECK(d.result.find("still running") == std::string::npos);
-    CHECK(d.result.find("left behind") == std::string::npos);
-    CHECK(d.result.find("exit 0") != std::string::npos);
+    checkQuitCleanly(d.result);
 }
 
 TEST_CASE("preview window: a scene that does not load shows its error, with file and line, and loads once the file is fixed",
@@ -381,14 +372,12 @@ TEST_CASE("preview window: a scene that does not load shows its error, with file
     const fs::path bad = scenes / "broken.json";
     writeFile(bad, "{\"image\": {\"width\": 512, \"height\": 512},\n \"spheres\": [{\"center\": [0, 0, 0], \"radius\": -1}]}\n");
     const std::string script = prelude(dir, quote(bad) + " --tree solution") + R"(
-wait_for "broken.json:2:" err.txt 30 || { kill -9 $PID; exit 1; }
-key s
-wait_for "saved preview-broken-1-window.png" err.txt 30
+must "broken.json:2:" err.txt 30
+shot preview-broken-1
 cp )" + quote(scene("one_sphere")) + " " + quote(scenes / "fixed.tmp") + " && mv " + quote(scenes / "fixed.tmp") + " " + quote(bad) + R"(
-wait_for "broken loaded" err.txt 30 || { kill -9 $PID; exit 1; }
-wait_for "the tree's image: a full frame" err.txt 60 || { kill -9 $PID; exit 1; }
-key s
-wait_for "saved preview-broken-2-window.png" err.txt 30
+must "broken loaded" err.txt 30
+must "the tree's image: a full frame" err.txt 60
+shot preview-broken-2
 quit
 )";
     const Driven d = drive(dir, script);
