@@ -210,10 +210,12 @@ public:
     void setCanvas(Canvas& canvas) { canvas_ = &canvas; }
     const BuildState& build() const { return build_; }
     const std::vector<fs::path>& scenes() const { return scenes_; }
-    // Work in progress that the window should keep drawing for.
+    // Work in progress that the window should draw often for (60 times a second). A scene that
+    // only loads is drawn 10 times a second, as an idle window is: its timer needs no more, and
+    // the loads need the cores.
     bool busy() const
     {
-        return session_.loading() || session_.rendering() || builder_.running() || policy_.pending() || session_.inspection().active;
+        return session_.rendering() || builder_.running() || policy_.pending() || session_.inspection().active;
     }
 
     void step(const Actions& a)
