@@ -225,8 +225,9 @@ public:
         finishBuild();
         watchScene(now);
         if (session_.update()) loaded();
-        // What to render: the frame policy's state alone decides, once there is a scene.
-        if (session_.hasScene() && !session_.loadPending()) {
+        // What to render: the frame policy's state alone decides, once there is a scene (the
+        // open one stays live while the next one loads).
+        if (session_.hasScene()) {
             const int scale = policy_.next(now, session_.rendering(), session_.scale(), session_.frameSeconds());
             if (scale > 0) session_.startFrame(*canvas_, scale);
         }
@@ -578,7 +579,9 @@ private:
     void screenshot(int fw, int fh)
     {
         Session& session = preview_.session();
-        const std::string base = "preview-" + session.shownPath().stem().string() + "-" + std::to_string(++shots_);
+        // Named after the scene on screen, or, before the first has loaded, the one loading.
+        const std::string name = session.hasScene() ? session.sceneName() : session.shownPath().stem().string();
+        const std::string base = "preview-" + name + "-" + std::to_string(++shots_);
         glReadBuffer(GL_BACK);
         const Image window = Canvas::readBack(Canvas::Area{0, 0, fw, fh}, fh);
         if (session.hasScene()) save(base + ".png", session.bareImage(*canvas_));
