@@ -210,10 +210,12 @@ public:
     void setCanvas(Canvas& canvas) { canvas_ = &canvas; }
     const BuildState& build() const { return build_; }
     const std::vector<fs::path>& scenes() const { return scenes_; }
-    // Work in progress that the window should keep drawing for.
+    // Work in progress that the window should draw often for (60 times a second). A scene that
+    // only loads is drawn 10 times a second, as an idle window is: its timer needs no more, and
+    // the loads need the cores.
     bool busy() const
     {
-        return session_.loading() || session_.rendering() || builder_.running() || policy_.pending() || session_.inspection().active;
+        return session_.rendering() || builder_.running() || policy_.pending() || session_.inspection().active;
     }
 
     void step(const Actions& a)
@@ -223,8 +225,9 @@ public:
         finishBuild();
         watchScene(now);
         if (session_.update()) loaded();
-        // What to render: the frame policy's state alone decides, once there is a scene.
-        if (session_.hasScene() && !session_.loadPending()) {
+        // What to render: the frame policy's state alone decides, once there is a scene (the
+        // open one stays live while the next one loads).
+        if (session_.hasScene()) {
             const int scale = policy_.next(now, session_.rendering(), session_.scale(), session_.frameSeconds());
             if (scale > 0) session_.startFrame(*canvas_, scale);
         }
@@ -576,7 +579,9 @@ private:
     void screenshot(int fw, int fh)
     {
         Session& session = preview_.session();
-        const std::string base = "preview-" + session.shownPath().stem().string() + "-" + std::to_string(++shots_);
+        // Named after the scene on screen, or, before the first has loaded, the one loading.
+        const std::string name = session.hasScene() ? session.sceneName() : session.shownPath().stem().string();
+        const std::string base = "preview-" + name + "-" + std::to_string(++shots_);
         glReadBuffer(GL_BACK);
         const Image window = Canvas::readBack(Canvas::Area{0, 0, fw, fh}, fh);
         if (session.hasScene()) save(base + ".png", session.bareImage(*canvas_));
