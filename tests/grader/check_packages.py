@@ -151,7 +151,7 @@ def check_handout(args):
     count = re.search(r"Total Tests: (\d+)", listed)
     if not count or int(count.group(1)) < 10:
         fail(f"the handout's ctest lists {count.group(1) if count else 'no'} public tests:\n{listed[-1500:]}")
-    r = subprocess.run([str(build / "rt-intersection-tests"), "--reporter", "compact"], cwd=kit,
+    r = subprocess.run([str(build / "rt-intersection-tests")], cwd=kit,
                        capture_output=True, text=True, timeout=300)
     totals = re.search(r"test cases: *(\d+) \| *(\d+) passed \| *(\d+) failed", r.stdout)
     if r.returncode <= 0 or r.returncode >= 128 or not totals or int(totals.group(3)) == 0:
