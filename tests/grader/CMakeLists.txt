@@ -35,7 +35,8 @@ add_test(NAME "grader.mistakes: every mistake materialises and compiles"
          COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_trees.py
                  --root ${CMAKE_SOURCE_DIR} --mistakes-bin $<TARGET_FILE:rt-mistakes>
                  --cxx ${CMAKE_CXX_COMPILER} --work ${CMAKE_CURRENT_BINARY_DIR}/trees)
-set_tests_properties("grader.mistakes: every mistake materialises and compiles" PROPERTIES LABELS grader TIMEOUT 900)
+# It compiles two trees at a time: both cores of a ctest -j2.
+set_tests_properties("grader.mistakes: every mistake materialises and compiles" PROPERTIES LABELS grader TIMEOUT 900 PROCESSORS 2)
 endif()
 
 # Trees graded by rt-grade exactly as a user runs it (grade_trees.py says what each must get).
