@@ -156,14 +156,22 @@ inline std::vector<SweepSpec> sweepSpecs()
     };
 }
 
+// The cases of one step of a sweep at magnitude m: make(rng, M, i, hit) builds the i-th, aimed to
+// hit for even i and to miss for odd i.
+template <class Case, class Make>
+std::vector<Case> makeCases(double m, int count, std::uint64_t seed, Make make)
+{
+    Rng rng(seed);
+    std::vector<Case> out;
+    const LD M = LD(m);
+    for (int i = 0; i < count; ++i) out.push_back(make(rng, M, i, i % 2 == 0));
+    return out;
+}
+
 // Half the rays hit, half miss.
 inline std::vector<SphereCase> sphereCases(const std::string& id, double m, int count, std::uint64_t seed)
 {
-    Rng rng(seed);
-    std::vector<SphereCase> out;
-    const LD M = LD(m);
-    for (int i = 0; i < count; ++i) {
-        const bool hit = i % 2 == 0;
+    return makeCases<SphereCase>(m, count, seed, [&](Rng& rng, LD M, int i, bool hit) {
         SphereCase c;
         if (id == "sphere-distance") {
             // A unit sphere m away from a ray starting at the origin.
@@ -187,18 +195,13 @@ inline std::vector<SphereCase> sphereCases(const std::string& id, double m, int 
             const LD k = (i / 2) % 2 == 0 ? M : 1 / M;
             c.ray.direction = k * c.ray.direction;
         }
-        out.push_back(c);
-    }
-    return out;
+        return c;
+    });
 }
 
 inline std::vector<TriangleCase> triangleCases(const std::string& id, double m, int count, std::uint64_t seed)
 {
-    Rng rng(seed);
-    std::vector<TriangleCase> out;
-    const LD M = LD(m);
-    for (int i = 0; i < count; ++i) {
-        const bool hit = i % 2 == 0;
+    return makeCases<TriangleCase>(m, count, seed, [&](Rng& rng, LD M, int i, bool hit) {
         TriangleCase c;
         if (id == "triangle-distance") {
             // A unit triangle m away from a ray starting at the origin.
@@ -240,9 +243,8 @@ inline std::vector<TriangleCase> triangleCases(const std::string& id, double m, 
             const LD k = (i / 2) % 2 == 0 ? M : 1 / M;
             c.ray.direction = k * c.ray.direction;
         }
-        out.push_back(c);
-    }
-    return out;
+        return c;
+    });
 }
 
 inline void score(StepResult& r, const std::optional<long double>& got, const std::optional<long double>& truth)
