@@ -31,13 +31,10 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/solution/intersect.cpp)
   rt_add_tree(solution ${CMAKE_CURRENT_SOURCE_DIR}/solution)
   rt_add_tree(solution_double ${CMAKE_CURRENT_SOURCE_DIR}/solution PRECISION double)
   set(RT_HAVE_SOLUTION ON)
-  # How fast the solution renders the fixed scenes (./rt speed).
-  add_executable(rt-scene-bench framework/apps/scene_bench.cpp)
-  target_link_libraries(rt-scene-bench PRIVATE rt_tree_solution CLI11::CLI11)
-  # The instructor's tools (rt-make-starter); a handout has neither solution/ nor tools/.
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/tools/CMakeLists.txt)
-    add_subdirectory(tools)
-  endif()
+endif()
+# The instructor's headers (the oracle), tools and benches; a handout has no tools/.
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/tools/CMakeLists.txt)
+  add_subdirectory(tools)
 endif()
 
 if(RT_BUILD_TESTS)

@@ -51,9 +51,3 @@ endif()
 if(RT_BUILD_PREVIEW AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/apps/preview/CMakeLists.txt)
   add_subdirectory(apps/preview)
 endif()
-
-# Load times and peak memory of the scene loader on large and hostile files it writes itself.
-add_executable(rt-load-bench apps/load_bench.cpp)
-target_link_libraries(rt-load-bench PRIVATE rt::framework_float CLI11::CLI11)
-rt_warnings(rt-load-bench)
-set_target_properties(rt-load-bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

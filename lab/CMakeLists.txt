@@ -6,7 +6,7 @@ find_package(embree 3 CONFIG REQUIRED)
 add_library(rt_lab INTERFACE)
 add_library(rt::lab ALIAS rt_lab)
 target_include_directories(rt_lab INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(rt_lab INTERFACE rt::framework_float)
+target_link_libraries(rt_lab INTERFACE rt::framework_float rt::oracle)
 
 # The driver (bench.cpp) and one file per experiment (experiments/).
 add_executable(rt-bench bench.cpp

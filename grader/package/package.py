@@ -33,8 +33,8 @@ HANDOUT_NEVER = ["solution/", "tools/", "grader/hidden/", "grader/mistakes/", "g
 HANDOUT_README = HERE / "handout-README.md"
 # What the autograder needs to build rt-grade and grade: the kit less its own tests and the lab.
 GRADESCOPE = ["CMakeLists.txt", "rt", "cmake/", "framework/", "starter/", "solution/", "scenes/",
-              "reference_images/", "grader/"]
-GRADESCOPE_NEVER = ["grader/calibration/", "grader/package/"]
+              "reference_images/", "grader/", "tools/"]
+GRADESCOPE_NEVER = ["grader/calibration/", "grader/package/", "grader/bench/"]
 
 
 def kit_files(root):

@@ -13,6 +13,9 @@
 // the rays it counts as clear-cut. Nothing here depends on rt::real: a build in float and one in
 // double get the same oracle. The vectors are GLM's, with the scalar as their component type, so
 // that glm::vec<3, long double> really computes in long double.
+//
+// The instructor's side only (tools/, the CMake target rt::oracle): these are correct intersection
+// routines, which a student's handout must not carry.
 #include <algorithm>
 #include <array>
 #include <cmath>

@@ -6,7 +6,7 @@ half a CPU: a CFS quota of 50 ms per 100 ms), beside the same run without limits
 so that the machine's load falls on each alike; the load average is printed beside each time.
 A benchmark that prints numbers, not a test: needs root (a memory cgroup and the layout's users).
 
-  python3 tests/grader/bench_gradescope.py --root . --work build/tests/grader/packages [--runs 2] [--no-setup]
+  python3 grader/bench/gradescope.py --root . --work build/tests/grader/packages [--runs 2] [--no-setup]
 """
 import argparse
 import json
@@ -17,7 +17,8 @@ import subprocess
 import sys
 import time
 
-sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
+# The stand-in /autograder is the packaging test's (tests/grader/check_packages.py).
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[2] / "tests" / "grader"))
 import check_packages  # noqa: E402
 
 MEMORY = 768 * 1000 * 1000
@@ -105,7 +106,7 @@ def main():
     ap.add_argument("--no-setup", action="store_true", help="use the stand-in /autograder as it is (setup.sh ran)")
     args = ap.parse_args()
     if os.geteuid() != 0:
-        sys.exit("bench_gradescope: needs root (a memory cgroup, and setup.sh makes the student user)")
+        sys.exit("grader/bench/gradescope.py: needs root (a memory cgroup, and setup.sh makes the student user)")
     args.root = args.root.resolve()
     work = args.work.resolve() / "gradescope"
     work.mkdir(parents=True, exist_ok=True)

@@ -4,7 +4,7 @@ and prints each run's ratio (the submission's render call against the solution's
 the worker, on the rubric's speed scene), their mean and their spread as +-% of the mean, with the
 load average before and after. Run it on an idle machine: the target is +-5%.
 
-  python3 grader/src/bench_speed.py --rt-grade build/rt-grade [--runs 5] [TREE...]
+  python3 grader/bench/speed.py --rt-grade build/rt-grade [--runs 5] [TREE...]
 
 TREE defaults to the solution; give several to compare them (e.g. starter/ and a slow tree).
 """

@@ -1,6 +1,6 @@
-// rt-scene-bench-TREE: how fast a tree renders the fixed scenes, on one thread and on all.
+// rt-scene-bench (./rt speed): how fast the solution renders the fixed scenes, on one thread and on all.
 //
-//   rt-scene-bench-solution [SCENE...] [--repeat N]
+//   rt-scene-bench [SCENE...] [--repeat N]
 //
 // Prints a table: per scene the median time of N renders and the primary rays per second. The
 // two columns come from the same run, so their ratio is the parallel speed-up on this machine.

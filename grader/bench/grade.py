@@ -2,7 +2,7 @@
 """Benchmark of the grader (prints numbers, asserts nothing): the time to grade one submission with
 the framework already built, where it goes, and the throughput of a batch.
 
-  python3 grader/src/bench_grade.py --rt-grade build-grader/rt-grade [--batch 4] [--tree solution]
+  python3 grader/bench/grade.py --rt-grade build-grader/rt-grade [--batch 4] [--tree solution]
 
 The first run also fills the grader's cache (the solution, the starter and the mistakes built
 once): it is reported apart, as "cold". The machine's load average is printed beside the numbers,
