@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <unistd.h>
 
 #include "build.hpp"
 #include "compare.hpp"
@@ -41,10 +42,15 @@ bool mistakeImage(const DiagnosisInput& in, const std::string& worker, const std
         const ChildResult r = runChild(spec);
         // A mistake may crash or hang on a scene (no t >= 0 check...): that is its image then, none.
         if (!r.ok() || !fs::exists(workDir + "/image.raw")) return false;
-        if (fs::exists(workDir + "/image.raw.ids"))
-            fs::copy_file(workDir + "/image.raw.ids", cached + ".ids", fs::copy_options::overwrite_existing);
-        fs::copy_file(workDir + "/image.raw", cached + ".tmp", fs::copy_options::overwrite_existing);
-        fs::rename(cached + ".tmp", cached);
+        // Gradings that run at once share the cache: each copies to a name of its own and renames,
+        // the ids before the image, so that a reader that sees the image sees its ids whole.
+        const std::string temp = ".tmp" + std::to_string(::getpid());
+        if (fs::exists(workDir + "/image.raw.ids")) {
+            fs::copy_file(workDir + "/image.raw.ids", cached + ".ids" + temp, fs::copy_options::overwrite_existing);
+            fs::rename(cached + ".ids" + temp, cached + ".ids");
+        }
+        fs::copy_file(workDir + "/image.raw", cached + temp, fs::copy_options::overwrite_existing);
+        fs::rename(cached + temp, cached);
     }
     try {
         image = readWorkerImage(cached, job.width, job.height);
