@@ -18,6 +18,8 @@
 #include <string>
 #include <vector>
 
+#include "rt/files.hpp"
+
 namespace fs = std::filesystem;
 
 namespace {
@@ -82,16 +84,6 @@ Parsed parse(const std::string& text, const std::string& name)
     return parsed;
 }
 
-bool readFile(const fs::path& path, std::string& text)
-{
-    std::ifstream in(path, std::ios::binary);
-    if (!in) return false;
-    std::ostringstream s;
-    s << in.rdbuf();
-    text = s.str();
-    return true;
-}
-
 int firstDifferentLine(const std::string& a, const std::string& b)
 {
     std::istringstream ia(a), ib(b);
@@ -106,13 +98,11 @@ int firstDifferentLine(const std::string& a, const std::string& b)
 // Reads and parses SOLUTION_DIR/file; on a failure says why on stderr and returns false.
 bool parseTreeFile(const fs::path& solution, const char* file, Parsed& parsed)
 {
-    std::string text;
-    if (!readFile(solution / file, text)) {
-        std::cerr << "error: cannot read " << (solution / file).string() << '\n';
-        return false;
-    }
     try {
-        parsed = parse(text, (solution / file).string());
+        parsed = parse(rt::readFile(solution / file), (solution / file).string());
+    } catch (const std::runtime_error& e) {
+        std::cerr << "error: " << e.what() << '\n';
+        return false;
     } catch (const MarkerError& e) {
         std::cerr << "error: " << e.message << '\n';
         return false;
@@ -148,8 +138,15 @@ int main(int argc, char** argv)
         if (!parseTreeFile(solution, file, parsed)) return 2;
         const std::string& generated = parsed.starter;
         const fs::path target = starter / file;
+        std::error_code ec;
+        const bool exists = fs::exists(target, ec);
         std::string current;
-        const bool exists = readFile(target, current);
+        try {
+            if (exists) current = rt::readFile(target);
+        } catch (const std::runtime_error& e) {
+            std::cerr << "error: " << e.what() << '\n';
+            return 2;
+        }
         if (check) {
             if (!exists) {
                 std::cerr << target.string() << ": missing; run ./rt starter\n";
@@ -162,20 +159,11 @@ int main(int argc, char** argv)
             continue;
         }
         if (exists && current == generated) continue;
-        std::error_code ec;
         fs::create_directories(starter, ec);
-        const fs::path temp = target.string() + ".tmp";
-        {
-            std::ofstream out(temp, std::ios::binary);
-            out << generated;
-            if (!out) {
-                std::cerr << "error: cannot write " << temp.string() << '\n';
-                return 2;
-            }
-        }
-        fs::rename(temp, target, ec);
-        if (ec) {
-            std::cerr << "error: cannot write " << target.string() << ": " << ec.message() << '\n';
+        try {
+            rt::writeFile(target, generated);
+        } catch (const std::runtime_error& e) {
+            std::cerr << "error: " << e.what() << '\n';
             return 2;
         }
         std::cout << "wrote " << target.string() << '\n';

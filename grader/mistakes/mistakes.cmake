@@ -10,6 +10,7 @@ add_library(rt_mistakes STATIC ${RT_MISTAKES_DIR}/mistakes.cpp)
 add_library(rt::mistakes ALIAS rt_mistakes)
 target_include_directories(rt_mistakes PUBLIC ${RT_MISTAKES_DIR})
 target_link_libraries(rt_mistakes PRIVATE nlohmann_json::nlohmann_json)
+target_include_directories(rt_mistakes PRIVATE ${RT_FRAMEWORK_SOURCE_DIR}/include)  # rt/files.hpp
 target_compile_options(rt_mistakes PRIVATE -Wall -Wextra)
 
 add_executable(rt-mistakes ${RT_MISTAKES_DIR}/main.cpp)

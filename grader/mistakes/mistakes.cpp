@@ -8,32 +8,12 @@
 
 #include <nlohmann/json.hpp>
 
+#include "rt/files.hpp"
+
 namespace fs = std::filesystem;
 
 namespace rt::grading {
 namespace {
-
-std::string readFile(const fs::path& path)
-{
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw MistakeError(path.string() + ": cannot be read");
-    std::ostringstream text;
-    text << in.rdbuf();
-    return text.str();
-}
-
-// Written beside and then renamed, so that a failure leaves no half-written tree file behind.
-void writeFile(const fs::path& path, const std::string& text)
-{
-    const fs::path tmp = path.string() + ".tmp";
-    {
-        std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-        if (!out) throw MistakeError(path.string() + ": cannot be written");
-        out << text;
-        if (!out.flush()) throw MistakeError(path.string() + ": writing failed");
-    }
-    fs::rename(tmp, path);
-}
 
 std::string stringField(const nlohmann::json& j, const char* key, const fs::path& file)
 {

@@ -17,27 +17,6 @@ namespace rt::grading {
 
 namespace fs = std::filesystem;
 
-std::string readFile(const std::string& path)
-{
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw std::runtime_error("cannot read " + path);
-    std::ostringstream text;
-    text << in.rdbuf();
-    return text.str();
-}
-
-void writeFile(const std::string& path, const std::string& text)
-{
-    const std::string temp = path + ".tmp" + std::to_string(::getpid());
-    {
-        std::ofstream out(temp, std::ios::binary);
-        if (!out) throw std::runtime_error("cannot write " + path);
-        out << text;
-        if (!out.flush()) throw std::runtime_error("cannot write " + path);
-    }
-    fs::rename(temp, path);
-}
-
 std::string hashText(const std::string& text)
 {
     std::uint64_t h = 1469598103934665603ull;

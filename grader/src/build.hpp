@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "rt/files.hpp"  // readFile, writeFile: the grader's own files (never a child's: see writeNewFile)
 #include "sandbox.hpp"
 
 namespace rt::grading {
@@ -41,8 +42,6 @@ TreeBuild buildCachedTree(const BuildRequest& request, const std::string& cacheD
 // error in words, or "" when done.
 std::string copyTreeSources(const std::string& treeDir, const std::string& dir);
 
-std::string readFile(const std::string& path);
-void writeFile(const std::string& path, const std::string& text);
 // Creates path (never following or replacing anything there) with text and mode.
 void writeNewFile(const std::string& path, const std::string& text, unsigned mode);
 // Reads a regular file a child wrote, never following a link, at most maxBytes.

@@ -15,19 +15,12 @@ using nlohmann::json;
 
 namespace {
 
-std::string fmt(const char* format, double x)
-{
-    char buf[64];
-    std::snprintf(buf, sizeof buf, format, x);
-    return buf;
-}
-
-std::string points(double score, double max) { return fmt("%.1f", score) + "/" + fmt("%.1f", max); }
+std::string points(double score, double max) { return format("%.1f", score) + "/" + format("%.1f", max); }
 
 std::string pct(double fraction)
 {
-    if (fraction > 0 && fraction < 0.001) return fmt("%.3f%%", 100 * fraction);
-    return fmt("%.1f%%", 100 * fraction);
+    if (fraction > 0 && fraction < 0.001) return format("%.3f%%", 100 * fraction);
+    return format("%.1f%%", 100 * fraction);
 }
 
 std::string sceneLabel(const SceneEntry& s)
@@ -53,7 +46,7 @@ std::string sceneLine(const SceneEntry& s)
                         "float solution: " + pct(s.floatOutline) + ")";
             if (s.rightWhereFloatWrong >= 0)
                 line += "; where it is wrong you are right on " + pct(s.rightWhereFloatWrong) +
-                        fmt(" (bonus %.2f)", s.bonus);
+                        format(" (bonus %.2f)", s.bonus);
         }
     }
     return line;
@@ -73,7 +66,7 @@ double imageError(const GradeResult& r)
 std::string speedLine(const GradeResult& r)
 {
     if (!(r.speedRatio > 0)) return "not timed";
-    return "your render call takes " + fmt("%.2f", r.speedRatio) +
+    return "your render call takes " + format("%.2f", r.speedRatio) +
            " times the solution's CPU time on the speed scene (timed inside the process, the fastest of several runs)";
 }
 
@@ -110,7 +103,7 @@ std::string summaryText(const GradeResult& r)
     std::ostringstream out;
     out << "rt-grade: " << r.treeDir << " (seed " << r.seed << "; rerun with --seed " << r.seed << ")\n";
     out << "build: " << (r.buildOk ? "ok" : "FAILED: the submission does not compile (the compiler's messages are in report.html)")
-        << fmt(" (%.1f s)", r.compileSeconds) << "\n";
+        << format(" (%.1f s)", r.compileSeconds) << "\n";
     if (!r.buildOk) {
         // The compiler's first error, where the student looks first.
         std::istringstream log(r.buildLog);
@@ -149,7 +142,7 @@ std::string summaryText(const GradeResult& r)
             out << "note: " << e.where << ": " << cleanText(e.detail, 600) << "\n";
     out << "isolation: " << r.isolation << "\n";
     out << "speed: " << speedLine(r) << "\n";
-    out << "total: " << points(r.score, r.maxScore) << fmt("  (graded in %.1f s)", r.seconds) << "\n";
+    out << "total: " << points(r.score, r.maxScore) << format("  (graded in %.1f s)", r.seconds) << "\n";
     out << "report: " << r.outDir << "/report.html\n";
     return out.str();
 }
@@ -236,7 +229,7 @@ std::string reportHtml(const GradeResult& r)
          ".diag{background:#fff4d6;padding:10px;border-radius:6px}figure{display:inline-block;margin:0}figcaption{font-size:90%;color:#555}</style>\n"
       << "</head><body>\n<h1>Grade of " << html(r.treeName) << ": " << points(r.score, r.maxScore) << "</h1>\n"
       << "<p>" << html(r.treeDir) << " &middot; seed " << r.seed << " (rerun with <code>--seed " << r.seed << "</code>) &middot; graded in "
-      << fmt("%.1f", r.seconds) << " s &middot; speed: " << html(speedLine(r)) << "</p>\n"
+      << format("%.1f", r.seconds) << " s &middot; speed: " << html(speedLine(r)) << "</p>\n"
       << "<p>isolation: " << html(r.isolation) << "</p>\n";
 
     // A student's order: the score, what the lost points look like, the tests to fix (with the
@@ -305,7 +298,7 @@ std::string reportHtml(const GradeResult& r)
         o << "<figure><img src=\"" << html(s.imageSol) << "\" alt=\"truth\"><figcaption>" << html(s.truthName)
           << "</figcaption></figure>";
         if (!s.imageDiff.empty()) o << "<figure><img src=\"" << html(s.imageDiff) << "\" alt=\"difference\"><figcaption>difference"
-                                    << fmt(", largest %.3f", s.maxDifference) << "</figcaption></figure>";
+                                    << format(", largest %.3f", s.maxDifference) << "</figcaption></figure>";
         o << "</div>\n";
     }
     o << "<h2>Passing tests</h2><table><tr><th>test</th><th>points</th><th>result</th></tr>\n" << passing.str() << "</table>\n";

@@ -1,6 +1,5 @@
 #include "text.hpp"
 
-#include <cstdarg>
 #include <cstdio>
 
 namespace rt::grading {
@@ -49,23 +48,6 @@ std::string quoteOutput(const std::string& text, std::size_t bytesPrinted, std::
         out += "    | " + shown.substr(start, end - start) + "\n";
         start = end + 1;
     }
-    return out;
-}
-
-std::string format(const char* pattern, ...)
-{
-    va_list args;
-    va_start(args, pattern);
-    char buf[512];
-    const int n = std::vsnprintf(buf, sizeof buf, pattern, args);
-    va_end(args);
-    if (n < 0) return {};
-    if (std::size_t(n) < sizeof buf) return std::string(buf, std::size_t(n));
-    std::string out(std::size_t(n) + 1, '\0');
-    va_start(args, pattern);
-    std::vsnprintf(out.data(), out.size(), pattern, args);
-    va_end(args);
-    out.resize(std::size_t(n));
     return out;
 }
 

@@ -5,6 +5,8 @@
 #include <cstddef>
 #include <string>
 
+#include "rt/files.hpp"  // format
+
 namespace rt::grading {
 
 // At most `max` bytes of `text`, cleaned; a cut is said at the end.
@@ -14,7 +16,5 @@ std::string cleanText(const std::string& text, std::size_t max = 6000);
 // behind "    | ", with how many bytes it printed in all (`bytesPrinted`), not how many are shown.
 std::string quoteOutput(const std::string& text, std::size_t bytesPrinted, std::size_t maxShown = 2000);
 
-// printf into a std::string.
-std::string format(const char* pattern, ...) __attribute__((format(printf, 1, 2)));
 
 }  // namespace rt::grading

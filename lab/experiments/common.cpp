@@ -1,8 +1,7 @@
-// The bench's shared helpers: timing, the load average, writing the output files.
+// The bench's shared helpers: timing and the load average.
 #include <algorithm>
 #include <ctime>
 #include <fstream>
-#include <stdexcept>
 
 #include "experiment.hpp"
 #include "rt/schedule.hpp"
@@ -26,18 +25,6 @@ std::string loadAverage()
     std::string one, five, fifteen;
     if (!(in >> one >> five >> fifteen)) return "unknown";
     return one + " " + five + " " + fifteen;
-}
-
-void writeOutput(const std::filesystem::path& path, const std::string& text)
-{
-    const std::filesystem::path tmp = path.string() + ".tmp";
-    {
-        std::ofstream out(tmp);
-        if (!out) throw std::runtime_error(tmp.string() + ": cannot write");
-        out << text;
-        if (!out) throw std::runtime_error(tmp.string() + ": write failed");
-    }
-    std::filesystem::rename(tmp, path);
 }
 
 double bestSecondsPerUnit(const std::function<void()>& pass, double work, double seconds)

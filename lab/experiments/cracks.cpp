@@ -52,7 +52,7 @@ void reportCracks(const Options& opt, const std::vector<CrackRow>& rows)
     std::printf("\n== Cracks (hit neither triangle at a shared edge) / double hits, of %d rays, by offset ==\n", opt.edgeRays);
     // Printed with a column per offset; written a row per offset.
     std::vector<Table::Column> columns{{"", "variant", "%-24s"}};
-    for (double o : kCrackOffsets) columns.push_back({"", fmt(o, "%g"), "%13s"});
+    for (double o : kCrackOffsets) columns.push_back({"", format("%g", o), "%13s"});
     Table table(columns);
     Table csv({{"offset"}, {"variant"}, {"precision"}, {"rays"}, {"cracks"}, {"double_hits"}, {"oracle_misses"}});
     std::map<std::string, std::map<double, std::string>> cells;
@@ -61,7 +61,7 @@ void reportCracks(const Options& opt, const std::vector<CrackRow>& rows)
         const std::string key = r.precision + " " + r.variant;
         if (!cells.count(key)) order.push_back(key);
         cells[key][r.offset] = std::to_string(r.result.cracks) + "/" + std::to_string(r.result.doubleHits);
-        csv.add({written(fmt(r.offset, "%g")), written(r.variant), written(r.precision), written(std::to_string(r.result.rays)),
+        csv.add({written(format("%g", r.offset)), written(r.variant), written(r.precision), written(std::to_string(r.result.rays)),
                  written(std::to_string(r.result.cracks)), written(std::to_string(r.result.doubleHits)),
                  written(std::to_string(r.result.oracleMisses))});
     }
@@ -71,7 +71,7 @@ void reportCracks(const Options& opt, const std::vector<CrackRow>& rows)
         table.add(row);
     }
     table.print();
-    writeOutput(std::filesystem::path(opt.out) / "cracks.csv", csv.csv());
+    writeFile(std::filesystem::path(opt.out) / "cracks.csv", csv.csv());
 }
 
 // Per cent of the shared-edge rays that crack, a column per offset; crack_sizes.csv a row per cell.
@@ -80,7 +80,7 @@ void reportCrackSizes(const Options& opt, const std::vector<CrackSizeRow>& rows)
     std::printf("\n== Cracks by triangle size, float: per cent of %d shared-edge rays that hit neither triangle ==\n",
                 opt.edgeRays);
     std::vector<Table::Column> columns{{"", "variant", "%-17s"}, {"", "size", "%5s"}};
-    for (double o : kCrackSizeOffsets) columns.push_back({"", fmt(o, "%g"), "%8s"});
+    for (double o : kCrackSizeOffsets) columns.push_back({"", format("%g", o), "%8s"});
     Table table(columns);
     Table csv({{"size"}, {"offset"}, {"offset_over_size"}, {"variant"}, {"precision"}, {"rays"}, {"cracks"},
                {"double_hits"}, {"oracle_misses"}});
@@ -103,12 +103,12 @@ void reportCrackSizes(const Options& opt, const std::vector<CrackSizeRow>& rows)
     }
     std::sort(order.begin(), order.end());
     for (const auto& key : order) {
-        std::vector<Cell> row{printed(text(key.first, "%-17s").text), printed(fmt(key.second, "%5g"))};
-        for (double o : kCrackSizeOffsets) row.push_back(printed(fmt(cells[key][o], "%7.2f%%")));
+        std::vector<Cell> row{printed(text(key.first, "%-17s").text), printed(format("%5g", key.second))};
+        for (double o : kCrackSizeOffsets) row.push_back(printed(format("%7.2f%%", cells[key][o])));
         table.add(row);
     }
     table.print();
-    writeOutput(std::filesystem::path(opt.out) / "crack_sizes.csv", csv.csv());
+    writeFile(std::filesystem::path(opt.out) / "crack_sizes.csv", csv.csv());
 }
 
 }  // namespace rt::lab

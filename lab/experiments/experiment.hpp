@@ -10,6 +10,7 @@
 #include <utility>
 #include <vector>
 
+#include "rt/files.hpp"  // writeFile: through a temporary file, so that an interrupted run leaves no half CSV
 #include "rt/scene.hpp"
 #include "stability.hpp"
 
@@ -41,8 +42,6 @@ double secondsSince(Clock::time_point t0);
 double cpuSeconds();
 // /proc/loadavg's three figures, or "unknown".
 std::string loadAverage();
-// Writes through a temporary file and renames, so that an interrupted run leaves no half CSV.
-void writeOutput(const std::filesystem::path& path, const std::string& text);
 
 // Repeats `pass` (which does `work` units) until `seconds` have gone by, three times, and keeps
 // the fastest: seconds per unit.

@@ -177,7 +177,7 @@ void reportSizes(const Options& opt, const std::vector<SizeRow>& rows, const std
                  {"disagree", "disagree", "%8s"},
                  {"load_before", "", ""},
                  {"load_after", "", ""}});
-    auto g4 = [](double v) { return written(fmt(v, "%.4g")); };
+    auto g4 = [](double v) { return written(format("%.4g", v)); };
     for (const SizeRow& r : rows) {
         const double ratio1 = r.bvh1 / r.embree1, ratioAll = r.bvhAll / r.embreeAll;
         char buildAll[64], one[64], all[64];
@@ -191,7 +191,7 @@ void reportSizes(const Options& opt, const std::vector<SizeRow>& rows, const std
                    g4(r.cpuRatioAll), printed(all), count(r.disagree, "%8ld"), written(loadBefore), written(loadAfter)});
     }
     table.print();
-    writeOutput(fs::path(opt.out) / "bvh_sizes.csv", table.csv());
+    writeFile(fs::path(opt.out) / "bvh_sizes.csv", table.csv());
 }
 
 }  // namespace rt::lab

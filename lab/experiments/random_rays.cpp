@@ -180,11 +180,11 @@ void reportRandomRays(const Options& opt, const std::vector<AccuracyRow>& rows)
                  {"ns_per_test", "ns/test", "%9s"}});
     for (const AccuracyRow& r : rows)
         table.add({text(r.shape, "%-9s"), text(r.variant, "%-17s"), text(r.precision, "%-7s"), written(std::to_string(r.rays)),
-                   count(r.wrong, "%10ld"), written(fmt(double(r.wrong) / double(r.rays), "%.6g")),
+                   count(r.wrong, "%10ld"), written(format("%.6g", double(r.wrong) / double(r.rays))),
                    number(r.medianRel, "%11.2e", "%.6g"), number(r.p99Rel, "%11.2e", "%.6g"),
                    number(r.maxRel, "%11.2e", "%.6g"), number(r.nsPerTest, "%9.2f", "%.4g")});
     table.print();
-    writeOutput(std::filesystem::path(opt.out) / "accuracy.csv", table.csv());
+    writeFile(std::filesystem::path(opt.out) / "accuracy.csv", table.csv());
 }
 
 }  // namespace rt::lab

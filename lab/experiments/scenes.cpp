@@ -244,7 +244,7 @@ void reportScenes(const Options& opt, const std::vector<SceneRow>& rows, const s
                    number(r.bvhAll, "%8.2f", "%.4g"), number(r.brute1, "%8.3f", "%.4g"),
                    number(r.bruteAll, "%8.3f", "%.4g"), written(std::to_string(r.embreeDisagree))});
     table.print();
-    writeOutput(fs::path(opt.out) / "scenes.csv", table.csv());
+    writeFile(fs::path(opt.out) / "scenes.csv", table.csv());
 
     // Written a row per scene and renderer; printed a block per scene.
     Table csv({{"scene"}, {"triangles"}, {"embree_mrays_1thread"}, {"embree_mrays_all_threads"}, {"oracle_disagree"},
@@ -266,14 +266,14 @@ void reportScenes(const Options& opt, const std::vector<SceneRow>& rows, const s
             std::snprintf(all, sizeof all, "%6.2f = %5.2fx", r.pairedBvhAll, ratioAll);
             block.add({printed(text(r.renderer, "   %-52s").text), printed(one), printed(all),
                        printed(text(std::to_string(r.embreeDisagree), "%9s").text)});
-            csv.add({written(e.scene), written(std::to_string(e.triangles)), written(fmt(r.pairedEmbree1, "%.4g")),
-                     written(fmt(r.pairedEmbreeAll, "%.4g")), written(std::to_string(e.oracleDisagree)),
-                     written(r.renderer), written(fmt(r.pairedBvh1, "%.4g")), written(fmt(r.pairedBvhAll, "%.4g")),
-                     written(fmt(ratio1, "%.4g")), written(fmt(ratioAll, "%.4g")), written(std::to_string(r.embreeDisagree))});
+            csv.add({written(e.scene), written(std::to_string(e.triangles)), written(format("%.4g", r.pairedEmbree1)),
+                     written(format("%.4g", r.pairedEmbreeAll)), written(std::to_string(e.oracleDisagree)),
+                     written(r.renderer), written(format("%.4g", r.pairedBvh1)), written(format("%.4g", r.pairedBvhAll)),
+                     written(format("%.4g", ratio1)), written(format("%.4g", ratioAll)), written(std::to_string(r.embreeDisagree))});
         }
         block.print();
     }
-    writeOutput(fs::path(opt.out) / "embree.csv", csv.csv());
+    writeFile(fs::path(opt.out) / "embree.csv", csv.csv());
 }
 
 }  // namespace rt::lab

@@ -14,7 +14,7 @@ namespace {
 std::string magnitude(const SweepOutcome& o)
 {
     if (o.holdsUpTo == 0) return "fails";
-    return (o.wholeSweep ? ">=" : "") + fmt(o.holdsUpTo, "%.3g");
+    return (o.wholeSweep ? ">=" : "") + format("%.3g", o.holdsUpTo);
 }
 
 }  // namespace
@@ -72,16 +72,16 @@ void reportStability(const Options& opt, const std::vector<SweepSpec>& specs, co
         const SweepSpec& spec = *byId[r.sweep];
         for (std::size_t i = 0; i < r.outcome.steps.size(); ++i) {
             const StepResult& st = r.outcome.steps[i];
-            steps.add({written(r.sweep), written(r.variant), written(r.precision), written(fmt(spec.magnitudes[i], "%.6g")),
+            steps.add({written(r.sweep), written(r.variant), written(r.precision), written(format("%.6g", spec.magnitudes[i])),
                        written(std::to_string(st.rays)), written(std::to_string(st.wrong)),
-                       written(fmt(st.maxRelError, "%.6g")), written(st.pass() ? "1" : "0")});
+                       written(format("%.6g", st.maxRelError)), written(st.pass() ? "1" : "0")});
         }
         summary.add({written(r.sweep), written("\"" + std::string(spec.title) + "\""), written(spec.unit), written(r.variant),
-                     written(r.precision), written(fmt(r.outcome.holdsUpTo, "%.6g")), written(r.outcome.wholeSweep ? "1" : "0"),
-                     written(fmt(spec.magnitudes.back(), "%.6g"))});
+                     written(r.precision), written(format("%.6g", r.outcome.holdsUpTo)), written(r.outcome.wholeSweep ? "1" : "0"),
+                     written(format("%.6g", spec.magnitudes.back()))});
     }
-    writeOutput(out / "stability.csv", steps.csv());
-    writeOutput(out / "stability_summary.csv", summary.csv());
+    writeFile(out / "stability.csv", steps.csv());
+    writeFile(out / "stability_summary.csv", summary.csv());
 
     std::printf("\n== Stability map: largest magnitude meeting the tolerance (no wrong hit/miss, rel. error in t <= %g; "
                 "%d rays a step) ==\n", kRelTolerance, opt.sweepRays);
@@ -118,7 +118,7 @@ void reportStability(const Options& opt, const std::vector<SweepSpec>& specs, co
                       written("\"" + failed + "\""), printed(failed.empty() ? "all give no hit" : "HIT on: " + failed)});
     }
     specials.print();
-    writeOutput(out / "special.csv", specials.csv());
+    writeFile(out / "special.csv", specials.csv());
 }
 
 }  // namespace rt::lab

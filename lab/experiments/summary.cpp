@@ -23,21 +23,21 @@ void reportSummary(const Options& opt, const std::vector<AccuracyRow>& acc, cons
         std::vector<Cell> row{written(a.shape),
                               written(a.variant),
                               written(a.precision),
-                              written(fmt(double(a.wrong) / double(a.rays), "%.6g")),
-                              written(fmt(a.p99Rel, "%.6g")),
-                              written(fmt(a.maxRel, "%.6g")),
-                              written(fmt(a.nsPerTest, "%.4g")),
+                              written(format("%.6g", double(a.wrong) / double(a.rays))),
+                              written(format("%.6g", a.p99Rel)),
+                              written(format("%.6g", a.maxRel)),
+                              written(format("%.4g", a.nsPerTest)),
                               written(std::to_string(failures)),
                               written(a.shape == "triangle" ? std::to_string(crackCount) : "")};
         for (const SweepSpec& s : specs) {
             std::string holds;
             for (const StabilityRow& r : stab)
-                if (r.sweep == s.id && r.variant == a.variant && r.precision == a.precision) holds += fmt(r.outcome.holdsUpTo, "%.6g");
+                if (r.sweep == s.id && r.variant == a.variant && r.precision == a.precision) holds += format("%.6g", r.outcome.holdsUpTo);
             row.push_back(written(holds));
         }
         table.add(row);
     }
-    writeOutput(std::filesystem::path(opt.out) / "summary.csv", table.csv());
+    writeFile(std::filesystem::path(opt.out) / "summary.csv", table.csv());
 }
 
 }  // namespace rt::lab

@@ -15,14 +15,15 @@ std::string printfText(const char* format, const std::string& s)
     return out;
 }
 
-}  // namespace
-
-std::string fmt(double v, const char* format)
+// A number with a format chosen at run time (which format() cannot check when compiling).
+std::string formatNumber(const char* pattern, double v)
 {
     char buf[64];
-    std::snprintf(buf, sizeof buf, format, v);
+    std::snprintf(buf, sizeof buf, pattern, v);
     return buf;
 }
+
+}  // namespace
 
 Cell text(const std::string& s, const char* format) { return {s, printfText(format, s)}; }
 
@@ -33,7 +34,7 @@ Cell count(long n, const char* format)
     return {std::to_string(n), buf};
 }
 
-Cell number(double v, const char* textFormat, const char* csvFormat) { return {fmt(v, csvFormat), fmt(v, textFormat)}; }
+Cell number(double v, const char* textFormat, const char* csvFormat) { return {formatNumber(csvFormat, v), formatNumber(textFormat, v)}; }
 
 Cell printed(const std::string& s) { return {"", s}; }
 Cell written(const std::string& s) { return {s, ""}; }

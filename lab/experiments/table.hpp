@@ -6,10 +6,9 @@
 #include <utility>
 #include <vector>
 
-namespace rt::lab {
+#include "rt/files.hpp"  // format
 
-// printf into a string.
-std::string fmt(double v, const char* format = "%.3g");
+namespace rt::lab {
 
 struct Cell {
     std::string csv;   // as written to the CSV file (quotes included, where a field needs them)
