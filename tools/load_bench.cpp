@@ -122,31 +122,19 @@ std::vector<Case> writeCases(const fs::path& dir, long spheres, long numbersMb)
         for (long i = 0; i < numbers; ++i) std::fprintf(w.file(), "%.6f%s", rng.next(), i + 1 < numbers ? ", " : "");
     };
     const std::string mb = std::to_string(numbersMb) + " MB";
-    {
-        const fs::path f = dir / "numbers-top.json";
+    // The long list of numbers between `before` and `after`, as the file dir/<name>.json.
+    auto numbersCase = [&](const std::string& name, const std::string& what, const std::string& before,
+                           const std::string& after) {
+        const fs::path f = dir / (name + ".json");
         Writer w(f);
-        w.put("[");
+        w.put(before);
         numberList(w);
-        w.put("]\n");
-        cases.push_back({"numbers-top", mb + " array of numbers as the whole file", f});
-    }
-    {
-        const fs::path f = dir / "numbers-in-spheres.json";
-        Writer w(f);
-        w.put(kHeader);
-        w.put(",\n \"spheres\": [");
-        numberList(w);
-        w.put("]\n}\n");
-        cases.push_back({"numbers-in-spheres", mb + " array of numbers as spheres", f});
-    }
-    {
-        const fs::path f = dir / "numbers-in-field.json";
-        Writer w(f);
-        w.put("{\"light\": {\"position\": [");
-        numberList(w);
-        w.put("]}}\n");
-        cases.push_back({"numbers-in-field", mb + " array of numbers as light.position", f});
-    }
+        w.put(after);
+        cases.push_back({name, mb + " array of numbers as " + what, f});
+    };
+    numbersCase("numbers-top", "the whole file", "[", "]\n");
+    numbersCase("numbers-in-spheres", "spheres", std::string(kHeader) + ",\n \"spheres\": [", "]\n}\n");
+    numbersCase("numbers-in-field", "light.position", "{\"light\": {\"position\": [", "]}}\n");
     return cases;
 }
 

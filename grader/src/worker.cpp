@@ -30,11 +30,12 @@ namespace {
 using namespace rt;
 namespace proto = rt::grading::protocol;
 
-bool readAll(int fd, void* data, std::size_t size)
+// Moves `size` bytes through fd with op (::read or ::write), across short transfers and EINTR.
+template <class Op, class Byte>
+bool transferAll(Op op, int fd, Byte* p, std::size_t size)
 {
-    auto* p = static_cast<char*>(data);
     while (size > 0) {
-        const ssize_t n = ::read(fd, p, size);
+        const ssize_t n = op(fd, p, size);
         if (n < 0 && errno == EINTR) continue;
         if (n <= 0) return false;
         p += n;
@@ -43,17 +44,11 @@ bool readAll(int fd, void* data, std::size_t size)
     return true;
 }
 
+bool readAll(int fd, void* data, std::size_t size) { return transferAll(::read, fd, static_cast<char*>(data), size); }
+
 bool writeAll(int fd, const void* data, std::size_t size)
 {
-    const auto* p = static_cast<const char*>(data);
-    while (size > 0) {
-        const ssize_t n = ::write(fd, p, size);
-        if (n < 0 && errno == EINTR) continue;
-        if (n <= 0) return false;
-        p += n;
-        size -= std::size_t(n);
-    }
-    return true;
+    return transferAll(::write, fd, static_cast<const char*>(data), size);
 }
 
 vec3 toVec(const double* d) { return vec3(real(d[0]), real(d[1]), real(d[2])); }

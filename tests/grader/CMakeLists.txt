@@ -7,6 +7,7 @@ include(${CMAKE_SOURCE_DIR}/grader/mistakes/mistakes.cmake)
 
 add_executable(rt-test-mistakes test_mistakes.cpp)
 target_link_libraries(rt-test-mistakes PRIVATE rt::mistakes Catch2::Catch2WithMain)
+target_include_directories(rt-test-mistakes PRIVATE ${RT_FRAMEWORK_SOURCE_DIR}/include)  # rt/files.hpp
 catch_discover_tests(rt-test-mistakes TEST_PREFIX "grader.mistakes: " PROPERTIES LABELS grader)
 
 # Every catalogued mistake applies to today's solution and compiles, in float and in double.

@@ -11,6 +11,7 @@
 #include <catch2/catch.hpp>
 
 #include "mistakes.hpp"
+#include "rt/files.hpp"
 
 namespace fs = std::filesystem;
 using namespace rt::grading;
@@ -34,12 +35,6 @@ struct TempDir {
     }
 };
 
-std::string readText(const fs::path& p)
-{
-    std::ifstream in(p);
-    return std::string(std::istreambuf_iterator<char>(in), {});
-}
-
 std::string errorOf(const std::function<void()>& f)
 {
     try {
@@ -48,6 +43,13 @@ std::string errorOf(const std::function<void()>& f)
         return e.what();
     }
     return "(no error)";
+}
+
+// What loadMistakes says about a folder that holds one file, `name`, with `text` in it.
+std::string loadError(const TempDir& dir, const std::string& name, const std::string& text)
+{
+    dir.write(name, text);
+    return errorOf([&] { loadMistakes(dir.path.string()); });
 }
 
 const char* kSolution = "real B = real(2) * dot;\nreturn std::min(t1, t2);\n";
@@ -76,24 +78,23 @@ TEST_CASE("loadMistakes: a broken mistake names its file and what was expected",
     TempDir dir;
     SECTION("bad JSON")
     {
-        dir.write("broken.json", "{\"title\": ");
-        CHECK_THAT(errorOf([&] { loadMistakes(dir.path.string()); }), Catch::Contains("broken.json: not valid JSON"));
+        CHECK_THAT(loadError(dir, "broken.json", "{\"title\": "), Catch::Contains("broken.json: not valid JSON"));
     }
     SECTION("missing title")
     {
-        dir.write("untitled.json", R"({"explanation": "e", "groups": ["sphere"], "replacements": [{"from": "a", "to": "b"}]})");
-        CHECK_THAT(errorOf([&] { loadMistakes(dir.path.string()); }),
+        CHECK_THAT(loadError(dir, "untitled.json",
+                             R"({"explanation": "e", "groups": ["sphere"], "replacements": [{"from": "a", "to": "b"}]})"),
                    Catch::Contains("untitled.json: expected a non-empty string \"title\""));
     }
     SECTION("unknown group")
     {
-        dir.write("g.json", R"({"title": "t", "explanation": "e", "groups": ["cube"], "replacements": [{"from": "a", "to": "b"}]})");
-        CHECK_THAT(errorOf([&] { loadMistakes(dir.path.string()); }), Catch::Contains("g.json: group \"cube\""));
+        CHECK_THAT(loadError(dir, "g.json",
+                             R"({"title": "t", "explanation": "e", "groups": ["cube"], "replacements": [{"from": "a", "to": "b"}]})"),
+                   Catch::Contains("g.json: group \"cube\""));
     }
     SECTION("replacement without to")
     {
-        dir.write("r.json", R"({"title": "t", "explanation": "e", "groups": ["sphere"], "replacements": [{"from": "a"}]})");
-        CHECK_THAT(errorOf([&] { loadMistakes(dir.path.string()); }),
+        CHECK_THAT(loadError(dir, "r.json", R"({"title": "t", "explanation": "e", "groups": ["sphere"], "replacements": [{"from": "a"}]})"),
                    Catch::Contains("r.json: replacements[0]: expected {\"from\": string, \"to\": string}"));
     }
     SECTION("no folder")
@@ -121,9 +122,9 @@ TEST_CASE("writeMistakeTree: the solution's files with the mistake applied", "[m
     dir.write("solution/trace.cpp", "// trace\n");
     const Mistake m{"farther", "the farther root", "e", {"sphere"}, {{"std::min", "std::max"}}, {}};
     writeMistakeTree(m, (dir.path / "cat").string(), (dir.path / "solution").string(), (dir.path / "out").string());
-    const std::string intersect = readText(dir.path / "out/intersect.cpp");
+    const std::string intersect = rt::readFile(dir.path / "out/intersect.cpp");
     CHECK_THAT(intersect, Catch::Contains("return std::max(t1, t2);") && !Catch::Contains("std::min"));
-    CHECK(readText(dir.path / "out/trace.cpp") == "// trace\n");
+    CHECK(rt::readFile(dir.path / "out/trace.cpp") == "// trace\n");
     CHECK_FALSE(fs::exists(dir.path / "out/intersect.cpp.tmp"));
 }
 
@@ -133,11 +134,11 @@ TEST_CASE("writePartialTree: trace.cpp comes from the solution unless the tree h
     dir.write("solution/trace.cpp", "// solution trace\n");
     dir.write("partial/intersect.cpp", "// mine\n");
     writePartialTree((dir.path / "partial").string(), (dir.path / "solution").string(), (dir.path / "a").string());
-    CHECK(readText(dir.path / "a/intersect.cpp") == "// mine\n");
-    CHECK(readText(dir.path / "a/trace.cpp") == "// solution trace\n");
+    CHECK(rt::readFile(dir.path / "a/intersect.cpp") == "// mine\n");
+    CHECK(rt::readFile(dir.path / "a/trace.cpp") == "// solution trace\n");
     dir.write("partial/trace.cpp", "// my trace\n");
     writePartialTree((dir.path / "partial").string(), (dir.path / "solution").string(), (dir.path / "b").string());
-    CHECK(readText(dir.path / "b/trace.cpp") == "// my trace\n");
+    CHECK(rt::readFile(dir.path / "b/trace.cpp") == "// my trace\n");
     CHECK_THAT(errorOf([&] { writePartialTree((dir.path / "solution").string(), "x", (dir.path / "c").string()); }),
                Catch::Contains("expected intersect.cpp or patch.json in it"));
 }
