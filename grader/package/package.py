@@ -35,8 +35,8 @@ HANDOUT_README = HERE / "handout-README.md"
 # What the autograder needs to build rt-grade and grade: the kit and the public tests (compiled into
 # rt-grade), less the project's own tests and the lab.
 GRADESCOPE = ["CMakeLists.txt", "rt", "cmake/", "framework/", "starter/", "solution/", "scenes/",
-              "reference_images/", "grader/", "tests/public/"]
-GRADESCOPE_NEVER = ["grader/calibration/", "grader/package/"]
+              "reference_images/", "grader/", "tests/public/", "tools/"]
+GRADESCOPE_NEVER = ["grader/calibration/", "grader/package/", "grader/bench/"]
 
 
 def kit_files(root):

@@ -27,6 +27,7 @@ endif()
 
 add_executable(rt-test-mistakes test_mistakes.cpp)
 target_link_libraries(rt-test-mistakes PRIVATE rt::mistakes Catch2::Catch2WithMain)
+target_include_directories(rt-test-mistakes PRIVATE ${RT_FRAMEWORK_SOURCE_DIR}/include)  # rt/files.hpp
 catch_discover_tests(rt-test-mistakes TEST_PREFIX "grader.mistakes: " PROPERTIES LABELS grader.unit)
 
 # Every catalogued mistake applies to today's solution and compiles, in float and in double.
