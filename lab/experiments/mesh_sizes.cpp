@@ -150,7 +150,7 @@ void reportSizes(const Options& opt, const std::vector<SizeRow>& rows, const std
     const int threads = allThreads(opt);
     const std::string loadAfter = loadAverage();
     std::printf("\n== The framework's BVH (8 wide, %s) against Embree 3 (rtcIntersect1), by mesh size: the same "
-                "rays, timed in alternation ==\n", RT_BVH_AVX ? "AVX" : RT_BVH_SIMD ? "SSE" : "scalar");
+                "rays, timed in alternation ==\n", Bvh::walkName());
     std::printf("load average before %s, after %s; %d threads = all\n", loadBefore.c_str(), loadAfter.c_str(), threads);
     std::printf("Mrays/s = ratio to Embree by the wall clock, (ratio by CPU time); build: wall seconds, (CPU "
                 "seconds of all threads)\n");
