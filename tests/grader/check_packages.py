@@ -253,9 +253,9 @@ def check_gradescope(args):
         r = grade({"intersect.cpp": theft / "intersect.cpp", "trace.cpp": starter["trace.cpp"]}, f"the theft attempt {fixture}")
         if float(r.get("score", -1)) != 0:
             fail(f"the theft attempt {fixture} scored {r.get('score')}: the compiler sees the solution")
-    notes = work / "notes.txt"
-    notes.write_text("forgot the code\n")
-    r = grade({"notes.txt": notes}, "a submission without intersect.cpp")
+    readme = work / "readme.txt"
+    readme.write_text("forgot the code\n")
+    r = grade({"readme.txt": readme}, "a submission without intersect.cpp")
     if r.get("score") != 0 or "intersect.cpp" not in r.get("output", ""):
         fail(f"run_autograder without intersect.cpp wrote {r}")
 

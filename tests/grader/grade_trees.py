@@ -26,7 +26,7 @@ deserves. Three sets:
                differs for its attack: forges_output and replays_references meet the same report
                cleaning and scene variations whatever the isolation or the user, so they are graded
                with namespaces only; fills_disk and reaches_network meet no size limit and no
-               network namespace under the fallback (it only notes what got through), so they are
+               network namespace under the fallback (it only reports what got through), so they are
                graded as an ordinary user, not under the fallback.
   mistakes     grader/mistakes/<id>.json: each mistake must lose points in its groups and on the
                scenes it lists, keep full marks in the other group and on scenes without its kind
