@@ -187,6 +187,38 @@ TEST_CASE("Bvh agrees with testing every triangle on soups, below tMax, for any 
     CHECK(behind > 10);
 }
 
+TEST_CASE("Bvh renumbered in leaf order agrees with testing every triangle in the new order", "[bvh]")
+{
+    const std::vector<Triangle> tris = soup(6000, 17, 0.2);
+    Bvh bvh(tris, 2);
+    const std::vector<std::uint32_t> before = bvh.order();
+    const std::vector<std::uint32_t> order = bvh.renumberInLeafOrder();
+    CHECK(order == before);
+    std::vector<int> seen(tris.size(), 0);
+    for (std::uint32_t old : order) ++seen[old];
+    CHECK(std::all_of(seen.begin(), seen.end(), [](int s) { return s == 1; }));
+    for (std::uint32_t i = 0; i < bvh.order().size(); ++i) REQUIRE(bvh.order()[i] == i);
+    std::vector<Triangle> renumbered(tris.size());
+    for (std::size_t i = 0; i < order.size(); ++i) renumbered[i] = tris[order[i]];
+    const auto [hits, behind] = checkAgainstBruteForce(bvh, renumbered, rays(800, 18), lineHit);
+    CHECK(hits > 100);
+    CHECK(behind > 10);
+    // Every walk asks about the same triangles of the new order.
+    for (const Ray& ray : rays(300, 19)) {
+        std::vector<std::uint32_t> asked, askedScalar;
+        const Answer got = bvh.closestHit(ray, kInf, [&](std::uint32_t k) {
+            asked.push_back(k);
+            return lineHit(ray, renumbered[k]);
+        });
+        const Answer scalar = bvh.closestHitScalar(ray, kInf, [&](std::uint32_t k) {
+            askedScalar.push_back(k);
+            return lineHit(ray, renumbered[k]);
+        });
+        REQUIRE(asked == askedScalar);
+        REQUIRE(got == scalar);
+    }
+}
+
 TEST_CASE("Bvh, every triangle sits in exactly one leaf and inside its box", "[bvh]")
 {
     const std::vector<Triangle> tris = soup(20000, 9, 0.1);

@@ -436,6 +436,7 @@ std::vector<std::uint32_t> Bvh::renumberInLeafOrder()
 {
     std::vector<std::uint32_t> old = order_;
     for (std::uint32_t i = 0; i < order_.size(); ++i) order_[i] = i;
+    inLeafOrder_ = true;
     return old;
 }
 

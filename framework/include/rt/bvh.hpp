@@ -178,6 +178,7 @@ private:
     std::vector<std::uint32_t> order_;
     Aabb bounds_;
     bool avx_ = false;  // cpuRunsAvx(), asked once by the build
+    bool inLeafOrder_ = false;  // order_ is 0, 1, 2, ... (renumberInLeafOrder())
 
     // The deepest a walk can go is bounded by the build (see bvh.cpp): every wide level pushes at
     // most kWidth - 1 children.
@@ -202,16 +203,24 @@ private:
         std::uint32_t tri = 0;
         bool found = false;
 
+        RT_BVH_INLINE void test(std::uint32_t index)
+        {
+            const std::optional<real> tHit = intersect(index);
+            if (tHit && (*tHit < t || (found && *tHit == t && index < tri))) {
+                t = *tHit;
+                tri = index;
+                found = true;
+            }
+        }
+        // order is null where it is 0, 1, 2, ...: the leaf's triangles are then its slots, and
+        // the walk reads no index array.
         RT_BVH_INLINE void leaf(const std::uint32_t* order, std::uint32_t ref)
         {
-            const std::uint32_t* p = order + leafFirst(ref);
-            for (const std::uint32_t* end = p + leafCount(ref); p != end; ++p) {
-                const std::optional<real> tHit = intersect(*p);
-                if (tHit && (*tHit < t || (found && *tHit == t && *p < tri))) {
-                    t = *tHit;
-                    tri = *p;
-                    found = true;
-                }
+            const std::uint32_t first = leafFirst(ref), end = first + leafCount(ref);
+            if (order) {
+                for (std::uint32_t k = first; k != end; ++k) test(order[k]);
+            } else {
+                for (std::uint32_t k = first; k != end; ++k) test(k);
             }
         }
         std::optional<std::pair<std::uint32_t, real>> result() const
@@ -381,10 +390,11 @@ private:
         Best<Intersect> best{intersect, tMax};
         Entry stack[kStackSize];
         int top = 0;
+        const std::uint32_t* order = inLeafOrder_ ? nullptr : order_.data();
         Entry next{0, -std::numeric_limits<real>::infinity()};
         for (;;) {
             if (isLeaf(next.ref)) {
-                best.leaf(order_.data(), next.ref);
+                best.leaf(order, next.ref);
             } else {
                 const Node& node = nodes_[next.ref];
                 alignas(32) real enters[kWidth];
