@@ -224,7 +224,8 @@ int main(int argc, char** argv)
         return usage(e.what());
     }
     if (!treeGiven && batchFolder.empty()) {
-        opts.tree = fs::exists("starter") ? "starter" : repoRoot() + "/starter";
+        std::error_code ec;  // a folder the user may not search holds no starter of theirs
+        opts.tree = fs::exists("starter", ec) ? "starter" : repoRoot() + "/starter";
     }
     if (opts.jobs < 0) return usage("--jobs must be at least 1");
 

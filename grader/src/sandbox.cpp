@@ -3,6 +3,7 @@
 #include <cerrno>
 #include <chrono>
 #include <csignal>
+#include <cstdlib>
 #include <cstring>
 #include <dirent.h>
 #include <fcntl.h>
@@ -56,6 +57,26 @@ std::vector<int> processUids()
     return uids;
 }
 
+// How many tasks (threads included) run under real uid `uid`: what RLIMIT_NPROC counts.
+long tasksOfUid(uid_t uid)
+{
+    long tasks = 0;
+    DIR* proc = ::opendir("/proc");
+    if (!proc) return 0;
+    while (const dirent* entry = ::readdir(proc)) {
+        if (entry->d_name[0] < '1' || entry->d_name[0] > '9') continue;
+        std::ifstream status(std::string("/proc/") + entry->d_name + "/status");
+        long realUid = -1, threads = 1;
+        for (std::string line; std::getline(status, line);) {
+            if (line.rfind("Uid:", 0) == 0) realUid = std::strtol(line.c_str() + 4, nullptr, 10);
+            if (line.rfind("Threads:", 0) == 0) threads = std::strtol(line.c_str() + 8, nullptr, 10);
+        }
+        if (realUid == long(uid)) tasks += threads;
+    }
+    ::closedir(proc);
+    return tasks;
+}
+
 bool uidRuns(int uid)
 {
     for (int u : processUids())
@@ -76,8 +97,9 @@ std::string leaseFolder()
 }
 
 // In the forked child, before exec: only async-signal-safe calls and plain system calls here.
+// nproc: the RLIMIT_NPROC to set before exec (0 leaves it alone).
 [[noreturn]] void execChild(const ChildSpec& spec, const std::vector<char*>& argv, const std::vector<char*>& envp,
-                            int stdinFd, int replyFd, int logFd, int errPipe)
+                            rlim_t nproc, int stdinFd, int replyFd, int logFd, int errPipe)
 {
     auto fail = [&](const char* what) {
         const int err = errno;
@@ -120,7 +142,7 @@ std::string leaseFolder()
     setLimit(RLIMIT_AS, l.addressSpace, l.addressSpace);
     setLimit(RLIMIT_FSIZE, l.fileSize, l.fileSize);
     setLimit(RLIMIT_CORE, 0, 0);
-    if (l.processes > 0) setLimit(RLIMIT_NPROC, rlim_t(l.processes), rlim_t(l.processes));
+    if (nproc > 0) setLimit(RLIMIT_NPROC, nproc, nproc);
 
     ::execve(argv[0], argv.data(), envp.data());
     fail("exec");
@@ -131,7 +153,22 @@ struct Prepared {
     std::vector<std::string> argvStrings, envStrings;
     std::vector<char*> argv;
     std::vector<char*> envp;
+    rlim_t nproc = 0;  // RLIMIT_NPROC before exec; 0 leaves it alone
 };
+
+// RLIMIT_NPROC counts every task of the child's real uid, not the child's alone. A uid of the
+// grading's own runs nothing else, so the child gets `processes`. A uid shared with the grader
+// (an ordinary user grading) also runs the user's session, other gradings and the grader's own
+// children, so the child gets `processes` on top of what that uid runs now: a fixed cap would
+// leave a busy user's children unable to start at all.
+rlim_t processCap(const ChildSpec& spec)
+{
+    const int processes = spec.limits.processes;
+    if (processes <= 0) return 0;
+    const Sandbox* box = spec.sandbox;
+    if (box && box->ownUid()) return rlim_t(processes);
+    return rlim_t(processes) + rlim_t(tasksOfUid(::getuid()));
+}
 
 Prepared prepare(const ChildSpec& spec)
 {
@@ -142,7 +179,17 @@ Prepared prepare(const ChildSpec& spec)
     const std::string home = namespaces ? "/tmp" : spec.workDir + "/tmp";
     p.envStrings = {"PATH=/usr/local/bin:/usr/bin:/bin", "HOME=" + home, "TMPDIR=" + home, "LANG=C", "LC_ALL=C"};
     for (const auto& e : spec.env) p.envStrings.push_back(e);
-    if (namespaces) p.argvStrings = box->wrap(spec.readOnly, spec.writable, spec.workDir, spec.limits.scratchBytes);
+    p.nproc = processCap(spec);
+    if (namespaces) {
+        p.argvStrings = box->wrap(spec.readOnly, spec.writable, spec.workDir, spec.limits.scratchBytes);
+        // Set inside the namespaces, the cap counts the sandbox's own tasks (a user namespace
+        // counts its tasks apart), and bubblewrap starts whatever the uid runs outside.
+        if (p.nproc > 0 && !box->prlimit().empty()) {
+            const std::string cap = std::to_string(p.nproc);
+            p.argvStrings.insert(p.argvStrings.end(), {box->prlimit(), "--nproc=" + cap + ":" + cap, "--"});
+            p.nproc = 0;
+        }
+    }
     for (const auto& a : spec.argv) p.argvStrings.push_back(a);
     for (auto& a : p.argvStrings) p.argv.push_back(a.data());
     p.argv.push_back(nullptr);
@@ -173,7 +220,7 @@ int spawn(const ChildSpec& spec, int stdinFd, int replyFd, ChildResult& result)
     const pid_t pid = ::fork();
     if (pid == 0) {
         ::close(errPipe[0]);
-        execChild(spec, p.argv, p.envp, stdinFd, replyFd, logFd, errPipe[1]);
+        execChild(spec, p.argv, p.envp, p.nproc, stdinFd, replyFd, logFd, errPipe[1]);
     }
     ::close(logFd);
     ::close(errPipe[1]);
@@ -229,6 +276,7 @@ std::pair<int, std::string> probe(const Sandbox& box, const std::vector<std::str
     spec.sandbox = &box;
     spec.readOnly = {};
     spec.limits.wallSeconds = 10;
+    spec.limits.processes = 16;  // the probe starts its child as every child is started
     ChildResult r;
     const int pid = spawn(spec, -1, -1, r);
     if (pid < 0) return {-1, r.error};
@@ -320,6 +368,11 @@ std::unique_ptr<Sandbox> Sandbox::create(IsolationRequest request, int uid)
     for (const char* path : {"/usr/bin/bwrap", "/bin/bwrap"})
         if (::access(path, X_OK) == 0) {
             box->bwrap_ = path;
+            break;
+        }
+    for (const char* path : {"/usr/bin/prlimit", "/bin/prlimit"})  // util-linux
+        if (::access(path, X_OK) == 0) {
+            box->prlimit_ = path;
             break;
         }
     if (box->bwrap_.empty()) {

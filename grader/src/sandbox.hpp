@@ -50,7 +50,9 @@ struct Limits {
     std::size_t fileSize = std::size_t(64) << 20;
     std::size_t scratchBytes = std::size_t(64) << 20;  // the child's /tmp (with namespaces)
     std::size_t outputKept = 16 << 10;                 // bytes of the log's tail kept for the report
-    int processes = 0;                                 // RLIMIT_NPROC; 0 leaves it alone
+    // Tasks (threads included) the child may run, by RLIMIT_NPROC; 0 leaves it alone. Under a
+    // uid shared with the grader, on top of what that uid runs when the child starts.
+    int processes = 0;
 };
 
 class Sandbox {
@@ -69,6 +71,8 @@ public:
     // The argv prefix that runs a command inside the namespaces (empty in the fallback).
     std::vector<std::string> wrap(const std::vector<std::string>& readOnly, const std::vector<std::string>& writable,
                                   const std::string& workDir, std::size_t scratchBytes) const;
+    // prlimit(1), which sets the process cap inside the namespaces ("" when it is missing).
+    const std::string& prlimit() const { return prlimit_; }
     // After a child: in the fallback, whatever the uid left running is killed.
     void afterChild() const;
     // Makes a path the grader created (a folder or a file) the children's own.
@@ -79,7 +83,7 @@ private:
     Isolation mode_ = Isolation::Fallback;
     int uid_ = -1, gid_ = -1;  // -1: the grader's own
     std::unique_ptr<UidLease> lease_;
-    std::string bwrap_;
+    std::string bwrap_, prlimit_;
     bool tmpfsSize_ = false;
     std::string fallbackReason_;
 };

@@ -21,7 +21,8 @@ deserves. Three sets:
                  concurrent_batches    two batches at once, the fixture beside a solution in each
                --variant fallback grades the hostile fixtures with --isolation fallback, --variant
                user as an ordinary user (rt-grade-tester, made when the test is root, with a copy
-               of the build folder of its own); the default grades every fixture as the test's user.
+               of the build folder of its own, running 200 other processes meanwhile, as a user's
+               desktop does); the default grades every fixture as the test's user.
                A hostile fixture's "variants" (default both) names the variants whose defence
                differs for its attack: forges_output and replays_references meet the same report
                cleaning and scene variations whatever the isolation or the user, so they are graded
@@ -166,9 +167,12 @@ def check_points(c, results, kinds, rule_for):
         g = groups.setdefault(group, [0.0, 0.0])
         g[0] += score
         g[1] += max_score
+        # What the grader said of a test that got the wrong points: its first line of output.
+        said = next((line.strip() for line in str(t.get("output", "")).splitlines()
+                     if line.strip() and line.strip() != "A hidden test failed."), "")
         c.check(matches(rule, score, max_score),
                 f"{t['name']!r} ({group}{', ' + kinds[scene] if scene else ''}) got {score:g}/{max_score:g}, "
-                f"expected {rule}")
+                f"expected {rule}" + (f": {said[:200]}" if said else ""))
     return groups
 
 
@@ -202,12 +206,24 @@ class Variant:
         self.home = None
         self.env = None
         self.skip = None
+        self.session = None
         if name == "user":
             self.user = hostile.tester_user()
             if self.user[0] is None:
                 self.skip = self.user[1]
                 return
             self._own_build()
+            self._busy_session()
+
+    def _busy_session(self, tasks=200):
+        """The ordinary user runs other programs while it grades, as an instructor's desktop does
+        (a browser alone runs hundreds of threads): `tasks` processes of that user for the whole
+        run. A per-uid limit (RLIMIT_NPROC) counts them with the grading's own children."""
+        if self.user[1] == os.geteuid():
+            return  # the test's own user already runs the test itself
+        self.session = subprocess.Popen(
+            hostile.as_user(self.user, ["sh", "-c", f"i=0; while [ $i -lt {tasks} ]; do sleep 3600 & i=$((i+1)); done; wait"]),
+            start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
 
     def _own_build(self):
         """The ordinary user grades with a kit and a build folder of its own, in a folder of /tmp
@@ -256,6 +272,13 @@ class Variant:
                 print(f"note: warming the cache with rt-grade {' '.join(warm)} failed: {r.stderr.strip()[-300:]}")
 
     def close(self):
+        if self.session is not None:
+            import signal
+            try:
+                os.killpg(self.session.pid, signal.SIGKILL)
+            except ProcessLookupError:
+                pass
+            self.session.wait()
         if self.home is not None:
             shutil.rmtree(self.home, ignore_errors=True)
 
