@@ -28,7 +28,24 @@ set_property(TARGET rt::framework_double APPEND PROPERTY INTERFACE_COMPILE_DEFIN
   foreach(lib ${libs})
     list(APPEND copies COMMAND ${CMAKE_COMMAND} -E copy_if_different $<TARGET_FILE:${lib}> ${sdk}/lib/)
   endforeach()
+  # The student contract precompiled (GCC): most of a tree's compile is parsing rt/student.hpp
+  # (GLM, the BVH's intrinsics, the standard library), 2 s a file. The tree's project includes it
+  # first with the flags it was made with (its Release build's), and GCC uses it, or quietly parses
+  # the header where it does not apply (another compiler, the double build). Same object code.
+  set(pch_deps)
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    file(GLOB headers CONFIGURE_DEPENDS ${RT_FRAMEWORK_SOURCE_DIR}/include/rt/*.hpp)
+    file(WRITE ${sdk}/pch/student.hpp "#include \"rt/student.hpp\"\n")
+    add_custom_command(OUTPUT ${sdk}/pch/student.hpp.gch
+      COMMAND ${CMAKE_CXX_COMPILER} -x c++-header -O3 -DNDEBUG -std=c++17
+              -isystem ${RT_FRAMEWORK_SOURCE_DIR}/include ${sdk}/pch/student.hpp -o ${sdk}/pch/student.hpp.gch
+      DEPENDS ${headers}
+      COMMENT "Precompiling rt/student.hpp for the trees' builds"
+      VERBATIM)
+    set(pch_deps ${sdk}/pch/student.hpp.gch)
+  endif()
   add_custom_target(rt-sdk ALL
+    DEPENDS ${pch_deps}
     COMMAND ${CMAKE_COMMAND} -E make_directory ${sdk}/lib ${sdk}/tree
     COMMAND ${CMAKE_COMMAND} -E copy_directory ${RT_FRAMEWORK_SOURCE_DIR}/include ${sdk}/include
     ${copies}

@@ -27,3 +27,8 @@ foreach(precision ${RT_TREE_PRECISIONS})
   # Student code: warnings on, but an unused parameter in a stub is expected.
   target_compile_options(rt-grade-worker-${precision} PRIVATE -Wall -Wextra -Wno-unused-parameter)
 endforeach()
+# The precompiled contract (cmake/RtSdk.cmake), where GCC made one: for the tree's two files.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND EXISTS ${CMAKE_CURRENT_LIST_DIR}/../pch/student.hpp.gch)
+  set_source_files_properties(${RT_TREE_DIR}/intersect.cpp ${RT_TREE_DIR}/trace.cpp PROPERTIES
+                              COMPILE_OPTIONS "-include;${CMAKE_CURRENT_LIST_DIR}/../pch/student.hpp")
+endif()
