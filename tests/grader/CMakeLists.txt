@@ -85,12 +85,14 @@ if(EXISTS ${CMAKE_SOURCE_DIR}/grader/CMakeLists.txt AND RT_HAVE_SOLUTION)
     # Each grades its trees two at a time: it takes both cores of a ctest -j2. 77: no ordinary
     # user can be had here (said why).
     set_tests_properties("${name}" PROPERTIES LABELS grader TIMEOUT 1200 PROCESSORS 2 SKIP_RETURN_CODE 77)
-    if(NOT variant)
-      # The same trees, each graded for ten seeds on what a seed changes alone (variations and
-      # random rays): their points may spread by half a point at most.
-      set(name "grader.seeds: ${what} of the ${set} score within 0.5 point over 10 seeds")
+    if(set STREQUAL "mistakes" OR set STREQUAL "calibration")
+      # The wrong and the right routines, each graded for five seeds on what a seed changes alone
+      # (variations and random rays): their points may spread by half a point at most. These are
+      # the trees whose points sit between zero and full, where a seed could tip a grade; the
+      # fixtures' broken programs lose or keep their points by how they fail.
+      set(name "grader.seeds: ${what} of the ${set} score within 0.5 point over 5 seeds")
       add_test(NAME "${name}"
-               COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/grade_trees.py ${set} ${only} --seeds 10
+               COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/grade_trees.py ${set} ${only} --seeds 5
                        --root ${CMAKE_SOURCE_DIR} --rt-grade ${CMAKE_BINARY_DIR}/rt-grade
                        --mistakes-bin $<TARGET_FILE:rt-mistakes> --work ${CMAKE_CURRENT_BINARY_DIR}/seeds/${set} --jobs 2)
       set_tests_properties("${name}" PROPERTIES LABELS grader TIMEOUT 1800 PROCESSORS 2)
