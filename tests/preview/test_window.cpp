@@ -24,13 +24,16 @@ namespace {
 
 constexpr int kPanelWidth = 380;  // Interface::kPanelWidth
 
-// Removes the build folder of a tree folder (build/trees/MD5), so that the preview builds it
-// afresh and renders nothing before the build is done.
+// Removes the build folder of a tree folder (named by cmake/tree/folder.cmake), so that the
+// preview builds it afresh and renders nothing before the build is done.
 void forgetBuild(const fs::path& tree)
 {
-    const Run digest = run("printf '%s' " + quote(fs::absolute(tree)) + " | md5sum");
-    REQUIRE(digest.output.size() > 12);
-    fs::remove_all(fs::path(RT_PREVIEW).parent_path() / "trees" / digest.output.substr(0, 12));
+    const Run folder = run("cmake -DRT_FRAMEWORK_BUILD=" + quote(fs::path(RT_PREVIEW).parent_path()) + " -DRT_TREE_DIR=" +
+                           quote(fs::absolute(tree)) + " -P " + quote(fs::path(RT_SOURCE_DIR) / "cmake/tree/folder.cmake"));
+    std::string dir = folder.output;
+    while (!dir.empty() && dir.back() == '\n') dir.pop_back();
+    REQUIRE(dir.find("/trees/") != std::string::npos);
+    fs::remove_all(dir);
 }
 
 // A tree made from the solution with a fixture's patch (tests/fixtures/NAME/patch.json), as

@@ -67,12 +67,16 @@ TreePlugin::TreePlugin(std::string tree, fs::path buildDir, fs::path sourceDir) 
     if (!fs::is_regular_file(treeDir_ / "intersect.cpp") || !fs::is_regular_file(treeDir_ / "trace.cpp"))
         throw TreeError(tree_ + ": not a tree (expected intersect.cpp and trace.cpp in it)");
     label_ = treeDir_.lexically_normal().string();
-    // The folder ./rt render --tree uses for the same tree: the first 12 hex digits of the
-    // md5 of its absolute path. One configure serves both.
-    std::string digest;
-    if (runCommand("printf '%s' " + shellQuote(treeDir_.string()) + " | md5sum", digest) != 0 || digest.size() < 12)
-        throw TreeError("md5sum failed: " + digest);
-    treeBuildDir_ = buildDir_ / "trees" / digest.substr(0, 12);
+    // The folder ./rt render --tree uses for the same tree, named by cmake/tree/folder.cmake:
+    // one configure serves both.
+    std::string folder;
+    const std::string name = "cmake -DRT_FRAMEWORK_BUILD=" + shellQuote(buildDir_.string()) + " -DRT_TREE_DIR=" +
+                             shellQuote(treeDir_.string()) + " -P " +
+                             shellQuote((sourceDir_ / "cmake" / "tree" / "folder.cmake").string());
+    if (runCommand(name, folder) != 0 || folder.empty())
+        throw TreeError("cannot name the build folder of " + label_ + ": " + folder);
+    while (!folder.empty() && (folder.back() == '\n' || folder.back() == '\r')) folder.pop_back();
+    treeBuildDir_ = folder;
     target_ = "rt_module_tree";
     modulePath_ = treeBuildDir_ / "rt-tree-tree.so";
 }
