@@ -40,8 +40,10 @@ target_link_libraries(rt-grade PRIVATE rt::framework_float rt::imageio rt::rende
 if(RT_GRADE_MISTAKES_SOURCES)
   target_compile_definitions(rt-grade PRIVATE RT_GRADE_HAVE_MISTAKES)
 endif()
+# RT_GRADE_CXX: the compiler of the SDK's libraries and precompiled header, which builds every tree.
 target_compile_definitions(rt-grade PRIVATE
-  RT_GRADE_SOURCE_DIR="${CMAKE_SOURCE_DIR}" RT_GRADE_FRAMEWORK_BUILD="${CMAKE_BINARY_DIR}")
+  RT_GRADE_SOURCE_DIR="${CMAKE_SOURCE_DIR}" RT_GRADE_FRAMEWORK_BUILD="${CMAKE_BINARY_DIR}"
+  RT_GRADE_CXX="${CMAKE_CXX_COMPILER}")
 rt_warnings(rt-grade)
 set_target_properties(rt-grade PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 add_dependencies(rt-grade rt_grade_worker_float rt_grade_worker_double rt_framework_double rt_imageio)

@@ -102,6 +102,17 @@ std::string joined(const std::vector<std::string>& items, const char* separator)
     return out;
 }
 
+// The compiler that built the SDK (its libraries and precompiled header) builds the trees too,
+// where a child can run it: a compiler under /usr, which every child sees. "" leaves CMake's choice.
+std::string treeCompiler()
+{
+#ifdef RT_GRADE_CXX
+    const std::string cxx = RT_GRADE_CXX;
+    if (cxx.rfind("/usr/", 0) == 0 && ::access(cxx.c_str(), X_OK) == 0) return cxx;
+#endif
+    return {};
+}
+
 // A trusted tree: configure and build in buildDir, as the grader.
 TreeBuild buildTrusted(const BuildRequest& request)
 {
@@ -112,6 +123,7 @@ TreeBuild buildTrusted(const BuildRequest& request)
     configure.argv = {"/usr/bin/cmake", "-S", request.sdkDir + "/tree", "-B", request.buildDir, "-G", "Ninja",
                       "-DCMAKE_BUILD_TYPE=Release", "-DRT_TREE_DIR=" + request.sourceDir,
                       "-DRT_TREE_PRECISIONS=" + joined(request.precisions, ";")};
+    if (const std::string cxx = treeCompiler(); !cxx.empty()) configure.argv.push_back("-DCMAKE_CXX_COMPILER=" + cxx);
     configure.workDir = request.buildDir;
     configure.logPath = request.buildDir + ".configure.log";
     configure.limits.wallSeconds = request.seconds;
@@ -160,7 +172,8 @@ TreeBuild buildSandboxed(const BuildRequest& request)
     const std::string script =
         "set -e\n"
         "cmake -S \"$RT_SDK/tree\" -B \"$TMPDIR/build\" -G Ninja -DCMAKE_BUILD_TYPE=Release -DRT_TREE_DIR=\"$RT_SRC\" "
-        "-DRT_TREE_PRECISIONS=\"$RT_PRECISIONS\" >\"$TMPDIR/configure.log\" 2>&1 || "
+        "-DRT_TREE_PRECISIONS=\"$RT_PRECISIONS\" ${RT_CXX:+\"-DCMAKE_CXX_COMPILER=$RT_CXX\"} "
+        ">\"$TMPDIR/configure.log\" 2>&1 || "
         "{ echo 'configuring the build failed:'; cat \"$TMPDIR/configure.log\"; exit 1; }\n"
         "cmake --build \"$TMPDIR/build\" -- -j2\n"
         "cat \"$TMPDIR/build/rt-grade-worker-$RT_PRECISIONS\" >\"$RT_OUT\"\n";
@@ -172,7 +185,7 @@ TreeBuild buildSandboxed(const BuildRequest& request)
     compile.readOnly = {request.sdkDir, request.sourceDir, job};
     compile.writable = {out};
     compile.env = {"RT_SDK=" + request.sdkDir, "RT_SRC=" + request.sourceDir, "RT_OUT=" + out,
-                   "RT_PRECISIONS=" + request.precisions.front()};
+                   "RT_PRECISIONS=" + request.precisions.front(), "RT_CXX=" + treeCompiler()};
     compile.limits.wallSeconds = request.seconds;
     compile.limits.cpuSeconds = request.seconds * 2;
     compile.limits.addressSpace = std::size_t(4) << 30;

@@ -100,16 +100,14 @@ if(EXISTS ${CMAKE_SOURCE_DIR}/grader/CMakeLists.txt AND RT_HAVE_SOLUTION)
   endforeach()
 endif()
 
-# The grader and the framework built with g++ 11, the compiler of Gradescope's Ubuntu 22.04 (a
-# build only, in a folder of its own: several minutes; ctest -LE slow leaves it out).
+# Gradescope's Ubuntu 22.04 compiles with g++ 11: where it is installed, the autograder zip's
+# end-to-end test builds the unzipped kit with it (the grader, the framework in both precisions,
+# the SDK, then every tree it grades).
 find_program(RT_GXX11 g++-11)
 find_program(RT_GCC11 gcc-11)
-if(RT_GXX11 AND RT_GCC11 AND EXISTS ${CMAKE_SOURCE_DIR}/grader/CMakeLists.txt)
-  add_test(NAME "grader.gxx11: rt-grade and the framework build with g++ 11"
-           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/build_with_compiler.py
-                   --root ${CMAKE_SOURCE_DIR} --cc ${RT_GCC11} --cxx ${RT_GXX11} --work ${CMAKE_CURRENT_BINARY_DIR}/gxx11)
-  set_tests_properties("grader.gxx11: rt-grade and the framework build with g++ 11"
-                       PROPERTIES LABELS "grader;slow" TIMEOUT 1800 PROCESSORS 2)
+set(gradescope_compiler)
+if(RT_GXX11 AND RT_GCC11)
+  set(gradescope_compiler --cc ${RT_GCC11} --cxx ${RT_GXX11})
 endif()
 
 # The zips: the handout builds on its own and holds no solution code; the autograder zip is
@@ -128,11 +126,12 @@ if(RT_HAVE_SOLUTION)
     set_tests_properties("grader.package: the autograder zip holds setup.sh, run_autograder and the kit, not the project's tests"
                          PROPERTIES LABELS grader TIMEOUT 120)
     # setup.sh builds the unzipped kit (several minutes the first time; kept while the zip is the
-    # same), then run_autograder grades as Gradescope runs it, as root. 77: not root.
+    # same), with g++ 11 where it is here, then run_autograder grades as Gradescope runs it, as
+    # root. 77: not root.
     set(name "grader.package: the autograder zip sets up in a stand-in /autograder and run_autograder grades as Gradescope runs it")
     add_test(NAME "${name}"
              COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_packages.py gradescope --end-to-end
-                     --root ${CMAKE_SOURCE_DIR} --work ${CMAKE_CURRENT_BINARY_DIR}/packages)
+                     ${gradescope_compiler} --root ${CMAKE_SOURCE_DIR} --work ${CMAKE_CURRENT_BINARY_DIR}/packages)
     set_tests_properties("${name}" PROPERTIES LABELS "grader;slow" TIMEOUT 3000 PROCESSORS 2 SKIP_RETURN_CODE 77)
   endif()
 endif()

@@ -7,7 +7,9 @@
   gradescope  has setup.sh and an executable run_autograder at its root, the kit under kit/ with the
               solution, the rubric and the hidden scenes, and nothing of the project's own tests;
               with --end-to-end (as root), the zip is unzipped into a stand-in /autograder, setup.sh
-              builds the kit there and fills the grader's cache, and run_autograder grades as
+              builds the kit there (with --cc/--cxx as CC and CXX: g++ 11, Gradescope's Ubuntu
+              22.04 compiler, and checks the build used them) and fills the grader's cache, and
+              run_autograder grades as
               Gradescope runs it: the solution gets full marks, the starter zero, an upload with a
               linked intersect.cpp or trace.cpp is refused with a message, the theft fixtures of
               tests/fixtures get zero, a submission without intersect.cpp gets 0 and a message;
@@ -280,10 +282,17 @@ def prepare_autograder(args, zip_path, base):
     unzip(zip_path, base / "source")
     start = time.monotonic()
     env = dict(os.environ, AUTOGRADER=str(base))
+    if args.cxx:
+        env.update(CC=str(args.cc), CXX=str(args.cxx))
     r = subprocess.run(["bash", str(base / "source/setup.sh")], env=env, capture_output=True, text=True, timeout=3000)
     if r.returncode != 0:
         fail(f"setup.sh exited {r.returncode}:\n{(r.stdout + r.stderr)[-4000:]}")
-    print(f"gradescope: setup.sh built the kit and filled the cache in {time.monotonic() - start:.0f} s")
+    cache = (base / "build/CMakeCache.txt").read_text()
+    used = re.search(r"^CMAKE_CXX_COMPILER:\w+=(.*)$", cache, re.M)
+    used = used.group(1).strip() if used else "?"
+    if args.cxx and os.path.realpath(used) != os.path.realpath(args.cxx):
+        fail(f"setup.sh built the kit with {used}, not {args.cxx}")
+    print(f"gradescope: setup.sh built the kit with {used} and filled the cache in {time.monotonic() - start:.0f} s")
     stamp.write_text(digest.hexdigest())
 
 
@@ -298,6 +307,8 @@ def main():
     ap.add_argument("--all", action="store_true", help="build every target of the handout")
     ap.add_argument("--end-to-end", action="store_true",
                     help="run setup.sh and run_autograder in a stand-in /autograder (as root)")
+    ap.add_argument("--cc", help="the C compiler setup.sh builds with (CC), with --cxx")
+    ap.add_argument("--cxx", help="the C++ compiler setup.sh builds with (CXX): g++ 11, as on Gradescope")
     args = ap.parse_args()
     args.root = args.root.resolve()
     args.work = args.work.resolve()
