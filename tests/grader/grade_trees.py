@@ -245,7 +245,7 @@ class Variant:
                 shutil.copy2(self.args.root / f, kit / f)
         shutil.copytree(self.build, build, symlinks=True,
                         ignore=shutil.ignore_patterns("grader-cache", "graded", "selftest", "packages*", "Testing",
-                                                      "gxx11", "tests"))
+                                                      "tests"))
         (home / "work").mkdir()
         for p in [home, *home.rglob("*")]:
             os.lchown(p, uid, gid)
