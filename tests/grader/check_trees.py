@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Materialises every catalogued mistake, calibration tree and test fixture, and compiles each
-tree's intersect.cpp in float and in double (syntax and types only: rt-grade's own tests build
-and run them for real). A fixture whose expect.json says "compiles": false must fail to compile.
+tree's intersect.cpp in float and in double (syntax and types only, with rt/student.hpp
+precompiled once per precision: rt-grade's own tests build and run them for real). A fixture whose expect.json says "compiles": false must fail to compile.
 """
 import argparse
 import json
@@ -51,16 +51,27 @@ def main():
             expect = json.loads((src / "expect.json").read_text()) if (src / "expect.json").exists() else {}
             trees.append((f"{kind} {src.name}", out, expect.get("compiles", True)))
     solution_trace = (root / "solution/trace.cpp").read_text()
+    flags = ["-std=c++17", "-Wall", "-Wextra", "-Wno-unused-parameter", f"-I{root / 'framework/include'}"]
+    precisions = {"float": [], "double": ["-DRT_REAL_DOUBLE"]}
+    # rt/student.hpp precompiled once per precision: parsing it is most of each check.
+    pch = {}
+    for precision, defs in precisions.items():
+        header = args.work / f"pch-{precision}/student.hpp"
+        header.parent.mkdir(parents=True)
+        header.write_text('#include "rt/student.hpp"\n')
+        r = subprocess.run([args.cxx, "-x", "c++-header", *flags, *defs, str(header), "-o", f"{header}.gch"],
+                           capture_output=True, text=True)
+        pch[precision] = ["-include", str(header)] if r.returncode == 0 else []
 
     def compile_tree(item):
         name, tree, must = item
         problems = []
-        for defs in ([], ["-DRT_REAL_DOUBLE"]):
+        for precision, defs in precisions.items():
             # trace.cpp is checked only where the tree brings its own: the solution's compiles.
             own_trace = (tree / "trace.cpp").read_text() != solution_trace
             for f in ("intersect.cpp", "trace.cpp") if own_trace else ("intersect.cpp",):
-                r = subprocess.run([args.cxx, "-std=c++17", "-fsyntax-only", "-Wall", "-Wextra", "-Wno-unused-parameter",
-                                    f"-I{root / 'framework/include'}", *defs, str(tree / f)], capture_output=True, text=True)
+                r = subprocess.run([args.cxx, "-fsyntax-only", *flags, *defs, *pch[precision], str(tree / f)],
+                                   capture_output=True, text=True)
                 ok = r.returncode == 0
                 if f == "intersect.cpp" and ok != must:
                     problems.append(f"{name}: {f} {'compiles' if ok else 'does not compile'} "
