@@ -156,17 +156,18 @@ struct Prepared {
     rlim_t nproc = 0;  // RLIMIT_NPROC before exec; 0 leaves it alone
 };
 
-// RLIMIT_NPROC counts every task of the child's real uid, not the child's alone. A uid of the
-// grading's own runs nothing else, so the child gets `processes`. A uid shared with the grader
-// (an ordinary user grading) also runs the user's session, other gradings and the grader's own
-// children, so the child gets `processes` on top of what that uid runs now: a fixed cap would
-// leave a busy user's children unable to start at all.
-rlim_t processCap(const ChildSpec& spec)
+// RLIMIT_NPROC counts every task of the child's real uid in its user namespace, not the child's
+// alone. Set inside the sandbox's own user namespace, or for a uid of the grading's own, that is
+// the child's tasks: the child gets `processes`. Set outside for a uid shared with the grader (an
+// ordinary user grading under the fallback), it also counts the user's session, other gradings
+// and the grader's own children, so the child gets `processes` on top of what that uid runs now:
+// a fixed cap would leave a busy user's children unable to start at all.
+rlim_t processCap(const ChildSpec& spec, bool insideNamespaces)
 {
     const int processes = spec.limits.processes;
     if (processes <= 0) return 0;
     const Sandbox* box = spec.sandbox;
-    if (box && box->ownUid()) return rlim_t(processes);
+    if (insideNamespaces || (box && box->ownUid())) return rlim_t(processes);
     return rlim_t(processes) + rlim_t(tasksOfUid(::getuid()));
 }
 
@@ -179,16 +180,16 @@ Prepared prepare(const ChildSpec& spec)
     const std::string home = namespaces ? "/tmp" : spec.workDir + "/tmp";
     p.envStrings = {"PATH=/usr/local/bin:/usr/bin:/bin", "HOME=" + home, "TMPDIR=" + home, "LANG=C", "LC_ALL=C"};
     for (const auto& e : spec.env) p.envStrings.push_back(e);
-    p.nproc = processCap(spec);
-    if (namespaces) {
-        p.argvStrings = box->wrap(spec.readOnly, spec.writable, spec.workDir, spec.limits.scratchBytes);
-        // Set inside the namespaces, the cap counts the sandbox's own tasks (a user namespace
-        // counts its tasks apart), and bubblewrap starts whatever the uid runs outside.
-        if (p.nproc > 0 && !box->prlimit().empty()) {
-            const std::string cap = std::to_string(p.nproc);
-            p.argvStrings.insert(p.argvStrings.end(), {box->prlimit(), "--nproc=" + cap + ":" + cap, "--"});
-            p.nproc = 0;
-        }
+    // With namespaces the cap is set inside them (by prlimit), where the sandbox's user namespace
+    // counts its own tasks, and bubblewrap starts whatever the uid runs outside.
+    const bool inside = namespaces && !box->prlimit().empty();
+    const rlim_t cap = processCap(spec, inside);
+    if (namespaces) p.argvStrings = box->wrap(spec.readOnly, spec.writable, spec.workDir, spec.limits.scratchBytes);
+    if (inside && cap > 0) {
+        const std::string n = std::to_string(cap);
+        p.argvStrings.insert(p.argvStrings.end(), {box->prlimit(), "--nproc=" + n + ":" + n, "--"});
+    } else {
+        p.nproc = cap;
     }
     for (const auto& a : spec.argv) p.argvStrings.push_back(a);
     for (auto& a : p.argvStrings) p.argv.push_back(a.data());

@@ -50,8 +50,8 @@ struct Limits {
     std::size_t fileSize = std::size_t(64) << 20;
     std::size_t scratchBytes = std::size_t(64) << 20;  // the child's /tmp (with namespaces)
     std::size_t outputKept = 16 << 10;                 // bytes of the log's tail kept for the report
-    // Tasks (threads included) the child may run, by RLIMIT_NPROC; 0 leaves it alone. Under a
-    // uid shared with the grader, on top of what that uid runs when the child starts.
+    // Tasks (threads included) the child may run, by RLIMIT_NPROC; 0 leaves it alone. Outside
+    // namespaces under a uid shared with the grader, on top of what that uid runs when it starts.
     int processes = 0;
 };
 
