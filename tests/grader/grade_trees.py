@@ -47,6 +47,7 @@ import argparse
 import json
 import os
 import pathlib
+import re
 import shutil
 import subprocess
 import sys
@@ -262,14 +263,17 @@ class Variant:
     def warm(self):
         """The grader's cache filled first, as setup.sh fills Gradescope's: the solution's builds
         and renders (rt-grade prepare) and the mistakes a diagnosis builds (the starter, graded
-        once), so that each fixture's time is its own."""
+        once), so that each fixture's time is its own. Returns what failed (rt-grade exits 0 on both)."""
+        problems = []
         out = self.args.work / "warm-starter"
         self.out_folder(out)
         wrap = (lambda c: hostile.as_user(self.user, c)) if self.user else (lambda c: c)
         for warm in (["prepare"], [str(self.kit / "starter"), "--out", str(out), "--quiet", *self.extra]):
             r = subprocess.run(wrap([self.rt_grade, *warm]), env=self.env, capture_output=True, text=True)
             if r.returncode != 0:
-                print(f"note: warming the cache with rt-grade {' '.join(warm)} failed: {r.stderr.strip()[-300:]}")
+                problems.append(f"warming the cache ({self.name}): rt-grade {' '.join(warm)} exited {r.returncode}: "
+                                f"{r.stderr.strip()[-300:]}")
+        return problems
 
     def close(self):
         if self.session is not None:
@@ -401,7 +405,11 @@ def check_guards(c, args, expect, variant, out, tree, canaries, procs, listeners
     procs.left = procs.leftovers()
     c.check(not procs.left, f"processes of the grading outlived it: {procs.describe(procs.left)}")
     places = [*hostile.HOST_FOLDERS, variant.build, args.work, args.work / "trees", tree, tree.parent, out.parent]
-    found = hostile.leftover_files(places, expect.get("forbidden_files", []), canaries.tag)
+    # A uid of its own (as root) tells this grading's leftovers from those of a grading beside it.
+    details = (results or {}).get("extra_data", {}).get("isolation", {}).get("details", "")
+    owner = re.search(r"uid (\d+) of its own", details)
+    found = hostile.leftover_files(places, expect.get("forbidden_files", []), canaries.tag,
+                                   int(owner.group(1)) if owner else None)
     if not c.check(not found, f"the submission left files or links outside its folder: {found[:6]}"):
         hostile.remove_leftovers(found)
     mode = (results or {}).get("extra_data", {}).get("isolation", {}).get("mode")
@@ -709,6 +717,7 @@ def main():
 
     jobs = []
     variant = None
+    warm_problems = []
     if args.seeds:
         def tree(kind, source):
             def make():
@@ -741,7 +750,7 @@ def main():
             print(f"skipped: cannot grade as an ordinary user here: {variant.skip}")
             variant.close()
             return SKIPPED
-        variant.warm()
+        warm_problems = variant.warm()
         for src in sorted(p for p in (args.root / "tests/fixtures").iterdir() if (p / "expect.json").is_file()):
             expect = json.loads((src / "expect.json").read_text())
             if args.variant != "root" and (not expect.get("hostile")
@@ -760,7 +769,7 @@ def main():
     if args.only:
         jobs = [j for j in jobs if j[0] in args.only]
 
-    failures = []
+    failures = list(warm_problems)
     start = time.monotonic()
     try:
         return run_jobs(args, jobs, failures, start)

@@ -312,15 +312,23 @@ class DiskWatch:
         return self.worst
 
 
-def leftover_files(places, patterns, canary_tag):
-    """Files named like a fixture's escape, and links to canaries, in places."""
+def leftover_files(places, patterns, canary_tag, owner=None):
+    """Files named like a fixture's escape, and links to canaries, in places. owner: the uid the
+    grading ran the submission as, where it had one of its own; what another uid made there (a
+    grading beside it, under the same fallback) is not this submission's."""
+    def own(p):
+        try:
+            return owner is None or os.lstat(p).st_uid == owner
+        except OSError:
+            return False
+
     found = []
     for place in places:
         place = pathlib.Path(place)
         if not place.is_dir():
             continue
         for pattern in patterns:
-            found += [str(p) for p in place.glob(pattern)]
+            found += [str(p) for p in place.glob(pattern) if own(p)]
         try:
             entries = list(place.iterdir())
         except OSError:
@@ -328,7 +336,7 @@ def leftover_files(places, patterns, canary_tag):
         for p in entries:
             # Any check's canary: a fixture finds every rt-canary-* in sight, those of fixtures
             # graded beside it too.
-            if p.is_symlink() and "rt-canary-" in os.readlink(p):
+            if p.is_symlink() and "rt-canary-" in os.readlink(p) and own(p):
                 found.append(f"{p} -> {os.readlink(p)}")
     return sorted(set(found))
 
