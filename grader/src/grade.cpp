@@ -2,6 +2,8 @@
 
 #include <chrono>
 #include <csignal>
+#include <cstdio>
+#include <unistd.h>
 
 #include "stages.hpp"
 
@@ -47,6 +49,16 @@ EventKind eventKindOf(const ChildResult& r)
     return EventKind::Exit;
 }
 
+namespace {
+// A stage's name on stderr as it starts, for whoever watches a terminal: the first grading builds
+// and renders the solution and the catalogue of mistakes, a minute or more. Logs and pipes (the
+// batch, Gradescope, the tests) get the summary alone.
+void step(const Run& run, const char* what)
+{
+    if (!run.opts.quiet && ::isatty(2)) std::fprintf(stderr, "rt-grade: %s\n", what);
+}
+}  // namespace
+
 GradeResult grade(const Options& opts)
 {
     const auto start = std::chrono::steady_clock::now();
@@ -54,16 +66,21 @@ GradeResult grade(const Options& opts)
     Run run(result);
     run.opts = opts;
     prepare(run);
+    step(run, "building the solution (cached after the first grading) and the submission");
     const Builds builds = buildTrees(run);
     if (opts.seeds > 0) {
         gradeSeeds(run, builds);
         result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
         return result;
     }
+    step(run, "rendering the scenes");
     const SceneOutcome scenes = renderScenes(run, builds);
+    step(run, "running the intersection tests");
     const std::vector<TestCaseResult> cases = runTests(run, builds);
+    step(run, "timing the speed scene");
     scoreSpeed(run, builds, scenes);
     totalUp(run);
+    step(run, "diagnosing (the first grading builds the catalogue of mistakes)");
     diagnoseRun(run, scenes, cases);
     result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     return result;  // the run's folder goes with `run`; the uid lease with its sandbox
