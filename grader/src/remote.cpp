@@ -40,6 +40,7 @@ void RemoteTree::restart()
     failure_.clear();
     ++starts_;
     fresh_ = true;
+    kept_ = false;
     if (!child_.start(spec_)) failure_ = label_ + " could not be started: " + child_.why();
 }
 
@@ -66,8 +67,29 @@ void RemoteTree::awaitStart(const std::string& what)
     throw TreeFailure(failure_);
 }
 
+void RemoteTree::nextCase()
+{
+    if (child_.running() && failure_.empty()) {
+        kept_ = !fresh_;  // a process not yet asked anything is as good as a fresh one
+        return;
+    }
+    restart();
+}
+
 std::vector<protocol::Answer> RemoteTree::ask(std::uint32_t kind, const void* data, std::size_t doubles,
                                               std::size_t count, const std::string& what)
+{
+    if (!kept_) return askOnce(kind, data, doubles, count, what);
+    try {
+        return askOnce(kind, data, doubles, count, what);
+    } catch (const TreeFailure&) {
+        restart();
+        return askOnce(kind, data, doubles, count, what);
+    }
+}
+
+std::vector<protocol::Answer> RemoteTree::askOnce(std::uint32_t kind, const void* data, std::size_t doubles,
+                                                  std::size_t count, const std::string& what)
 {
     if (!failure_.empty()) throw TreeFailure(failure_);
     if (!child_.running()) restart();
@@ -104,6 +126,7 @@ std::vector<protocol::Answer> RemoteTree::ask(std::uint32_t kind, const void* da
         const std::size_t at = answers.size();
         answers.resize(at + n);
         std::memcpy(answers.data() + at, reply.data() + sizeof rh, n * sizeof(protocol::Answer));
+        kept_ = false;
     }
     return answers;
 }

@@ -32,8 +32,13 @@ struct TriangleQuery {
 class RemoteTree {
 public:
     RemoteTree(std::string label, ChildSpec spec, double queryTimeout);
-    // A fresh process (before each test case, so that a crash costs that test alone).
+    // A fresh process.
     void restart();
+    // Before each test case: the process that answered the last one while it lives and has not
+    // failed, else a fresh one, so that a crash or a hang costs one test alone. Should a kept
+    // process fail before it answers this test case anything (it may have ended in between), the
+    // test's first question goes to a fresh process instead, as if the test had started with one.
+    void nextCase();
     void stop() { child_.stop(); }
     // One batch; throws TreeFailure when the process crashes, hangs or answers nonsense.
     std::vector<protocol::Answer> spheres(const std::vector<SphereQuery>& queries);
@@ -47,6 +52,8 @@ private:
     void awaitStart(const std::string& what);
     std::vector<protocol::Answer> ask(std::uint32_t kind, const void* data, std::size_t doubles, std::size_t count,
                                       const std::string& what);
+    std::vector<protocol::Answer> askOnce(std::uint32_t kind, const void* data, std::size_t doubles, std::size_t count,
+                                          const std::string& what);
 
     std::string label_;
     ChildSpec spec_;
@@ -55,6 +62,7 @@ private:
     std::string failure_;
     int starts_ = 0;
     bool fresh_ = false;           // started, and not yet known to be ready
+    bool kept_ = false;            // kept from the last test case, and not yet asked in this one
     bool startTimedOut_ = false;   // a start has run out of time before
 };
 

@@ -41,8 +41,8 @@ public:
     {
         if (!gCollector) return;
         gCollector->results.push_back(describeCase(info));
-        // A fresh process per test case: a crash or a hang costs this test alone.
-        if (gCollector->tree) gCollector->tree->restart();
+        // A crash or a hang costs this test alone (RemoteTree::nextCase).
+        if (gCollector->tree) gCollector->tree->nextCase();
     }
 
     bool assertionEnded(const Catch::AssertionStats& stats) override
@@ -72,7 +72,6 @@ public:
                 r.processFailed = true;
                 r.process = tree->lastResult();
             }
-            tree->stop();
         }
     }
 };

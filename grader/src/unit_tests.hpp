@@ -1,6 +1,7 @@
 #pragma once
 // The intersection tests (tests/public and grader/hidden/tests, compiled into rt-grade), run by
-// Catch2 inside the grader against one tree's worker, a fresh worker process per test case.
+// Catch2 inside the grader against one tree's worker; a process that crashes or hangs is replaced
+// before the next test case.
 #include <string>
 #include <vector>
 
