@@ -257,24 +257,20 @@ inline void score(StepResult& r, const std::optional<long double>& got, const st
     if (!(rel <= r.maxRelError)) r.maxRelError = std::isnan(rel) ? std::numeric_limits<double>::infinity() : rel;
 }
 
-template <class T>
-StepResult evaluate(SphereVariant v, const std::vector<SphereCase>& cases)
-{
-    StepResult r;
-    for (const SphereCase& c : cases) {
-        const std::optional<T> got = intersect(v, to<T>(c.ray), to<T>(c.sphere));
-        score(r, got ? std::optional<long double>(*got) : std::nullopt, sphereStable(c.ray, c.sphere));
-    }
-    return r;
-}
+// The case's shape, and the stable answer it is scored against.
+inline const SphereT<LD>& shapeOf(const SphereCase& c) { return c.sphere; }
+inline const TriangleT<LD>& shapeOf(const TriangleCase& c) { return c.triangle; }
+inline std::optional<long double> truthOf(const SphereCase& c) { return sphereStable(c.ray, c.sphere); }
+inline std::optional<long double> truthOf(const TriangleCase& c) { return triangleWatertight(c.ray, c.triangle); }
 
-template <class T>
-StepResult evaluate(TriangleVariant v, const std::vector<TriangleCase>& cases)
+// A variant in T on every case: hits and misses against the truth, and the largest relative error.
+template <class T, class Variant, class Case>
+StepResult evaluate(Variant v, const std::vector<Case>& cases)
 {
     StepResult r;
-    for (const TriangleCase& c : cases) {
-        const std::optional<T> got = intersect(v, to<T>(c.ray), to<T>(c.triangle));
-        score(r, got ? std::optional<long double>(*got) : std::nullopt, triangleWatertight(c.ray, c.triangle));
+    for (const Case& c : cases) {
+        const std::optional<T> got = intersect(v, to<T>(c.ray), to<T>(shapeOf(c)));
+        score(r, got ? std::optional<long double>(*got) : std::nullopt, truthOf(c));
     }
     return r;
 }
