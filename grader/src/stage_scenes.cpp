@@ -32,6 +32,7 @@ struct Rendered {
     std::string problem;   // why there is no image, in words (no output quoted)
     EventKind kind = EventKind::Note;
     double seconds = 0;
+    std::string cacheFile;  // the solution's render of a fixed scene: its entry in the cache
 };
 
 // Renders `job` with `worker` in a job folder of its own: the scene's file, the public meshes,
@@ -108,6 +109,7 @@ Rendered solutionRender(Run& run, const std::string& worker, const SceneJob& job
             r.kinds = readObjectKinds(file + ".ids", job.width, job.height);
             r.seconds = std::stod(readFile(seconds));
             r.ok = true;
+            r.cacheFile = file;
             return r;
         } catch (const std::exception&) {
             // A damaged entry is rendered again.
@@ -125,6 +127,7 @@ Rendered solutionRender(Run& run, const std::string& worker, const SceneJob& job
         writeFile(file + ".ids", std::string(r.kinds.begin(), r.kinds.end()));
         writeFile(file, raw);
         writeFile(seconds, format("%.6f", r.seconds));
+        r.cacheFile = file;
     }
     return r;
 }
@@ -136,6 +139,43 @@ void writePng(const std::string& path, const Image& image)
         for (int k = 0; k < 3; ++k)
             if (!std::isfinite(c[k])) c[k] = k == 1 ? 0.0f : 1.0f;  // NaN and infinity show magenta
     writeImage(path, clamped);
+}
+
+// The solution's image for the report: a fixed scene's is written once, into the cache beside its
+// render, and copied from there.
+void writeSolutionPng(const std::string& path, const Rendered& sol)
+{
+    if (sol.cacheFile.empty()) return writePng(path, sol.image);
+    const std::string png = sol.cacheFile + ".png";
+    if (!fs::exists(png)) writePng(png, sol.image);
+    fs::copy_file(png, path, fs::copy_options::overwrite_existing);
+}
+
+// What the solution's render says of the scene's reference image, "" when they agree: compared
+// once for each pair of render and reference file, the answer kept in the cache.
+std::string referenceNote(const Rendered& sol, const SceneJob& job, double threshold)
+{
+    std::string reference;
+    try {
+        reference = readFile(job.reference);
+    } catch (const std::exception& ex) {
+        return std::string("reference image unreadable: ") + ex.what();
+    }
+    const std::string kept = sol.cacheFile.empty() ? "" : sol.cacheFile + "." + hashText(reference) + ".reference";
+    if (!kept.empty() && fs::exists(kept)) return readFile(kept);
+    std::string note;
+    try {
+        const Comparison rc = compareImages(sol.image, readImage(job.reference), threshold);
+        if (!rc.sizesMatch)
+            note = "reference_images/" + job.name + ".png has another size than the scene: regenerate it with ./rt references";
+        else if (rc.differing > 0)
+            note = "reference_images/" + job.name + ".png disagrees with the solution rendered now on " +
+                   std::to_string(rc.differing) + " pixels: regenerate it with ./rt references";
+    } catch (const std::exception& ex) {
+        return std::string("reference image unreadable: ") + ex.what();
+    }
+    if (!kept.empty()) writeFile(kept, note);
+    return note;
 }
 
 double pointsFor(const Rubric& rubric, const SceneJob& job)
@@ -251,28 +291,21 @@ void renderJob(Run& run, const Builds& builds, const SceneJob& job, SceneOutcome
     const Rendered sol = solutionRender(run, builds.solution.worker, job, repeats);
     Image truth = sol.image;
     Comparison floatVsTruth;
+    e.imageSol = "images/" + tag + "_solution.png";
     if (stability) {
         const Rendered dbl = solutionRender(run, builds.solution.workerDouble, job, 1);
         truth = dbl.image;
         e.truthName = "the solution in double";
         floatVsTruth = compareImages(sol.image, truth, rubric.pixelThreshold);
         e.floatVsDouble = objectFraction(floatVsTruth, sol.image, truth, background, rubric.pixelThreshold);
+        writeSolutionPng(result.outDir + "/" + e.imageSol, dbl);
+    } else {
+        writeSolutionPng(result.outDir + "/" + e.imageSol, sol);
     }
     e.solSeconds = sol.seconds;
-    e.imageSol = "images/" + tag + "_solution.png";
-    writePng(result.outDir + "/" + e.imageSol, truth);
 
     if (!job.reference.empty()) {
-        try {
-            const Comparison rc = compareImages(sol.image, readImage(job.reference), rubric.referenceThreshold);
-            if (!rc.sizesMatch)
-                e.referenceNote = "reference_images/" + job.name + ".png has another size than the scene: regenerate it with ./rt references";
-            else if (rc.differing > 0)
-                e.referenceNote = "reference_images/" + job.name + ".png disagrees with the solution rendered now on " +
-                                  std::to_string(rc.differing) + " pixels: regenerate it with ./rt references";
-        } catch (const std::exception& ex) {
-            e.referenceNote = std::string("reference image unreadable: ") + ex.what();
-        }
+        e.referenceNote = referenceNote(sol, job, rubric.referenceThreshold);
         if (!e.referenceNote.empty()) run.event(EventKind::Note, "reference image of " + job.name, e.referenceNote);
     }
 
