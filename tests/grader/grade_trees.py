@@ -19,6 +19,8 @@ deserves. Three sets:
                  disk_watch            the host's free space may not drop by a GiB (with namespaces)
                  follow_up_solution    the solution, graded right after, keeps full marks
                  concurrent_batches    two batches at once, the fixture beside a solution in each
+               A "slow" fixture (it runs into its time limits, or is graded twice) starts first, so
+               that it does not finish alone after the others.
                --variant fallback grades the hostile fixtures with --isolation fallback, --variant
                user as an ordinary user (rt-grade-tester, made when the test is root, with a copy
                of the build folder of its own, running 200 other processes meanwhile, as a user's
@@ -228,10 +230,12 @@ class Variant:
 
     def _own_build(self):
         """The ordinary user grades with a kit and a build folder of its own, in a folder of /tmp
-        (copies of the checkout's files and of its build, less the test trees and the grader's
-        cache), as an instructor grades with the kit they cloned and built: the fallback closes
-        the checkout and its build to other users, and a test graded beside it must not depend
-        on them. Its trees and reports are made there too."""
+        (copies of the checkout's files and of its build, less the test trees), as an instructor
+        grades with the kit they cloned and built: the fallback closes the checkout and its build
+        to other users, and a test graded beside it must not depend on them. Its trees and
+        reports are made there too. The build's copy carries the grader's cache as far as the
+        suite has filled it (its keys are the trees' sources and the SDK's files, which the copy
+        keeps): the user's own warm-up still runs, as that user, but builds only what is missing."""
         import tempfile
         name, uid, gid = self.user
         home = pathlib.Path(tempfile.mkdtemp(prefix="rt-grade-tester-"))
@@ -245,8 +249,7 @@ class Variant:
                 (kit / f).parent.mkdir(parents=True, exist_ok=True)
                 shutil.copy2(self.args.root / f, kit / f)
         shutil.copytree(self.build, build, symlinks=True,
-                        ignore=shutil.ignore_patterns("grader-cache", "graded", "selftest", "packages*", "Testing",
-                                                      "tests"))
+                        ignore=shutil.ignore_patterns("graded", "selftest", "packages*", "Testing", "tests", "*.lock"))
         (home / "work").mkdir()
         for p in [home, *home.rglob("*")]:
             os.lchown(p, uid, gid)
@@ -757,6 +760,8 @@ def main():
                                            or args.variant not in expect.get("variants", ["fallback", "user"])):
                 continue
             jobs.append((src.name, lambda src=src: check_fixture(args, kinds, src, variant)))
+            if expect.get("slow"):
+                jobs.insert(0, jobs.pop())
     elif args.set == "mistakes":
         for f in sorted((args.root / "grader/mistakes").glob("*.json")):
             m = json.loads(f.read_text())
