@@ -17,6 +17,7 @@
 #include <sys/prctl.h>
 #include <sys/resource.h>
 #include <sys/stat.h>
+#include <sys/syscall.h>
 #include <sys/wait.h>
 #include <thread>
 #include <unistd.h>
@@ -96,7 +97,10 @@ std::string leaseFolder()
     throw std::runtime_error("no safe folder for the uid locks (/run/rt-grade or /var/lib/rt-grade must be root's own)");
 }
 
-// In the forked child, before exec: only async-signal-safe calls and plain system calls here.
+// In the child, before exec. It runs in the grader's memory (vfork: the grader waits until it
+// execs or exits), so only plain system calls here, nothing that allocates or writes shared
+// state. setgroups, setgid and setuid go straight to the kernel: glibc's wrappers would set the
+// ids of every thread of the grader, whose thread list the child shares.
 // nproc: the RLIMIT_NPROC to set before exec (0 leaves it alone).
 [[noreturn]] void execChild(const ChildSpec& spec, const std::vector<char*>& argv, const std::vector<char*>& envp,
                             rlim_t nproc, int stdinFd, int replyFd, int logFd, int errPipe)
@@ -128,9 +132,9 @@ std::string leaseFolder()
 
     if (const Sandbox* box = spec.sandbox) {
         if (box->uid() >= 0) {
-            if (::setgroups(0, nullptr) != 0) fail("setgroups");
-            if (::setgid(gid_t(box->gid())) != 0) fail("setgid");
-            if (::setuid(uid_t(box->uid())) != 0) fail("setuid");
+            if (::syscall(SYS_setgroups, 0, nullptr) != 0) fail("setgroups");
+            if (::syscall(SYS_setgid, gid_t(box->gid())) != 0) fail("setgid");
+            if (::syscall(SYS_setuid, uid_t(box->uid())) != 0) fail("setuid");
         }
         if (::prctl(PR_SET_NO_NEW_PRIVS, 1, 0, 0, 0) != 0) fail("no_new_privs");
     }
@@ -218,16 +222,24 @@ int spawn(const ChildSpec& spec, int stdinFd, int replyFd, ChildResult& result)
         return -1;
     }
     Prepared p = prepare(spec);
-    const pid_t pid = ::fork();
+    // vfork rather than fork: the grader holds hundreds of megabytes of images, whose page tables
+    // fork copied for every child (about 10 ms of CPU a child). Signals are blocked meanwhile,
+    // so that none is handled in the child on the grader's memory; the child resets them.
+    sigset_t all, before;
+    sigfillset(&all);
+    ::pthread_sigmask(SIG_SETMASK, &all, &before);
+    const pid_t pid = ::vfork();
     if (pid == 0) {
         ::close(errPipe[0]);
         execChild(spec, p.argv, p.envp, p.nproc, stdinFd, replyFd, logFd, errPipe[1]);
     }
+    const int forkError = errno;
+    ::pthread_sigmask(SIG_SETMASK, &before, nullptr);
     ::close(logFd);
     ::close(errPipe[1]);
     if (pid < 0) {
         ::close(errPipe[0]);
-        result.error = std::string("fork: ") + std::strerror(errno);
+        result.error = std::string("fork: ") + std::strerror(forkError);
         return -1;
     }
     ::setpgid(pid, pid);  // also here, so that a kill right after the fork reaches the group
