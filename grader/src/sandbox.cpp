@@ -43,21 +43,6 @@ void setLimit(int resource, rlim_t soft, rlim_t hard)
 
 bool isRoot() { return ::geteuid() == 0; }
 
-// The uids of the running processes (from /proc).
-std::vector<int> processUids()
-{
-    std::vector<int> uids;
-    DIR* proc = ::opendir("/proc");
-    if (!proc) return uids;
-    while (const dirent* entry = ::readdir(proc)) {
-        if (entry->d_name[0] < '1' || entry->d_name[0] > '9') continue;
-        struct stat st {};
-        if (::fstatat(::dirfd(proc), entry->d_name, &st, 0) == 0) uids.push_back(int(st.st_uid));
-    }
-    ::closedir(proc);
-    return uids;
-}
-
 // How many tasks (threads included) run under real uid `uid`: what RLIMIT_NPROC counts.
 long tasksOfUid(uid_t uid)
 {
@@ -78,11 +63,29 @@ long tasksOfUid(uid_t uid)
     return tasks;
 }
 
+// Whether a process of `uid` is alive: a zombie runs nothing and no signal reaches it, so it does
+// not count (an orphaned bubblewrap waits as one until init reaps it).
 bool uidRuns(int uid)
 {
-    for (int u : processUids())
-        if (u == uid) return true;
-    return false;
+    DIR* proc = ::opendir("/proc");
+    if (!proc) return false;
+    bool runs = false;
+    while (const dirent* entry = ::readdir(proc)) {
+        if (entry->d_name[0] < '1' || entry->d_name[0] > '9') continue;
+        struct stat st {};
+        if (::fstatat(::dirfd(proc), entry->d_name, &st, 0) != 0 || int(st.st_uid) != uid) continue;
+        // /proc/PID/stat: "pid (comm) S ...", the state after the last ')'.
+        std::ifstream stat(std::string("/proc/") + entry->d_name + "/stat");
+        const std::string line((std::istreambuf_iterator<char>(stat)), std::istreambuf_iterator<char>());
+        const std::size_t close = line.rfind(')');
+        const char state = close != std::string::npos && close + 2 < line.size() ? line[close + 2] : '?';
+        if (state != 'Z' && state != 'X') {
+            runs = true;
+            break;
+        }
+    }
+    ::closedir(proc);
+    return runs;
 }
 
 // The folder of the uid locks: root's own, made once, never a link or writable by others.
