@@ -5,9 +5,23 @@
 function(rt_export_sdk)
   set(sdk ${CMAKE_BINARY_DIR}/sdk)
   set(libs rt_framework_float rt_framework_double rt_grade_worker_float rt_grade_worker_double)
-  file(WRITE ${sdk}/rt-sdk-config.cmake [=[
-# Imported targets of the framework SDK; paths are relative to this file.
-find_package(Threads REQUIRED)
+  # How this compiler links threads, as the kit's own configure found it: a tree's configure then
+  # need not find out again (FindThreads' test compiles are a third of it).
+  get_target_property(threads_link Threads::Threads INTERFACE_LINK_LIBRARIES)
+  get_target_property(threads_options Threads::Threads INTERFACE_COMPILE_OPTIONS)
+  foreach(v threads_link threads_options)
+    if(NOT ${v})
+      set(${v} "")
+    endif()
+  endforeach()
+  file(WRITE ${sdk}/rt-sdk-config.cmake "# Imported targets of the framework SDK; paths are relative to this file.
+if(NOT TARGET Threads::Threads)
+  add_library(Threads::Threads INTERFACE IMPORTED)
+  set_target_properties(Threads::Threads PROPERTIES INTERFACE_LINK_LIBRARIES \"${threads_link}\"
+                                                  INTERFACE_COMPILE_OPTIONS \"${threads_options}\")
+endif()
+")
+  file(APPEND ${sdk}/rt-sdk-config.cmake [=[
 find_package(glm CONFIG REQUIRED)
 find_package(tinyobjloader CONFIG REQUIRED)
 set(_rt_sdk ${CMAKE_CURRENT_LIST_DIR})
