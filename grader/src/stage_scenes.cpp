@@ -95,10 +95,12 @@ Rendered render(Run& run, const std::string& worker, const SceneJob& job, const 
 }
 
 // The solution's render of a fixed scene, from the cache when it was rendered before (rt-grade
-// prepare fills it): keyed by the worker and the scene file.
+// prepare fills it): keyed by the worker and the scene file. A variation is drawn from the run's
+// seed: cached too when the seed was given (a batch's submissions share one, and so do gradings
+// run again with --seed), never for a seed drawn at random, which no later grading meets.
 Rendered solutionRender(Run& run, const std::string& worker, const SceneJob& job, int repeats)
 {
-    const bool cacheable = job.kind != SceneKind::Variation;
+    const bool cacheable = job.kind != SceneKind::Variation || run.opts.seedGiven;
     const std::string key = hashText(readFile(worker) + '\0' + job.contentHash);
     const std::string dir = run.cacheDir + "/solution-renders";
     const std::string file = dir + "/" + key + ".raw", seconds = dir + "/" + key + ".seconds";
