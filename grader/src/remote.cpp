@@ -29,6 +29,11 @@ std::string describeRay(const double* r)
 
 // How long a fresh process may take to start, on top of its first query's limit.
 constexpr double kStartSeconds = 30.0;
+// A question's limit once two have run into the full one: the routine most likely loops, and a
+// routine that answers (in microseconds) is far inside a quarter of a second even on a loaded
+// machine, so that a tree that hangs on every test costs seconds, not a second a test.
+constexpr double kShortQuerySeconds = 0.25;
+constexpr int kHangsBeforeShortLimit = 2;
 
 RemoteTree::RemoteTree(std::string label, ChildSpec spec, double queryTimeout) :
     label_(std::move(label)), spec_(std::move(spec)), timeout_(queryTimeout)
@@ -105,9 +110,11 @@ std::vector<protocol::Answer> RemoteTree::askOnce(std::uint32_t kind, const void
         std::string reply;
         const std::size_t replySize = sizeof(protocol::ReplyHeader) + n * sizeof(protocol::Answer);
         // A query costs microseconds: the limit is for a loop that never ends, scaled for big batches.
-        const double seconds = timeout_ + 1e-4 * double(n);
+        const double base = hangs_ >= kHangsBeforeShortLimit ? std::min(timeout_, kShortQuerySeconds) : timeout_;
+        const double seconds = base + 1e-4 * double(n);
         if (!child_.exchange(request, reply, replySize, seconds)) {
             const ChildResult& r = child_.result();
+            if (r.timedOut) ++hangs_;
             failure_ = "your " + what + " " +
                        (r.started && !r.timedOut && r.signal == 0
                             ? "ended its process (exit status " + std::to_string(r.exitCode) +

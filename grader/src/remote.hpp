@@ -63,6 +63,7 @@ private:
     int starts_ = 0;
     bool fresh_ = false;           // started, and not yet known to be ready
     bool kept_ = false;            // kept from the last test case, and not yet asked in this one
+    int hangs_ = 0;                // questions that ran into their limit
     bool startTimedOut_ = false;   // a start has run out of time before
 };
 

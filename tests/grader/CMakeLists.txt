@@ -60,6 +60,11 @@ if(EXISTS ${CMAKE_SOURCE_DIR}/grader/CMakeLists.txt AND RT_HAVE_SOLUTION)
   set(title_calibration "rt-grade gives %s the points they deserve")
   set(title_fallback "under --isolation fallback, rt-grade gives %s of the hostile fixtures whose defence differs there their points, and nothing outside --out changes")
   set(title_user "graded by an ordinary user, rt-grade gives %s of the hostile fixtures whose defence differs then their points, and nothing outside --out changes")
+  # Trees graded at once: four, on two cores. A grading spends much of its time waiting for its
+  # children to start and end (sandboxes, the compiler's processes): eight gradings of the
+  # solution took 44.5 s two at a time and 36.7 s four at a time. The limits on a submission are
+  # on CPU time, or generous enough (a query's second) that a loaded machine does not reach them.
+  set(grade_jobs 4)
   foreach(set fixtures mistakes calibration fallback user)
     set(only)
     set(what "a few trees")
@@ -81,9 +86,9 @@ if(EXISTS ${CMAKE_SOURCE_DIR}/grader/CMakeLists.txt AND RT_HAVE_SOLUTION)
     add_test(NAME "${name}"
              COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/grade_trees.py ${graded} ${only} ${variant}
                      --root ${CMAKE_SOURCE_DIR} --rt-grade ${CMAKE_BINARY_DIR}/rt-grade
-                     --mistakes-bin $<TARGET_FILE:rt-mistakes> --work ${CMAKE_CURRENT_BINARY_DIR}/graded/${set} --jobs 2)
-    # Each grades its trees two at a time: it takes both cores of a ctest -j2. 77: no ordinary
-    # user can be had here (said why).
+                     --mistakes-bin $<TARGET_FILE:rt-mistakes> --work ${CMAKE_CURRENT_BINARY_DIR}/graded/${set} --jobs ${grade_jobs})
+    # Each takes both cores of a ctest -j2 (PROCESSORS 2). 77: no ordinary user can be had here
+    # (said why).
     set_tests_properties("${name}" PROPERTIES LABELS grader TIMEOUT 1200 PROCESSORS 2 SKIP_RETURN_CODE 77)
     if(set STREQUAL "mistakes" OR set STREQUAL "calibration")
       # The wrong and the right routines, each graded for five seeds on what a seed changes alone
@@ -94,7 +99,7 @@ if(EXISTS ${CMAKE_SOURCE_DIR}/grader/CMakeLists.txt AND RT_HAVE_SOLUTION)
       add_test(NAME "${name}"
                COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/grade_trees.py ${set} ${only} --seeds 5
                        --root ${CMAKE_SOURCE_DIR} --rt-grade ${CMAKE_BINARY_DIR}/rt-grade
-                       --mistakes-bin $<TARGET_FILE:rt-mistakes> --work ${CMAKE_CURRENT_BINARY_DIR}/seeds/${set} --jobs 2)
+                       --mistakes-bin $<TARGET_FILE:rt-mistakes> --work ${CMAKE_CURRENT_BINARY_DIR}/seeds/${set} --jobs ${grade_jobs})
       set_tests_properties("${name}" PROPERTIES LABELS grader TIMEOUT 1800 PROCESSORS 2)
     endif()
   endforeach()
