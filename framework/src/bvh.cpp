@@ -13,18 +13,25 @@ namespace rt {
 namespace {
 
 constexpr int kBins = 16;
-// A leaf holds at most this many triangles; the surface-area heuristic may stop splitting sooner.
+// The surface-area heuristic makes a leaf of at most this many triangles where it finds a split
+// not worth it.
 constexpr std::uint32_t kMaxLeaf = 4;
-// The cost of walking into a node, in triangle tests: a node's eight box tests, two or one SIMD
-// instructions each, cost about one triangle test.
-constexpr real kTraversalCost = real(1);
+// A child of at most this many triangles that would need a node of its own (no slot of its parent
+// is left to split it in) is a leaf instead: entering a node for a handful of triangles costs
+// more than testing them, and the tree is smaller (a third of the nodes at 1,000,000 triangles).
+constexpr std::uint32_t kMaxSmallSubtree = 6;
+// The cost of walking into a node, in triangle tests: a node's eight box tests are two or one
+// SIMD instructions each, but at a million triangles the node must come from memory. Measured:
+// 2 walks faster there than 1, and no slower on the torus knot.
+constexpr real kTraversalCost = real(2);
 // From this depth of binary splits on, every split halves: the tree is then at most
 // kHalvingDepth + 27 levels deep, which bounds the walk's stack.
 constexpr int kHalvingDepth = 40;
 // Ranges at least this long bin on every thread.
 constexpr std::uint32_t kParallelBinning = 1u << 16;
 
-static_assert(kMaxLeaf <= Bvh::kMaxLeafCount, "a leaf's count must fit its child reference");
+static_assert(kMaxLeaf <= kMaxSmallSubtree && kMaxSmallSubtree <= Bvh::kMaxLeafCount,
+              "a leaf's count must fit its child reference");
 
 struct PrimRef {
     vec3 lo;
@@ -114,12 +121,14 @@ struct Bins {
 struct Builder {
     std::vector<PrimRef>& refs;
 
-    Plan plan(const Range& r, int binThreads) const
+    // How to split r; with forceSplit, whenever it holds more than one triangle, even where the
+    // heuristic would make it a leaf.
+    Plan plan(const Range& r, int binThreads, bool forceSplit = false) const
     {
         Plan p;
         if (r.count <= 1) return p;
         if (r.depth >= kHalvingDepth) {
-            if (r.count > kMaxLeaf) p.kind = Plan::Kind::Halves;
+            if (r.count > kMaxLeaf || forceSplit) p.kind = Plan::Kind::Halves;
             return p;
         }
         const Aabb& c = r.centers;
@@ -182,11 +191,11 @@ struct Builder {
         }
         if (!(bestCost < std::numeric_limits<real>::infinity())) {
             // Every centre in one bin (identical or coincident triangles): halves, by index.
-            if (r.count > kMaxLeaf) p.kind = Plan::Kind::Halves;
+            if (r.count > kMaxLeaf || forceSplit) p.kind = Plan::Kind::Halves;
             return p;
         }
         const real A = area(r.box);
-        if (r.count <= kMaxLeaf && real(r.count) * A <= kTraversalCost * A + bestCost) return p;
+        if (!forceSplit && r.count <= kMaxLeaf && real(r.count) * A <= kTraversalCost * A + bestCost) return p;
         p.kind = Plan::Kind::Sah;
         p.lo = c.lo[p.axis];
         p.scale = scale[p.axis];
@@ -263,8 +272,10 @@ struct Builder {
     };
 
     // Fills node `index` with up to kWidth children of `item`: the child with the largest box is
-    // split again until there are kWidth. Children of more than one leaf's triangles and at most
-    // jobSize go to `jobs` instead of being built here (when jobs is not null).
+    // split again until there are kWidth. Once every child is a leaf, slots still free split the
+    // largest leaves further: the walk tests a node's eight boxes at once, so smaller leaves in
+    // them cost nothing and ask fewer triangles. Children of more than kMaxSmallSubtree triangles
+    // and at most jobSize go to `jobs` instead of being built here (when jobs is not null).
     void buildNode(std::vector<Bvh::Node>& nodes, std::uint32_t index, Item item, int binThreads,
                    std::vector<Job>* jobs, std::uint32_t jobSize) const
     {
@@ -280,7 +291,15 @@ struct Builder {
                 const real a = area(items[i].range.box);
                 if (widest < 0 || a > widestArea) { widest = i; widestArea = a; }
             }
-            if (widest < 0) break;
+            if (widest < 0) {
+                for (int i = 0; i < n; ++i) {
+                    if (items[i].range.count < 2) continue;
+                    const real a = area(items[i].range.box);
+                    if (widest < 0 || a > widestArea) { widest = i; widestArea = a; }
+                }
+                if (widest < 0) break;
+                items[widest].plan = plan(items[widest].range, 1, true);
+            }
             ensurePlan(items[widest], binThreads);
             if (items[widest].leaf()) continue;
             const auto [l, r] = split(items[widest]);
@@ -306,9 +325,9 @@ struct Builder {
                 node.bound[a][i] = r.box.lo[a];
                 node.bound[a + 3][i] = r.box.hi[a];
             }
-            // Only a range of at most kMaxLeaf triangles can be a leaf.
-            if (r.count <= kMaxLeaf) ensurePlan(items[i], 1);
-            if (items[i].leaf()) {
+            // A child of at most kMaxSmallSubtree triangles is a leaf, as is every one the
+            // heuristic made a leaf.
+            if (r.count <= kMaxSmallSubtree) {
                 node.child[i] = Bvh::kLeaf | r.first << Bvh::kCountBits | r.count;
             } else if (jobs && r.count <= jobSize) {
                 node.child[i] = Bvh::kLeaf;  // set when the job's nodes are merged
