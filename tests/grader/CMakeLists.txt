@@ -60,10 +60,11 @@ if(EXISTS ${CMAKE_SOURCE_DIR}/grader/CMakeLists.txt AND RT_HAVE_SOLUTION)
   set(title_calibration "rt-grade gives %s the points they deserve")
   set(title_fallback "under --isolation fallback, rt-grade gives %s of the hostile fixtures whose defence differs there their points, and nothing outside --out changes")
   set(title_user "graded by an ordinary user, rt-grade gives %s of the hostile fixtures whose defence differs then their points, and nothing outside --out changes")
-  # Trees graded at once: four, on two cores. A grading spends much of its time waiting for its
-  # children to start and end (sandboxes, the compiler's processes): eight gradings of the
-  # solution took 44.5 s two at a time and 36.7 s four at a time. The limits on a submission are
-  # on CPU time, or generous enough (a query's second) that a loaded machine does not reach them.
+  # Trees graded at once: four, on two cores. Two at a time leave the cores idle part of the time
+  # (a grading's children start and end one after another); four keep them busy: eight gradings
+  # of the solution took 44.5 s two at a time and 36.7 s four at a time at load 1.5, and at idle
+  # 33.5 s four and 33 s eight at a time. The limits on a submission are on CPU time, or generous
+  # enough (a query's second) that a loaded machine does not reach them.
   set(grade_jobs 4)
   foreach(set fixtures mistakes calibration fallback user)
     set(only)
