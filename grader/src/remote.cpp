@@ -88,6 +88,9 @@ std::vector<protocol::Answer> RemoteTree::ask(std::uint32_t kind, const void* da
     try {
         return askOnce(kind, data, doubles, count, what);
     } catch (const TreeFailure&) {
+        // Asked again only if the kept process had ended: a question it ran out of time on would
+        // hang a fresh one as well, and cost the limit twice.
+        if (child_.result().timedOut) throw;
         restart();
         return askOnce(kind, data, doubles, count, what);
     }

@@ -36,8 +36,8 @@ public:
     void restart();
     // Before each test case: the process that answered the last one while it lives and has not
     // failed, else a fresh one, so that a crash or a hang costs one test alone. Should a kept
-    // process fail before it answers this test case anything (it may have ended in between), the
-    // test's first question goes to a fresh process instead, as if the test had started with one.
+    // process turn out to have ended before it answers this test case anything, the test's first
+    // question goes to a fresh process instead, as if the test had started with one.
     void nextCase();
     void stop() { child_.stop(); }
     // One batch; throws TreeFailure when the process crashes, hangs or answers nonsense.

@@ -32,7 +32,7 @@ struct Rendered {
     std::string problem;   // why there is no image, in words (no output quoted)
     EventKind kind = EventKind::Note;
     double seconds = 0;
-    std::string cacheFile;  // the solution's render of a fixed scene: its entry in the cache
+    std::string cacheFile;  // a solution's render kept in the cache: its entry there (else "")
 };
 
 // Renders `job` with `worker` in a job folder of its own: the scene's file, the public meshes,
@@ -143,8 +143,8 @@ void writePng(const std::string& path, const Image& image)
     writeImage(path, clamped);
 }
 
-// The solution's image for the report: a fixed scene's is written once, into the cache beside its
-// render, and copied from there.
+// The solution's image for the report: a cached render's is written once, into the cache beside
+// it, and copied from there.
 void writeSolutionPng(const std::string& path, const Rendered& sol)
 {
     if (sol.cacheFile.empty()) return writePng(path, sol.image);
