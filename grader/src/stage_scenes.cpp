@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <stdexcept>
@@ -23,6 +24,10 @@ namespace rt::grading {
 namespace fs = std::filesystem;
 
 namespace {
+
+// CPU time a render may spend beyond its limit on starting: the scene's load and the BVH's build,
+// which the solution's time includes too. Tens of milliseconds for the kit's scenes.
+constexpr double kRenderStartSeconds = 0.25;
 
 struct Rendered {
     bool ok = false;
@@ -46,16 +51,21 @@ Rendered renderOnce(Run& run, const std::string& worker, const SceneJob& job, co
     const std::string image = folder.newOutput(dir, "image.raw", sandbox);
     const std::string ids = folder.newOutput(dir, "image.raw.ids", sandbox);
 
+    // The limit is on CPU time, which a loop that never ends spends at once and a busy machine
+    // does not inflate; the wall clock only stops what waits forever without spending any. The
+    // worker stops itself at the limit (a CPU-time timer); RLIMIT_CPU, in whole seconds and a
+    // second above, is the bound the tree cannot lift.
+    const double cpu = limit * run.threads + kRenderStartSeconds;
+    char cpuText[32];
+    std::snprintf(cpuText, sizeof cpuText, "%.3f", cpu);
     ChildSpec spec;
-    spec.argv = {worker, "render", "scene.json", "image.raw", "--threads", std::to_string(run.threads)};
+    spec.argv = {worker, "render", "scene.json", "image.raw", "--threads", std::to_string(run.threads), "--cpu-seconds", cpuText};
     spec.workDir = dir;
     spec.logPath = folder.newLog("render-" + sceneTag(job));
     spec.sandbox = sandbox;
     spec.readOnly = {folder.publicDir(), folder.binDir(), dir};
     spec.writable = {image, ids};
-    // The limit is on CPU time, which a loop that never ends spends at once and a busy machine
-    // does not inflate; the wall clock only stops what waits forever without spending any.
-    spec.limits.cpuSeconds = limit * run.threads + 1;
+    spec.limits.cpuSeconds = cpu + 1;
     spec.limits.wallSeconds = 2 * limit + 2;
     spec.limits.addressSpace = run.rubric.memoryBytes;
     spec.limits.fileSize = std::size_t(64) << 20;

@@ -1,8 +1,10 @@
 // rt-grade-worker: the one program of a graded tree that the grader runs. It is linked with the
 // tree (submission, solution, a mistake) and nothing of the grader, and runs in a sandboxed child.
 //
-//   rt-grade-worker render SCENE OUT [--threads N]   render SCENE, write OUT as a raw float image
-//                                                    and OUT.ids, the kind of object each pixel shows
+//   rt-grade-worker render SCENE OUT [--threads N] [--cpu-seconds S]
+//                                                    render SCENE, write OUT as a raw float image
+//                                                    and OUT.ids, the kind of object each pixel shows;
+//                                                    SIGXCPU after S seconds of CPU time
 //   rt-grade-worker time SCENE OUT SECONDS SAMPLES   time render() alone in CPU time, on one thread:
 //                                                    SAMPLES samples, each repeating the render until
 //                                                    it took SECONDS; OUT gets the fastest per render
@@ -11,12 +13,15 @@
 // It links no OpenImageIO, so that a child starts in milliseconds. The grader trusts only the
 // image file it asked for and the answers on fd 3; whatever the tree prints goes to a capped log.
 #include <cerrno>
+#include <cmath>
+#include <csignal>
 #include <ctime>
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <exception>
 #include <new>
+#include <stdexcept>
 #include <string>
 #include <vector>
 #include <unistd.h>
@@ -158,6 +163,22 @@ int timeScene(const std::string& scenePath, const std::string& outPath, double m
     return 0;
 }
 
+// The grader's limit on a render's CPU time, all threads together, to the hundredth of a second:
+// the RLIMIT_CPU it sets as well counts whole seconds. A tree could disarm this timer; it cannot
+// lift the rlimit, which then stops it a second or two later.
+void limitCpu(double seconds)
+{
+    sigevent event{};
+    event.sigev_notify = SIGEV_SIGNAL;
+    event.sigev_signo = SIGXCPU;
+    timer_t timer;
+    if (::timer_create(CLOCK_PROCESS_CPUTIME_ID, &event, &timer) != 0) return;
+    itimerspec when{};
+    when.it_value.tv_sec = std::time_t(seconds);
+    when.it_value.tv_nsec = long((seconds - std::floor(seconds)) * 1e9);
+    ::timer_settime(timer, 0, &when, nullptr);
+}
+
 int renderScene(const std::string& scenePath, const std::string& outPath, int threads)
 {
     Scene scene;
@@ -196,9 +217,13 @@ int rtGradeWorkerMain(int argc, char** argv)
     const std::vector<std::string> args(argv + 1, argv + argc);
     try {
         if (args.size() == 1 && args[0] == "serve") return serve();
-        if ((args.size() == 3 || args.size() == 5) && args[0] == "render") {
+        if (args.size() >= 3 && args.size() % 2 == 1 && args[0] == "render") {
             int threads = 1;
-            if (args.size() == 5 && args[3] == "--threads") threads = std::stoi(args[4]);
+            for (std::size_t i = 3; i < args.size(); i += 2) {
+                if (args[i] == "--threads") threads = std::stoi(args[i + 1]);
+                else if (args[i] == "--cpu-seconds") limitCpu(std::stod(args[i + 1]));
+                else throw std::invalid_argument("render: unknown option " + args[i]);
+            }
             return renderScene(args[1], args[2], threads);
         }
         if (args.size() == 5 && args[0] == "time") return timeScene(args[1], args[2], std::stod(args[3]), std::stoi(args[4]));
@@ -209,6 +234,6 @@ int rtGradeWorkerMain(int argc, char** argv)
         std::fprintf(stderr, "error: %s\n", e.what());
         return 4;
     }
-    std::fprintf(stderr, "usage: rt-grade-worker render SCENE OUT [--threads N] | time SCENE OUT SECONDS SAMPLES | serve\n");
+    std::fprintf(stderr, "usage: rt-grade-worker render SCENE OUT [--threads N] [--cpu-seconds S] | time SCENE OUT SECONDS SAMPLES | serve\n");
     return 1;
 }
