@@ -68,8 +68,8 @@ GradeResult grade(const Options& opts)
     prepare(run);
     step(run, "building the solution (cached after the first grading) and the submission");
     const Builds builds = buildTrees(run);
-    if (opts.seeds > 0) {
-        gradeSeeds(run, builds);
+    if (opts.seeds > 0 && !opts.fullFirstSeed) {
+        gradeSeeds(run, builds, nullptr);
         result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
         return result;
     }
@@ -82,6 +82,10 @@ GradeResult grade(const Options& opts)
     totalUp(run);
     step(run, "diagnosing (the first grading builds the catalogue of mistakes)");
     diagnoseRun(run, scenes, cases);
+    if (opts.seeds > 0) {
+        step(run, "grading the further seeds");
+        gradeSeeds(run, builds, &scenes);
+    }
     result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     return result;  // the run's folder goes with `run`; the uid lease with its sandbox
 }

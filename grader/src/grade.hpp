@@ -22,7 +22,8 @@ struct Options {
     int uid = 0;                    // run the submission as exactly this uid (root only); 0: lease one
     IsolationRequest isolation = IsolationRequest::Auto;
     bool quiet = false;
-    int seeds = 0;                  // > 0: grade only what the seed changes, for seeds seed, seed + 1, ...
+    int seeds = 0;                  // > 0: grade what the seed changes, for seeds seed, seed + 1, ...
+    bool fullFirstSeed = false;     // with seeds: grade the first seed in full, for the reports
 };
 
 enum class EventKind { CompileError, Crash, Timeout, OutOfMemory, Exit, BadImage, NonFinite, Output, MissingFile, Sandbox, Note };
@@ -95,6 +96,7 @@ struct GradeResult {
     double score = 0, maxScore = 0;
     // With Options::seeds: per seed, the points of what the seed changes (variations, differential tests).
     std::vector<std::pair<std::uint64_t, double>> seedScores;
+    double differentialScore = 0;  // the differential tests' points, which the seed's rays decide
     double seededMaxScore = 0;
     double speedRatio = 0;      // submission / solution render time, geometric mean over scenes
     double meanImageError = 0;  // mean differing fraction over the scenes

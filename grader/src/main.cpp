@@ -5,9 +5,10 @@
 //   rt-grade --batch FOLDER --out DIR [--seed N] [--jobs N]
 //   rt-grade prepare                     fill the cache with all that does not depend on a submission
 //   rt-grade gradescope [--out FILE]     rt-grade handout [--out FILE]
-//   rt-grade seeds TREE [--seeds N] [--seed FIRST] [--max-spread P]
+//   rt-grade seeds TREE [--seeds N] [--seed FIRST] [--max-spread P] [--out DIR]
 //       only what a run's seed changes (variations, differential tests), for N seeds; prints the
-//       points per seed and their spread; exit status 3 when the spread exceeds P
+//       points per seed and their spread; exit status 3 when the spread exceeds P. With --out, the
+//       first seed is graded in full and its reports written to DIR
 //
 // Exit status: 0 when grading completed, whatever the score; 1 on a bad command line; 2 when the
 // grader itself cannot run (the reason on stderr).
@@ -42,7 +43,7 @@ int usage(const std::string& problem)
                  "       rt-grade --batch FOLDER --out DIR [--seed N] [--jobs N]\n"
                  "       rt-grade prepare\n"
                  "       rt-grade gradescope [--out FILE] | rt-grade handout [--out FILE]\n"
-                 "       rt-grade seeds TREE [--seeds N] [--seed FIRST] [--max-spread P]\n";
+                 "       rt-grade seeds TREE [--seeds N] [--seed FIRST] [--max-spread P] [--out DIR]\n";
     return 1;
 }
 
@@ -247,7 +248,9 @@ int main(int argc, char** argv)
                 opts.seedGiven = true;
             }
             opts.quiet = true;
+            opts.fullFirstSeed = !opts.out.empty();
             const GradeResult result = grade(opts);
+            if (opts.fullFirstSeed) writeReports(result);
             double lo = 1e300, hi = -1e300;
             for (const auto& [seed, points] : result.seedScores) {
                 std::printf("seed %llu: %.2f of %.0f points\n", static_cast<unsigned long long>(seed), points,
@@ -257,6 +260,9 @@ int main(int argc, char** argv)
             }
             std::printf("%s: spread %.2f points over %d seeds (%.2f to %.2f)\n", result.treeName.c_str(), hi - lo,
                         opts.seeds, lo, hi);
+            if (opts.fullFirstSeed)
+                std::printf("seed %llu graded in full: %.1f/%.1f; report: %s/report.html\n",
+                            static_cast<unsigned long long>(opts.seed), result.score, result.maxScore, result.outDir.c_str());
             return maxSpread >= 0 && hi - lo > maxSpread ? 3 : 0;
         }
         const GradeResult result = grade(opts);

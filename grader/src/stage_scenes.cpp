@@ -386,6 +386,9 @@ SceneOutcome renderScenes(Run& run, const Builds& builds)
     fs::create_directories(imagesDir);
     int renderTimeouts = 0, hiddenCount = 0;
     for (const SceneJob& job : outcome.jobs) renderJob(run, builds, job, outcome, renderTimeouts, hiddenCount);
+    outcome.renderTimeouts = renderTimeouts;
+    for (const SceneEntry& e : result.scenes)
+        if (e.kind != SceneKind::Variation) outcome.fixedEntries.push_back(e);
     holdPublicScenesToVariations(result, outcome.jobs);
     double errorSum = 0;
     for (const SceneEntry& s : result.scenes) {
@@ -397,15 +400,39 @@ SceneOutcome renderScenes(Run& run, const Builds& builds)
     return outcome;
 }
 
-void gradeSeeds(Run& run, const Builds& builds)
+namespace {
+// The points of what a seed changes: the scenes, the variations' hold on the public ones
+// included, and the differential tests.
+double seededPoints(const std::vector<SceneEntry>& scenes, double differential)
+{
+    double points = differential;
+    for (const SceneEntry& e : scenes) points += e.score;
+    return points;
+}
+}  // namespace
+
+void gradeSeeds(Run& run, const Builds& builds, const SceneOutcome* graded)
 {
     const Rubric& rubric = run.rubric;
     GradeResult& result = run.result;
-    fs::create_directories(result.outDir + "/images");
     const std::uint64_t first = result.seed;
+    double maxPoints = rubric.differentialPoints.at("sphere") + rubric.differentialPoints.at("triangle");
     std::vector<SceneEntry> fixed;
     int renderTimeouts = 0;
-    for (int k = 0; k < run.opts.seeds; ++k) {
+    // A full grading of the first seed keeps its scenes, events and images for the reports: the
+    // further seeds are graded beside them, into a folder of the run's own.
+    const std::vector<SceneEntry> firstScenes = result.scenes;
+    const std::vector<Event> firstEvents = result.events;
+    const std::string outDir = result.outDir;
+    if (graded) {
+        fixed = graded->fixedEntries;
+        renderTimeouts = graded->renderTimeouts;
+        for (const SceneEntry& e : result.scenes) maxPoints += e.maxScore;
+        result.seedScores.push_back({first, seededPoints(result.scenes, result.differentialScore)});
+        result.outDir = run.folder->root() + "/further-seeds";
+    }
+    fs::create_directories(result.outDir + "/images");
+    for (int k = graded ? 1 : 0; k < run.opts.seeds; ++k) {
         result.seed = first + std::uint64_t(k);
         SceneOutcome outcome;
         outcome.jobs = writeScenes(run);
@@ -414,33 +441,36 @@ void gradeSeeds(Run& run, const Builds& builds)
         // The fixed scenes do not change with the seed: rendered once, their points then held to
         // each seed's variations as in a full grading.
         for (const SceneJob& job : outcome.jobs)
-            if (job.kind == SceneKind::Variation || k == 0) renderJob(run, builds, job, outcome, renderTimeouts, hiddenCount);
-        if (k == 0) {
+            if (job.kind == SceneKind::Variation || fixed.empty()) renderJob(run, builds, job, outcome, renderTimeouts, hiddenCount);
+        if (fixed.empty()) {
             for (const SceneEntry& e : result.scenes)
                 if (e.kind != SceneKind::Variation) fixed.push_back(e);
         } else {
             result.scenes.insert(result.scenes.begin(), fixed.begin(), fixed.end());
         }
         holdPublicScenesToVariations(result, outcome.jobs);
-        double points = 0, maxPoints = 0;
-        for (const SceneEntry& e : result.scenes) {
-            points += e.score;
-            maxPoints += e.maxScore;
-        }
-        maxPoints += rubric.differentialPoints.at("sphere") + rubric.differentialPoints.at("triangle");
+        if (k == 0)
+            for (const SceneEntry& e : result.scenes) maxPoints += e.maxScore;
+        double differential = 0;
         if (builds.submission.ok) {
             RemoteTree solutionTree("the solution", serverSpec(run, builds.solution.worker, nullptr, "solution"),
                                     rubric.querySeconds);
             RemoteTree subTree("your submission", serverSpec(run, builds.subWorker, run.sandbox.get(), "submission"),
                                rubric.querySeconds);
-            points += differentialEntry(differentialSpheres(subTree, solutionTree, result.seed, rubric), "sphere", rubric).score;
-            points += differentialEntry(differentialTriangles(subTree, solutionTree, result.seed + 1, rubric), "triangle",
-                                        rubric).score;
+            differential += differentialEntry(differentialSpheres(subTree, solutionTree, result.seed, rubric), "sphere",
+                                              rubric).score;
+            differential += differentialEntry(differentialTriangles(subTree, solutionTree, result.seed + 1, rubric),
+                                              "triangle", rubric).score;
         }
-        result.seedScores.push_back({result.seed, points});
-        result.seededMaxScore = maxPoints;
+        result.seedScores.push_back({result.seed, seededPoints(result.scenes, differential)});
     }
+    result.seededMaxScore = maxPoints;
     result.seed = first;
+    if (graded) {
+        result.scenes = firstScenes;
+        result.events = firstEvents;
+        result.outDir = outDir;
+    }
 }
 
 }  // namespace rt::grading

@@ -75,6 +75,7 @@ void addDifferential(Run& run, const DifferentialResult& d, const std::string& g
     if (d.solutionOff > 0)
         run.event(EventKind::Note, e.name, std::to_string(d.solutionOff) + " clear-cut rays where the solution itself is off were left out");
     run.result.tests.push_back(e);
+    run.result.differentialScore += e.score;
 }
 
 }  // namespace

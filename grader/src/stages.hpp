@@ -36,6 +36,8 @@ struct SceneOutcome {
     std::map<std::string, Image> subImages, solImages;  // the fixed scenes, by tag, for the diagnosis
     std::map<std::string, std::vector<std::uint8_t>> subKinds, solKinds;  // what each of their pixels shows
     bool allWithin = false;                             // every image within tolerance
+    std::vector<SceneEntry> fixedEntries;  // the fixed scenes' entries before the variations held them
+    int renderTimeouts = 0;                // renders that ran into their limit
 };
 SceneOutcome renderScenes(Run& run, const Builds& builds);
 // The solution's renders of the fixed scenes, into the cache (rt-grade prepare).
@@ -45,8 +47,10 @@ std::vector<TestCaseResult> runTests(Run& run, const Builds& builds);
 
 // The speed scene's render call, timed in the worker, against the solution's.
 void scoreSpeed(Run& run, const Builds& builds, const SceneOutcome& scenes);
-// Options::seeds: only what the seed changes, for each seed (stage_seeds.cpp).
-void gradeSeeds(Run& run, const Builds& builds);
+// Options::seeds: what the seed changes (variations, differential tests), for each seed. `graded`:
+// the full grading of the first seed, whose fixed scenes the further seeds reuse; null: the first
+// seed is graded like the others.
+void gradeSeeds(Run& run, const Builds& builds, const SceneOutcome* graded);
 
 void totalUp(Run& run);
 

@@ -56,8 +56,8 @@ if(EXISTS ${CMAKE_SOURCE_DIR}/grader/CMakeLists.txt AND RT_HAVE_SOLUTION)
   set(quick_fallback steals_solution_include leaves_daemon)
   set(quick_user plants_links)
   set(title_fixtures "rt-grade gives %s the points they deserve, and nothing outside --out changes")
-  set(title_mistakes "rt-grade gives %s the points they deserve")
-  set(title_calibration "rt-grade gives %s the points they deserve")
+  set(title_mistakes "rt-grade gives %s the points they deserve, within 0.5 point over 5 seeds")
+  set(title_calibration "rt-grade gives %s the points they deserve, within 0.5 point over 5 seeds")
   set(title_fallback "under --isolation fallback, rt-grade gives %s of the hostile fixtures whose defence differs there their points, and nothing outside --out changes")
   set(title_user "graded by an ordinary user, rt-grade gives %s of the hostile fixtures whose defence differs then their points, and nothing outside --out changes")
   # Trees graded at once: four, on two cores. Two at a time leave the cores idle part of the time
@@ -81,6 +81,12 @@ if(EXISTS ${CMAKE_SOURCE_DIR}/grader/CMakeLists.txt AND RT_HAVE_SOLUTION)
     if(set STREQUAL "fallback" OR set STREQUAL "user")
       set(graded fixtures)
       set(variant --variant ${set})
+    elseif(set STREQUAL "mistakes" OR set STREQUAL "calibration")
+      # The trees whose points sit between zero and full, where a seed could tip a grade: each is
+      # graded in full for its first seed, then on what a seed changes alone (variations and random
+      # rays) for four more, and its points may spread by half a point at most. The fixtures'
+      # broken programs lose or keep their points by how they fail.
+      set(variant --seeds 5)
     endif()
     string(REPLACE "%s" "${what}" title "${title_${set}}")
     set(name "grader.${set}: ${title}")
@@ -91,18 +97,6 @@ if(EXISTS ${CMAKE_SOURCE_DIR}/grader/CMakeLists.txt AND RT_HAVE_SOLUTION)
     # Each takes both cores of a ctest -j2 (PROCESSORS 2). 77: no ordinary user can be had here
     # (said why).
     set_tests_properties("${name}" PROPERTIES LABELS grader TIMEOUT 1200 PROCESSORS 2 SKIP_RETURN_CODE 77)
-    if(set STREQUAL "mistakes" OR set STREQUAL "calibration")
-      # The wrong and the right routines, each graded for five seeds on what a seed changes alone
-      # (variations and random rays): their points may spread by half a point at most. These are
-      # the trees whose points sit between zero and full, where a seed could tip a grade; the
-      # fixtures' broken programs lose or keep their points by how they fail.
-      set(name "grader.seeds: ${what} of the ${set} score within 0.5 point over 5 seeds")
-      add_test(NAME "${name}"
-               COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/grade_trees.py ${set} ${only} --seeds 5
-                       --root ${CMAKE_SOURCE_DIR} --rt-grade ${CMAKE_BINARY_DIR}/rt-grade
-                       --mistakes-bin $<TARGET_FILE:rt-mistakes> --work ${CMAKE_CURRENT_BINARY_DIR}/seeds/${set} --jobs ${grade_jobs})
-      set_tests_properties("${name}" PROPERTIES LABELS grader TIMEOUT 1800 PROCESSORS 2)
-    endif()
   endforeach()
 endif()
 

@@ -39,9 +39,10 @@ deserves. Three sets:
                lists under "less" (slides_literal: robustness, which the slides do not teach),
                which must lose points.
 
-With --seeds N, each tree of the set is graded instead by `rt-grade seeds TREE --seeds N`: only
-what a run's seed changes (the variations and the differential tests' random rays), for N seeds,
-and the points must not spread by more than --max-spread (0.5) between them.
+With --seeds N (mistakes, calibration), each tree is graded by `rt-grade seeds TREE --seeds N
+--out OUT` instead: the first seed in full, checked as above, then what a run's seed changes (the
+variations and the differential tests' random rays) for the N - 1 seeds after it; the points must
+not spread by more than --max-spread (0.5) between the seeds.
 
 Exit status 0 when every verdict is right; the failures are listed otherwise.
 """
@@ -179,14 +180,16 @@ def check_points(c, results, kinds, rule_for):
     return groups
 
 
-def grade(rt_grade, tree, out, timeout, extra=(), wrap=lambda c: c, env=None, watch=None):
-    """rt-grade TREE --out OUT; returns (exit status or None on a timeout, stderr, seconds, stdout)."""
+def grade(rt_grade, tree, out, timeout, extra=(), wrap=lambda c: c, env=None, watch=None, seeds=0):
+    """rt-grade TREE --out OUT (rt-grade seeds TREE --seeds N --out OUT with seeds); returns (exit
+    status or None on a timeout, stderr, seconds, stdout)."""
     shutil.rmtree(out, ignore_errors=True)
     start = time.monotonic()
     if watch is not None:
         watch.started()
+    command = ["seeds", str(tree), "--seeds", str(seeds)] if seeds else [str(tree)]
     try:
-        r = subprocess.run(wrap([rt_grade, str(tree), "--out", str(out), "--seed", "1", "--jobs", "1", *extra]),
+        r = subprocess.run(wrap([rt_grade, *command, "--out", str(out), "--seed", "1", "--jobs", "1", *extra]),
                            capture_output=True, timeout=timeout, env=env)
         rc, err, printed = r.returncode, r.stderr.decode(errors="replace"), r.stdout.decode(errors="replace")
     except subprocess.TimeoutExpired as e:
@@ -601,8 +604,7 @@ def check_mistake(args, kinds, mistake_id, mistake):
     tree = args.work / "trees" / mistake_id
     out = args.work / "out" / mistake_id
     materialise(args, "write", mistake_id, str(args.work / "trees"))
-    rc, err, seconds, _ = grade(args.rt_grade, tree, out, timeout=300)
-    c.check(rc == 0, f"rt-grade exited {rc}: {err.strip()[-500:]}")
+    seconds = graded(args, c, mistake_id, tree, out)
     results = load_results(c, out)
     if results is None:
         return c, seconds, {}
@@ -650,8 +652,7 @@ def check_calibration(args, kinds, src, precision="float"):
     tree = args.work / "trees" / name
     out = args.work / "out" / name
     materialise(args, "tree", str(src), str(tree))
-    rc, err, seconds, _ = grade(args.rt_grade, tree, out, timeout=300, extra=("--precision", precision))
-    c.check(rc == 0, f"rt-grade exited {rc}: {err.strip()[-500:]}")
+    seconds = graded(args, c, name, tree, out, ("--precision", precision))
     results = load_results(c, out)
     if results is None:
         return c, seconds, {}
@@ -666,27 +667,21 @@ def check_calibration(args, kinds, src, precision="float"):
     return c, seconds, groups
 
 
-def check_seeds(args, name, tree_of, precision="float"):
-    c = Checker(f"seeds {name}")
-    tree = tree_of()
-    start = time.monotonic()
-    try:
-        r = subprocess.run([args.rt_grade, "seeds", str(tree), "--seeds", str(args.seeds), "--seed", "1",
-                            "--jobs", "1", "--precision", precision], capture_output=True, text=True, timeout=1200)
-        rc, out, err = r.returncode, r.stdout, r.stderr
-    except subprocess.TimeoutExpired:
-        rc, out, err = None, "", "rt-grade seeds did not finish within 1200 s"
-    seconds = time.monotonic() - start
-    c.check(rc == 0, f"rt-grade seeds exited {rc}: {err.strip()[-500:]}")
-    points = [float(line.split(": ")[1].split()[0]) for line in out.splitlines() if line.startswith("seed ")]
-    spread = max(points) - min(points) if points else float("nan")
-    if c.check(len(points) == args.seeds, f"{len(points)} seeds graded, expected {args.seeds}: {out[-300:]}"):
-        c.check(spread <= args.max_spread,
-                f"the points spread by {spread:.2f} over {args.seeds} seeds (at most {args.max_spread}): {points}")
-    summary = {"seeded": (min(points) if points else 0, max(points) if points else 0)}
-    print(f"     {name:26s} spread {spread:.2f} over {len(points)} seeds ({' '.join(f'{x:.2f}' for x in points)})",
-          flush=True)
-    return c, seconds, summary
+def graded(args, c, name, tree, out, extra=()):
+    """Grades `tree` into `out` (with --seeds, for that many seeds, and checks their spread);
+    returns the seconds it took."""
+    rc, err, seconds, printed = grade(args.rt_grade, tree, out, timeout=300 + 60 * args.seeds, extra=extra,
+                                      seeds=args.seeds)
+    c.check(rc == 0, f"rt-grade exited {rc}: {err.strip()[-500:]}")
+    if args.seeds:
+        points = [float(m.group(1)) for m in re.finditer(r"^seed \d+: ([0-9.]+) of ", printed, re.M)]
+        spread = max(points) - min(points) if points else float("nan")
+        if c.check(len(points) == args.seeds, f"{len(points)} seeds graded, expected {args.seeds}: {printed[-300:]}"):
+            c.check(spread <= args.max_spread,
+                    f"the points spread by {spread:.2f} over {args.seeds} seeds (at most {args.max_spread}): {points}")
+        print(f"     {name:26s} spread {spread:.2f} over {len(points)} seeds ({' '.join(f'{x:.2f}' for x in points)})",
+              flush=True)
+    return seconds
 
 
 def materialise(args, *command):
@@ -705,7 +700,8 @@ def main():
     ap.add_argument("--work", required=True, type=pathlib.Path)
     ap.add_argument("--jobs", type=int, default=2, help="trees graded at once")
     ap.add_argument("--only", action="append", help="grade only these names")
-    ap.add_argument("--seeds", type=int, default=0, help="grade only what the seed changes, for this many seeds")
+    ap.add_argument("--seeds", type=int, default=0,
+                    help="mistakes, calibration: grade the first seed in full, then what the seed changes, for this many seeds")
     ap.add_argument("--max-spread", type=float, default=0.5, help="points the seeds may spread by (with --seeds)")
     ap.add_argument("--variant", choices=("root", "fallback", "user"), default="root",
                     help="fixtures: as the test's user (default), with --isolation fallback, or as an ordinary "
@@ -721,32 +717,9 @@ def main():
     jobs = []
     variant = None
     warm_problems = []
-    if args.seeds:
-        def tree(kind, source):
-            def make():
-                if kind == "write":
-                    materialise(args, "write", source, str(args.work / "trees"))
-                    return args.work / "trees" / source
-                out = args.work / "trees" / pathlib.Path(source).name
-                materialise(args, "tree", source, str(out))
-                return out
-            return make
-        if args.set == "fixtures":
-            # Not the hostile ones: they need their placeholders filled and are graded inside the
-            # checks of hostile.py only (a daemon or a kill(-1) must be watched and cleaned up).
-            for src in sorted(p for p in (args.root / "tests/fixtures").iterdir() if (p / "expect.json").is_file()
-                              and not json.loads((p / "expect.json").read_text()).get("hostile")):
-                jobs.append((src.name, lambda src=src: check_seeds(args, src.name, tree("tree", str(src)))))
-        elif args.set == "mistakes":
-            for f in sorted((args.root / "grader/mistakes").glob("*.json")):
-                jobs.append((f.stem, lambda f=f: check_seeds(args, f.stem, tree("write", f.stem))))
-        else:
-            for src in sorted(p for p in (args.root / "grader/calibration").iterdir() if p.is_dir()):
-                jobs.append((src.name, lambda src=src: check_seeds(args, src.name, tree("tree", str(src)))))
-            jobs.append(("solution", lambda: check_seeds(args, "solution", lambda: args.root / "solution")))
-            jobs.append(("solution_double",
-                         lambda: check_seeds(args, "solution_double", lambda: args.root / "solution", "double")))
-    elif args.set == "fixtures":
+    if args.seeds and args.set == "fixtures":
+        sys.exit("--seeds: the mistakes and the calibration only (the fixtures keep or lose their points by how they fail)")
+    if args.set == "fixtures":
         args.work.mkdir(parents=True, exist_ok=True)
         variant = Variant(args, args.variant)
         if variant.skip:
@@ -769,8 +742,11 @@ def main():
     else:
         for src in sorted(p for p in (args.root / "grader/calibration").iterdir() if p.is_dir()):
             jobs.append((src.name, lambda src=src: check_calibration(args, kinds, src)))
-        # The solution itself in double: the truth at the precision extremes, full marks everywhere.
+        # The solution itself in double: the truth at the precision extremes, full marks everywhere;
+        # with --seeds, the solution in float too, which grader.core grades for one seed.
         jobs.append(("solution_double", lambda: check_calibration(args, kinds, args.root / "solution", "double")))
+        if args.seeds:
+            jobs.append(("solution", lambda: check_calibration(args, kinds, args.root / "solution")))
     if args.only:
         jobs = [j for j in jobs if j[0] in args.only]
 
