@@ -30,14 +30,15 @@ target_link_libraries(rt-test-mistakes PRIVATE rt::mistakes Catch2::Catch2WithMa
 target_include_directories(rt-test-mistakes PRIVATE ${RT_FRAMEWORK_SOURCE_DIR}/include)  # rt/files.hpp
 catch_discover_tests(rt-test-mistakes TEST_PREFIX "grader.mistakes: " PROPERTIES LABELS grader.unit)
 
-# Every catalogued mistake applies to today's solution and compiles, in float and in double.
+# Every catalogued mistake applies to today's solution and compiles in double (the gradings below
+# build each in float).
 if(RT_HAVE_SOLUTION)
-add_test(NAME "grader.mistakes: every mistake materialises and compiles"
+add_test(NAME "grader.mistakes: every mistake materialises and compiles in double"
          COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_trees.py
                  --root ${CMAKE_SOURCE_DIR} --mistakes-bin $<TARGET_FILE:rt-mistakes>
                  --cxx ${CMAKE_CXX_COMPILER} --work ${CMAKE_CURRENT_BINARY_DIR}/trees)
 # It compiles two trees at a time: both cores of a ctest -j2.
-set_tests_properties("grader.mistakes: every mistake materialises and compiles" PROPERTIES LABELS grader TIMEOUT 900 PROCESSORS 2)
+set_tests_properties("grader.mistakes: every mistake materialises and compiles in double" PROPERTIES LABELS grader TIMEOUT 900 PROCESSORS 2)
 endif()
 
 # Trees graded by rt-grade exactly as a user runs it (grade_trees.py says what each must get).

@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """Materialises every catalogued mistake, calibration tree and test fixture, and compiles each
-tree's intersect.cpp in float and in double (syntax and types only, with rt/student.hpp
-precompiled once per precision: rt-grade's own tests build and run them for real). A fixture whose expect.json says "compiles": false must fail to compile.
+tree's intersect.cpp in double (syntax and types only, with rt/student.hpp precompiled): the
+gradings of the suite build every one of them in float, and nothing else builds them in double.
+A fixture whose expect.json says "compiles": false must fail to compile.
 """
 import argparse
 import json
@@ -52,8 +53,8 @@ def main():
             trees.append((f"{kind} {src.name}", out, expect.get("compiles", True)))
     solution_trace = (root / "solution/trace.cpp").read_text()
     flags = ["-std=c++17", "-Wall", "-Wextra", "-Wno-unused-parameter", f"-I{root / 'framework/include'}"]
-    precisions = {"float": [], "double": ["-DRT_REAL_DOUBLE"]}
-    # rt/student.hpp precompiled once per precision: parsing it is most of each check.
+    precisions = {"double": ["-DRT_REAL_DOUBLE"]}
+    # rt/student.hpp precompiled: parsing it is most of each check.
     pch = {}
     for precision, defs in precisions.items():
         header = args.work / f"pch-{precision}/student.hpp"
@@ -75,7 +76,7 @@ def main():
                 ok = r.returncode == 0
                 if f == "intersect.cpp" and ok != must:
                     problems.append(f"{name}: {f} {'compiles' if ok else 'does not compile'} "
-                                    f"{' '.join(defs) or 'in float'}, expected the opposite\n{r.stderr[-2000:]}")
+                                    f"in {precision}, expected the opposite\n{r.stderr[-2000:]}")
                 elif f == "trace.cpp" and not ok:
                     problems.append(f"{name}: {f} does not compile\n{r.stderr[-2000:]}")
         return name, problems
