@@ -4,7 +4,7 @@ set(RT_FRAMEWORK_SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR} CACHE INTERNAL "")
 function(rt_add_framework PRECISION)
   set(lib rt_framework_${PRECISION})
   add_library(${lib} STATIC
-    src/camera.cpp src/hit.cpp src/bvh.cpp src/schedule.cpp src/scene.cpp src/json_lines.cpp)
+    src/camera.cpp src/hit.cpp src/bvh.cpp src/schedule.cpp src/scene.cpp src/json_lines.cpp src/progress.cpp)
   add_library(rt::framework_${PRECISION} ALIAS ${lib})
   set_target_properties(${lib} PROPERTIES EXPORT_NAME framework_${PRECISION})
   target_include_directories(${lib} PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
@@ -19,7 +19,7 @@ function(rt_add_framework PRECISION)
 
   # The render command, less the tree: main() and its options.
   set(app rt_render_app_${PRECISION})
-  add_library(${app} STATIC apps/render.cpp src/progress.cpp)
+  add_library(${app} STATIC apps/render.cpp)
   add_library(rt::render_app_${PRECISION} ALIAS ${app})
   set_target_properties(${app} PROPERTIES EXPORT_NAME render_app_${PRECISION})
   target_link_libraries(${app} PUBLIC ${lib} rt_imageio CLI11::CLI11)

@@ -36,7 +36,7 @@ add_executable(rt-grade
   src/stage_speed.cpp src/stage_totals.cpp src/stage_diagnosis.cpp
   ${RT_GRADE_MISTAKES_SOURCES} ${RT_GRADE_PUBLIC_TESTS} ${RT_GRADE_HIDDEN_TESTS})
 target_include_directories(rt-grade PRIVATE src ${CMAKE_SOURCE_DIR}/tests/public ${CMAKE_SOURCE_DIR}/grader/mistakes)
-target_link_libraries(rt-grade PRIVATE rt::framework_float rt::imageio rt::render_app_float rt::oracle rt_grade_catch nlohmann_json::nlohmann_json)
+target_link_libraries(rt-grade PRIVATE rt::framework_float rt::imageio rt::oracle rt_grade_catch nlohmann_json::nlohmann_json)
 if(RT_GRADE_MISTAKES_SOURCES)
   target_compile_definitions(rt-grade PRIVATE RT_GRADE_HAVE_MISTAKES)
 endif()

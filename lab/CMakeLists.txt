@@ -12,7 +12,7 @@ target_link_libraries(rt_lab INTERFACE rt::framework_float rt::oracle)
 add_executable(rt-bench bench.cpp
   experiments/common.cpp experiments/table.cpp experiments/random_rays.cpp experiments/stability_map.cpp
   experiments/cracks.cpp experiments/scenes.cpp experiments/mesh_sizes.cpp experiments/summary.cpp
-  scene_trace.cpp embree_scene.cpp ${RT_FRAMEWORK_SOURCE_DIR}/src/progress.cpp)
+  scene_trace.cpp embree_scene.cpp)
 target_link_libraries(rt-bench PRIVATE rt::lab rt::imageio embree CLI11::CLI11)
 target_compile_definitions(rt-bench PRIVATE
   RT_LAB_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
