@@ -137,7 +137,7 @@ TreeBuild buildTrusted(const BuildRequest& request)
         return build;
     }
     ChildSpec compile = configure;
-    compile.argv = {"/usr/bin/cmake", "--build", request.buildDir, "--", "-j2"};
+    compile.argv = {"/usr/bin/ninja", "-C", request.buildDir, "-j2"};
     compile.logPath = request.buildDir + ".build.log";
     compile.limits.wallSeconds = compile.limits.cpuSeconds = std::max(10.0, request.seconds - configured.wallSeconds);
     const ChildResult compiled = runChild(compile);
@@ -155,44 +155,123 @@ TreeBuild buildTrusted(const BuildRequest& request)
     return build;
 }
 
+// With namespaces a sandboxed build sees the SDK here and builds in /tmp/build, whatever the run:
+// one configured build folder then serves every submission (configuredBuild).
+constexpr const char* kSdkInside = "/opt/rt-sdk";
+
+// The configure of a sandboxed build, in sh: the SDK in $RT_SDK, the tree in $RT_SRC.
+const char* const kConfigure =
+    "cmake -S \"$RT_SDK/tree\" -B \"$TMPDIR/build\" -G Ninja -DCMAKE_BUILD_TYPE=Release -DRT_TREE_DIR=\"$RT_SRC\" "
+    "-DRT_TREE_PRECISIONS=\"$RT_PRECISIONS\" ${RT_CXX:+\"-DCMAKE_CXX_COMPILER=$RT_CXX\"} "
+    ">\"$TMPDIR/configure.log\" 2>&1 || "
+    "{ echo 'configuring the build failed:'; cat \"$TMPDIR/configure.log\"; exit 1; }\n";
+
+ChildSpec sandboxedChild(const BuildRequest& request, const std::string& script, const std::string& out,
+                         const std::string& logPath)
+{
+    const bool namespaces = request.sandbox->mode() == Isolation::Namespaces;
+    ChildSpec child;
+    child.argv = {"/bin/sh", "-c", script};
+    child.workDir = request.jobDir;
+    child.logPath = logPath;
+    child.sandbox = request.sandbox;
+    child.readOnly = {request.sourceDir, request.jobDir};
+    if (namespaces) child.mounts = {{request.sdkDir, kSdkInside}};
+    else child.readOnly.push_back(request.sdkDir);
+    child.writable = {out};
+    child.env = {std::string("RT_SDK=") + (namespaces ? kSdkInside : request.sdkDir), "RT_SRC=" + request.sourceDir,
+                 "RT_OUT=" + out, "RT_PRECISIONS=" + request.precisions.front(), "RT_CXX=" + treeCompiler()};
+    child.limits.wallSeconds = request.seconds;
+    child.limits.cpuSeconds = request.seconds * 2;
+    child.limits.addressSpace = std::size_t(4) << 30;
+    child.limits.fileSize = std::size_t(256) << 20;
+    child.limits.scratchBytes = std::size_t(512) << 20;
+    child.limits.outputKept = 64 << 10;
+    child.limits.processes = 256;
+    return child;
+}
+
+// A file in the job folder that the sandboxed child may write.
+std::string childOutput(const BuildRequest& request, const char* name)
+{
+    const std::string path = request.jobDir + "/" + name;
+    writeNewFile(path, "", 0600);
+    const int jobFd = ::open(request.jobDir.c_str(), O_PATH | O_DIRECTORY | O_NOFOLLOW | O_CLOEXEC);
+    if (jobFd < 0) throw std::runtime_error("cannot open " + request.jobDir);
+    request.sandbox->giveTo(jobFd, name);
+    ::close(jobFd);
+    return path;
+}
+
+// CMake's cache and the results of its compiler probes for the SDK's tree build, made once and
+// kept in request.configuredCache: a sandboxed build that starts from a copy configures in about
+// 0.07 s instead of 0.6 s. Made by a configure of empty sources (no submission's code, so the
+// folder can be trusted) in a sandbox of the same shape, so that its paths are every build's.
+// Returns the copy in the job folder, "" when there is none (the build configures from scratch).
+std::string configuredBuild(const BuildRequest& request)
+{
+    if (request.configuredCache.empty() || request.sandbox->mode() != Isolation::Namespaces) return {};
+    const std::string compiler = treeCompiler().empty() ? "/usr/bin/c++" : treeCompiler();
+    std::string key = joined(request.precisions, ";") + '\0' + compiler;
+    for (const char* file : {"/tree/CMakeLists.txt", "/rt-sdk-config.cmake"}) key += '\0' + readFile(request.sdkDir + file);
+    for (const std::string& tool : {std::string("/usr/bin/cmake"), compiler}) {
+        std::error_code ec;
+        key += '\0' + std::to_string(fs::last_write_time(fs::canonical(tool, ec), ec).time_since_epoch().count());
+    }
+    const std::string kept = request.configuredCache + "/" + hashText(key);
+    fs::create_directories(request.configuredCache);
+    // Graders of a batch share the cache: one configures while the others wait for it.
+    const int lock = ::open((kept + ".lock").c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0600);
+    if (lock >= 0) ::flock(lock, LOCK_EX);
+    struct Unlock {
+        int fd;
+        ~Unlock() { if (fd >= 0) ::close(fd); }
+    } unlock{lock};
+    std::error_code ec;
+    if (!fs::exists(kept + "/CMakeCache.txt")) {
+        const std::string tar = childOutput(request, "configured.tar");
+        const std::string script = std::string("set -e\nexport RT_SRC=\"$TMPDIR/empty\"\nmkdir \"$RT_SRC\"\n"
+                                               ": >\"$RT_SRC/intersect.cpp\"\n: >\"$RT_SRC/trace.cpp\"\n") +
+                                   kConfigure + "cd \"$TMPDIR/build\"\ntar -cf \"$RT_OUT\" CMakeCache.txt CMakeFiles/[0-9]*\n";
+        if (!runChild(sandboxedChild(request, script, tar, request.logsDir + "/configure-template.log")).ok()) return {};
+        fs::remove_all(kept + ".new", ec);
+        fs::create_directories(kept + ".new");
+        ChildSpec unpack;
+        unpack.argv = {"/bin/tar", "-xf", tar, "-C", kept + ".new", "--no-same-owner", "--no-same-permissions"};
+        unpack.workDir = kept + ".new";
+        unpack.logPath = request.logsDir + "/configure-template-unpack.log";
+        unpack.limits.wallSeconds = unpack.limits.cpuSeconds = 30;
+        unpack.limits.fileSize = std::size_t(64) << 20;
+        if (!runChild(unpack).ok() || !fs::exists(kept + ".new/CMakeCache.txt")) return {};
+        fs::rename(kept + ".new", kept, ec);
+        if (ec) return {};
+    }
+    // A copy the compile's uid may read: the cache is the grader's own.
+    const std::string copy = request.jobDir + "/configured";
+    fs::copy(kept, copy, fs::copy_options::recursive, ec);
+    if (ec) return {};
+    for (const auto& entry : fs::recursive_directory_iterator(copy, ec))
+        fs::permissions(entry.path(), entry.is_directory() ? fs::perms(0755) : fs::perms(0644), ec);
+    fs::permissions(copy, fs::perms(0755), ec);
+    return copy;
+}
+
 // A submission: one sandboxed child configures and builds in its own /tmp and copies the worker
-// out into the one file it may write. It sees the SDK, its own two files and the system.
+// out into the one file it may write. It sees the SDK, its own two files and the system; with
+// namespaces its configure starts from the configured build folder.
 TreeBuild buildSandboxed(const BuildRequest& request)
 {
     TreeBuild build;
     const auto start = std::chrono::steady_clock::now();
-    const Sandbox& box = *request.sandbox;
-    const std::string& job = request.jobDir;
-    const std::string out = job + "/worker";
-    writeNewFile(out, "", 0600);
-    const int jobFd = ::open(job.c_str(), O_PATH | O_DIRECTORY | O_NOFOLLOW | O_CLOEXEC);
-    if (jobFd < 0) throw std::runtime_error("cannot open " + job);
-    box.giveTo(jobFd, "worker");
-    ::close(jobFd);
-    const std::string script =
-        "set -e\n"
-        "cmake -S \"$RT_SDK/tree\" -B \"$TMPDIR/build\" -G Ninja -DCMAKE_BUILD_TYPE=Release -DRT_TREE_DIR=\"$RT_SRC\" "
-        "-DRT_TREE_PRECISIONS=\"$RT_PRECISIONS\" ${RT_CXX:+\"-DCMAKE_CXX_COMPILER=$RT_CXX\"} "
-        ">\"$TMPDIR/configure.log\" 2>&1 || "
-        "{ echo 'configuring the build failed:'; cat \"$TMPDIR/configure.log\"; exit 1; }\n"
-        "cmake --build \"$TMPDIR/build\" -- -j2\n"
-        "cat \"$TMPDIR/build/rt-grade-worker-$RT_PRECISIONS\" >\"$RT_OUT\"\n";
-    ChildSpec compile;
-    compile.argv = {"/bin/sh", "-c", script};
-    compile.workDir = job;
-    compile.logPath = request.logsDir + "/compile.log";
-    compile.sandbox = &box;
-    compile.readOnly = {request.sdkDir, request.sourceDir, job};
-    compile.writable = {out};
-    compile.env = {"RT_SDK=" + request.sdkDir, "RT_SRC=" + request.sourceDir, "RT_OUT=" + out,
-                   "RT_PRECISIONS=" + request.precisions.front(), "RT_CXX=" + treeCompiler()};
-    compile.limits.wallSeconds = request.seconds;
-    compile.limits.cpuSeconds = request.seconds * 2;
-    compile.limits.addressSpace = std::size_t(4) << 30;
-    compile.limits.fileSize = std::size_t(256) << 20;
-    compile.limits.scratchBytes = std::size_t(512) << 20;
-    compile.limits.outputKept = 64 << 10;
-    compile.limits.processes = 256;
+    const std::string configured = configuredBuild(request);
+    const std::string out = childOutput(request, "worker");
+    std::string script = "set -e\n";
+    if (!configured.empty()) script += "mkdir \"$TMPDIR/build\"\ncp -R \"$RT_CONFIGURED/.\" \"$TMPDIR/build/\"\n";
+    script += kConfigure;
+    script += "ninja -C \"$TMPDIR/build\" -j2\n"
+              "cat \"$TMPDIR/build/rt-grade-worker-$RT_PRECISIONS\" >\"$RT_OUT\"\n";
+    ChildSpec compile = sandboxedChild(request, script, out, request.logsDir + "/compile.log");
+    if (!configured.empty()) compile.env.push_back("RT_CONFIGURED=" + configured);
     const ChildResult compiled = runChild(compile);
     build.log = compiled.output;
     build.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

@@ -19,6 +19,7 @@ struct BuildRequest {
     const Sandbox* sandbox = nullptr;  // who compiles: the submission in its sandbox, trusted trees not
     std::string jobDir;        // with a sandbox: the compile's own folder (root's, with tmp/ given to it)
     std::string logsDir;       // with a sandbox: where its log goes
+    std::string configuredCache;  // with a sandbox: where the configured build folder is kept ("": none)
     double seconds = 120;      // for configure and build together
 };
 

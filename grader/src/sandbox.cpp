@@ -191,7 +191,7 @@ Prepared prepare(const ChildSpec& spec)
     // counts its own tasks, and bubblewrap starts whatever the uid runs outside.
     const bool inside = namespaces && !box->prlimit().empty();
     const rlim_t cap = processCap(spec, inside);
-    if (namespaces) p.argvStrings = box->wrap(spec.readOnly, spec.writable, spec.workDir, spec.limits.scratchBytes);
+    if (namespaces) p.argvStrings = box->wrap(spec.readOnly, spec.writable, spec.mounts, spec.workDir, spec.limits.scratchBytes);
     if (inside && cap > 0) {
         const std::string n = std::to_string(cap);
         p.argvStrings.insert(p.argvStrings.end(), {box->prlimit(), "--nproc=" + n + ":" + n, "--"});
@@ -426,6 +426,7 @@ std::string Sandbox::describe() const
 }
 
 std::vector<std::string> Sandbox::wrap(const std::vector<std::string>& readOnly, const std::vector<std::string>& writable,
+                                       const std::vector<std::pair<std::string, std::string>>& mounts,
                                        const std::string& workDir, std::size_t scratchBytes) const
 {
     std::vector<std::string> a = {bwrap_, "--unshare-all", "--die-with-parent", "--new-session", "--hostname", "rt-grade",
@@ -452,6 +453,7 @@ std::vector<std::string> Sandbox::wrap(const std::vector<std::string>& readOnly,
     if (tmpfsSize_) a.insert(a.end(), {"--size", std::to_string(std::size_t(1) << 20)});
     a.insert(a.end(), {"--tmpfs", "/dev/shm"});
     for (const std::string& path : readOnly) a.insert(a.end(), {"--ro-bind", path, path});
+    for (const auto& [host, inside] : mounts) a.insert(a.end(), {"--ro-bind", host, inside});
     for (const std::string& path : writable) a.insert(a.end(), {"--bind", path, path});
     a.insert(a.end(), {"--chdir", workDir, "--"});
     return a;

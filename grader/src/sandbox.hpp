@@ -70,6 +70,7 @@ public:
     const std::string& fallbackReason() const { return fallbackReason_; }
     // The argv prefix that runs a command inside the namespaces (empty in the fallback).
     std::vector<std::string> wrap(const std::vector<std::string>& readOnly, const std::vector<std::string>& writable,
+                                  const std::vector<std::pair<std::string, std::string>>& mounts,
                                   const std::string& workDir, std::size_t scratchBytes) const;
     // prlimit(1), which sets the process cap inside the namespaces ("" when it is missing).
     const std::string& prlimit() const { return prlimit_; }
@@ -98,6 +99,9 @@ struct ChildSpec {
     // With namespaces, the host paths the child sees (at the same path), read-only or writable;
     // workDir must be one of them. In the fallback, file permissions decide.
     std::vector<std::string> readOnly, writable;
+    // With namespaces, host folders the child sees read-only at a path of the sandbox's own:
+    // {host path, path inside}. Ignored in the fallback.
+    std::vector<std::pair<std::string, std::string>> mounts;
     std::vector<std::string> env;  // KEY=VALUE; PATH, HOME, TMPDIR and LANG are always set
 };
 

@@ -56,6 +56,7 @@ Builds buildTrees(Run& run)
         req.sandbox = run.sandbox.get();
         req.jobDir = run.folder->newJob("compile", run.sandbox.get());
         req.logsDir = run.folder->logsDir();
+        req.configuredCache = run.cacheDir + "/configured";
         req.seconds = run.rubric.compileSeconds;
         builds.submission = buildTree(req);
         if (builds.submission.ok) {
