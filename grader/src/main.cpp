@@ -20,6 +20,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <malloc.h>
 #include <nlohmann/json.hpp>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -170,6 +171,11 @@ int batch(const std::string& folder, const std::string& out, const Options& base
 int main(int argc, char** argv)
 {
     std::signal(SIGPIPE, SIG_IGN);
+    // A grading makes and drops hundreds of images of a few MiB. Above glibc's threshold each came
+    // from mmap and went back to the kernel when freed, to be faulted in page by page the next
+    // time: a sixth of rt-grade's own CPU. Kept in the heap instead, they are reused.
+    ::mallopt(M_MMAP_THRESHOLD, 64 << 20);
+    ::mallopt(M_TRIM_THRESHOLD, 512 << 20);
     if (argc >= 2 && (std::strcmp(argv[1], "gradescope") == 0 || std::strcmp(argv[1], "handout") == 0))
         return package(argv[1], argc, argv);
     const bool warm = argc >= 2 && std::strcmp(argv[1], "prepare") == 0;
