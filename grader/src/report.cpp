@@ -102,8 +102,11 @@ std::string summaryText(const GradeResult& r)
 {
     std::ostringstream out;
     out << "rt-grade: " << r.treeDir << " (seed " << r.seed << "; rerun with --seed " << r.seed << ")\n";
-    out << "build: " << (r.buildOk ? "ok" : "FAILED: the submission does not compile (the compiler's messages are in report.html)")
-        << format(" (%.1f s)", r.compileSeconds) << "\n";
+    // A file missing or refused (a link, a folder) is said as it is: there was nothing to compile.
+    std::string build = r.buildOk ? "ok" : "FAILED: the submission does not compile (the compiler's messages are in report.html)";
+    for (const Event& e : r.events)
+        if (!r.buildOk && e.kind == EventKind::MissingFile) build = "FAILED: " + e.detail;
+    out << "build: " << build << format(" (%.1f s)", r.compileSeconds) << "\n";
     if (!r.buildOk) {
         // The compiler's first error, where the student looks first.
         std::istringstream log(r.buildLog);

@@ -6,7 +6,9 @@ in one batch, as an instructor would (rt-grade --batch), and checks the verdicts
   - the starter scores zero on every intersection test and every scene with geometry;
   - results.json carries Gradescope's documented fields (score, execution_time, tests with name,
     score, max_score, status, output, visibility, leaderboard) and the extra_data of the contract;
-  - report.html exists and every image it shows is beside it; grades.csv has a row per submission.
+  - report.html exists and every image it shows is beside it; grades.csv has a row per submission;
+  - a submission without trace.cpp scores zero, and its summary says the file is missing (there
+    was nothing to compile, so no compiler messages to point to).
 """
 import argparse
 import csv
@@ -77,13 +79,15 @@ def main():
         (batch / tree).mkdir(parents=True)
         for f in ("intersect.cpp", "trace.cpp"):
             shutil.copy(root / tree / f, batch / tree / f)
+    (batch / "no_trace").mkdir()
+    shutil.copy(root / "solution/intersect.cpp", batch / "no_trace/intersect.cpp")
     out = work / "grades"
     start = time.monotonic()
     run = subprocess.run([args.rt_grade, "--batch", str(batch), "--out", str(out), "--seed", "20261213"],
                          capture_output=True, text=True)
     seconds = time.monotonic() - start
     check(run.returncode == 0, f"rt-grade --batch exited {run.returncode}: {run.stderr[-2000:]}")
-    print(f"graded 2 submissions in {seconds:.1f} s")
+    print(f"graded 3 submissions in {seconds:.1f} s")
 
     results = {}
     for tree in ("solution", "starter"):
@@ -113,8 +117,17 @@ def main():
                 check(t["score"] == 0, f"starter: {t['name']} got {t['score']}/{t['max_score']}")
         check(st["score"] == 0, f"starter: total {st['score']}")
 
+    summary = (out / "no_trace/summary.txt").read_text() if (out / "no_trace/summary.txt").exists() else ""
+    build = next((line for line in summary.splitlines() if line.startswith("build: ")), "")
+    check("trace.cpp is missing" in build and "compiler" not in build,
+          f"no_trace: the summary's build line is {build!r}, not that trace.cpp is missing")
+    no_trace = json.loads((out / "no_trace/results.json").read_text()) if (out / "no_trace/results.json").exists() else {}
+    check(no_trace.get("score") == 0, f"no_trace: score {no_trace.get('score')}, expected 0")
+    check(any(e.get("kind") == "missing_file" for e in no_trace.get("extra_data", {}).get("events", [])),
+          "no_trace: results.json has no missing_file event")
+
     rows = list(csv.DictReader((out / "grades.csv").open())) if (out / "grades.csv").exists() else []
-    check(sorted(r["submission"] for r in rows) == ["solution", "starter"], f"grades.csv rows: {rows}")
+    check(sorted(r["submission"] for r in rows) == ["no_trace", "solution", "starter"], f"grades.csv rows: {rows}")
     for r in rows:
         if r["submission"] in results:
             check(abs(float(r["score"]) - results[r["submission"]]["score"]) < 1e-3, f"grades.csv disagrees: {r}")
