@@ -160,11 +160,13 @@ TreeBuild buildTrusted(const BuildRequest& request)
 constexpr const char* kSdkInside = "/opt/rt-sdk";
 
 // The configure of a sandboxed build, in sh: the SDK in $RT_SDK, the tree in $RT_SRC.
+#define RT_CONFIGURE_COMMAND                                                                              \
+    "cmake -S \"$RT_SDK/tree\" -B \"$TMPDIR/build\" -G Ninja -DCMAKE_BUILD_TYPE=Release -DRT_TREE_DIR=\"$RT_SRC\" " \
+    "-DRT_TREE_PRECISIONS=\"$RT_PRECISIONS\" ${RT_CXX:+\"-DCMAKE_CXX_COMPILER=$RT_CXX\"} >\"$TMPDIR/configure.log\" 2>&1"
+const char* const kConfigureQuiet = RT_CONFIGURE_COMMAND;
 const char* const kConfigure =
-    "cmake -S \"$RT_SDK/tree\" -B \"$TMPDIR/build\" -G Ninja -DCMAKE_BUILD_TYPE=Release -DRT_TREE_DIR=\"$RT_SRC\" "
-    "-DRT_TREE_PRECISIONS=\"$RT_PRECISIONS\" ${RT_CXX:+\"-DCMAKE_CXX_COMPILER=$RT_CXX\"} "
-    ">\"$TMPDIR/configure.log\" 2>&1 || "
-    "{ echo 'configuring the build failed:'; cat \"$TMPDIR/configure.log\"; exit 1; }\n";
+    RT_CONFIGURE_COMMAND " || { echo 'configuring the build failed:'; cat \"$TMPDIR/configure.log\"; exit 1; }\n";
+#undef RT_CONFIGURE_COMMAND
 
 ChildSpec sandboxedChild(const BuildRequest& request, const std::string& script, const std::string& out,
                          const std::string& logPath)
@@ -266,8 +268,14 @@ TreeBuild buildSandboxed(const BuildRequest& request)
     const std::string configured = configuredBuild(request);
     const std::string out = childOutput(request, "worker");
     std::string script = "set -e\n";
-    if (!configured.empty()) script += "mkdir \"$TMPDIR/build\"\ncp -R \"$RT_CONFIGURED/.\" \"$TMPDIR/build/\"\n";
-    script += kConfigure;
+    if (!configured.empty()) {
+        // Should CMake refuse the configured folder (it never has), the build configures afresh:
+        // a configure reads nothing of the submission's, so its failure is never the student's.
+        script += "mkdir \"$TMPDIR/build\"\ncp -R \"$RT_CONFIGURED/.\" \"$TMPDIR/build/\"\n";
+        script += std::string("if ! ") + kConfigureQuiet + "; then\nrm -rf \"$TMPDIR/build\"\n" + kConfigure + "fi\n";
+    } else {
+        script += kConfigure;
+    }
     script += "ninja -C \"$TMPDIR/build\" -j2\n"
               "cat \"$TMPDIR/build/rt-grade-worker-$RT_PRECISIONS\" >\"$RT_OUT\"\n";
     ChildSpec compile = sandboxedChild(request, script, out, request.logsDir + "/compile.log");
