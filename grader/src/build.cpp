@@ -95,6 +95,24 @@ std::string copyTreeSources(const std::string& treeDir, const std::string& dir)
 
 namespace {
 
+// An entry of the cache, held for as long as this lives: `entry`.lock, locked exclusively.
+class CacheLock {
+public:
+    explicit CacheLock(const std::string& entry) : fd_(::open((entry + ".lock").c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0600))
+    {
+        if (fd_ >= 0) ::flock(fd_, LOCK_EX);
+    }
+    ~CacheLock()
+    {
+        if (fd_ >= 0) ::close(fd_);
+    }
+    CacheLock(const CacheLock&) = delete;
+    CacheLock& operator=(const CacheLock&) = delete;
+
+private:
+    int fd_;
+};
+
 std::string joined(const std::vector<std::string>& items, const char* separator)
 {
     std::string out;
@@ -223,12 +241,7 @@ std::string configuredBuild(const BuildRequest& request)
     const std::string kept = request.configuredCache + "/" + hashText(key);
     fs::create_directories(request.configuredCache);
     // Graders of a batch share the cache: one configures while the others wait for it.
-    const int lock = ::open((kept + ".lock").c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0600);
-    if (lock >= 0) ::flock(lock, LOCK_EX);
-    struct Unlock {
-        int fd;
-        ~Unlock() { if (fd >= 0) ::close(fd); }
-    } unlock{lock};
+    const CacheLock lock(kept);
     std::error_code ec;
     if (!fs::exists(kept + "/CMakeCache.txt")) {
         const std::string tar = childOutput(request, "configured.tar");
@@ -315,12 +328,7 @@ TreeBuild buildCachedTree(const BuildRequest& request, const std::string& cacheD
     const std::string dir = cacheDir + "/" + hashText(key);
     // Graders of a batch share the cache: one builds a tree while the others wait for it.
     fs::create_directories(cacheDir);
-    const int lock = ::open((dir + ".lock").c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0600);
-    if (lock >= 0) ::flock(lock, LOCK_EX);
-    struct Unlock {
-        int fd;
-        ~Unlock() { if (fd >= 0) ::close(fd); }
-    } unlock{lock};
+    const CacheLock lock(dir);
     TreeBuild build;
     const std::string worker = dir + "/worker", workerDouble = dir + "/worker_double";
     const bool withDouble = request.precisions.size() > 1;
