@@ -48,8 +48,10 @@
 #endif
 #if defined(__GNUC__) || defined(__clang__)
 #define RT_BVH_INLINE __attribute__((always_inline)) inline
+#define RT_BVH_FLATTEN __attribute__((flatten))
 #else
 #define RT_BVH_INLINE inline
+#define RT_BVH_FLATTEN
 #endif
 
 #include "rt/geometry.hpp"
@@ -151,7 +153,9 @@ public:
     template <class Intersect>
     std::optional<std::pair<std::uint32_t, real>> closestHitScalar(const Ray& ray, real tMax, Intersect&& intersect) const
     {
-        return walk<ScalarBoxes>(ray, tMax, intersect);
+        Found found;
+        if (!walk<ScalarBoxes>(ray, tMax, intersect, found)) return std::nullopt;
+        return std::pair{found.tri, found.t};
     }
 
 #if RT_BVH_SIMD
@@ -159,21 +163,44 @@ public:
     template <class Intersect>
     std::optional<std::pair<std::uint32_t, real>> closestHitSimd(const Ray& ray, real tMax, Intersect&& intersect) const
     {
-        return walk<SseBoxes>(ray, tMax, intersect);
+        Found found;
+        if (!walk<SseBoxes>(ray, tMax, intersect, found)) return std::nullopt;
+        return std::pair{found.tri, found.t};
     }
 #endif
 
 #if RT_BVH_AVX
     // Eight boxes at a time (float only). Only where cpuRunsAvx().
     template <class Intersect>
-    RT_BVH_TARGET_AVX std::optional<std::pair<std::uint32_t, real>> closestHitAvx(const Ray& ray, real tMax,
-                                                                                 Intersect&& intersect) const
+    std::optional<std::pair<std::uint32_t, real>> closestHitAvx(const Ray& ray, real tMax, Intersect&& intersect) const
     {
-        return walk<AvxBoxes>(ray, tMax, intersect);
+        Found found;
+        if (!walkAvx(ray, tMax, intersect, found)) return std::nullopt;
+        return std::pair{found.tri, found.t};
     }
 #endif
 
 private:
+    // The answer of a walk that found a hit.
+    struct Found {
+        std::uint32_t tri = 0;
+        real t = 0;
+    };
+
+#if RT_BVH_AVX
+    // The AVX walk, a function of its own, compiled for AVX (where the build does not target it).
+    // It answers through `found` and its bool, not with the optional: the optional's 12 bytes came
+    // back in two registers loaded from three narrower stores, which the processor cannot forward
+    // to the loads, a sixth of the walk's time on the torus knot. Flattened: the routine the leaves
+    // call is compiled into the walk where its code is in sight (the lab's variants), which spares
+    // a call per triangle and the walk's state kept across it.
+    template <class Intersect>
+    RT_BVH_TARGET_AVX RT_BVH_FLATTEN bool walkAvx(const Ray& ray, real tMax, Intersect& intersect, Found& found) const
+    {
+        return walk<AvxBoxes>(ray, tMax, intersect, found);
+    }
+#endif
+
     std::vector<Node> nodes_;
     std::vector<std::uint32_t> order_;
     Aabb bounds_;
@@ -223,10 +250,11 @@ private:
                 for (std::uint32_t k = first; k != end; ++k) test(k);
             }
         }
-        std::optional<std::pair<std::uint32_t, real>> result() const
+        bool result(Found& out) const
         {
-            if (!found) return std::nullopt;
-            return std::pair{tri, t};
+            out.tri = tri;
+            out.t = t;
+            return found;
         }
     };
 
@@ -381,11 +409,11 @@ private:
     }
 
     // The walk, nearest child first, with the box test of Boxes. Inlined into each closestHit*
-    // so that the AVX one is compiled for AVX as a whole.
+    // (the AVX one into walkAvx), so that the AVX one is compiled for AVX as a whole.
     template <class Boxes, class Intersect>
-    RT_BVH_INLINE std::optional<std::pair<std::uint32_t, real>> walk(const Ray& ray, real tMax, Intersect& intersect) const
+    RT_BVH_INLINE bool walk(const Ray& ray, real tMax, Intersect& intersect, Found& found) const
     {
-        if (nodes_.empty()) return std::nullopt;
+        if (nodes_.empty()) return false;
         const Boxes boxes(ray);
         Best<Intersect> best{intersect, tMax};
         Entry stack[kStackSize];
@@ -418,7 +446,7 @@ private:
                 }
             }
             for (;;) {
-                if (top == 0) return best.result();
+                if (top == 0) return best.result(found);
                 next = stack[--top];
                 if (next.enter <= widenUp(best.t)) break;
             }
