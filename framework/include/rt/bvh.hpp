@@ -16,6 +16,7 @@
 // tree is built with a binned surface-area heuristic on every hardware thread.
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 #include <optional>
 #include <type_traits>
@@ -386,6 +387,33 @@ private:
 #endif
     }
 
+    // A stack entry as an integer that orders as its distance does (then by child reference): the
+    // distance's bits, turned so that unsigned comparison sorts floats, above the reference.
+    static std::uint64_t sortKey(const Entry& e)
+    {
+        std::uint32_t bits;
+        static_assert(sizeof(float) == sizeof bits, "a float of 32 bits");
+        const float enter = float(e.enter);  // a no-op in the float build, the only one that sorts by key
+        std::memcpy(&bits, &enter, sizeof bits);
+        bits = (bits & 0x80000000u) ? ~bits : bits | 0x80000000u;
+        return std::uint64_t(bits) << 32 | e.ref;
+    }
+    static Entry fromKey(std::uint64_t key)
+    {
+        std::uint32_t bits = std::uint32_t(key >> 32);
+        bits = (bits & 0x80000000u) ? bits & 0x7fffffffu : ~bits;
+        float enter;
+        std::memcpy(&enter, &bits, sizeof bits);
+        return Entry{std::uint32_t(key), enter};
+    }
+    // Puts the larger key first.
+    static void order2(std::uint64_t& x, std::uint64_t& y)
+    {
+        const std::uint64_t lo = x < y ? x : y, hi = x < y ? y : x;
+        x = hi;
+        y = lo;
+    }
+
     // Pushes the entered children of a node nearest last, so that the nearest is walked first,
     // and returns the nearest.
     static Entry sortEntered(Entry* stack, int& top, Entry* hit, int n)
@@ -396,6 +424,19 @@ private:
             const bool swap = hit[0].enter < hit[1].enter;
             stack[top++] = swap ? hit[1] : hit[0];
             return swap ? hit[0] : hit[1];
+        }
+        if (std::is_same_v<real, float> && (n == 3 || n == 4)) {
+            // Sorting networks on keys that order as the distances do, compared and exchanged with
+            // selects: no branch on the distances either (float only: the key holds its bits).
+            std::uint64_t k[4];
+            for (int i = 0; i < 4; ++i) k[i] = i < n ? sortKey(hit[i]) : 0;
+            order2(k[0], k[1]);
+            order2(k[2], k[3]);
+            order2(k[0], k[2]);
+            order2(k[1], k[3]);
+            order2(k[1], k[2]);
+            for (int i = 0; i < n - 1; ++i) stack[top++] = fromKey(k[i]);
+            return fromKey(k[n - 1]);
         }
         // Insertion sort, farthest first: n <= kWidth.
         for (int i = 1; i < n; ++i) {
