@@ -192,9 +192,12 @@ private:
     // The AVX walk, a function of its own, compiled for AVX (where the build does not target it).
     // It answers through `found` and its bool, not with the optional: the optional's 12 bytes came
     // back in two registers loaded from three narrower stores, which the processor cannot forward
-    // to the loads, a sixth of the walk's time on the torus knot. Flattened: the routine the leaves
-    // call is compiled into the walk where its code is in sight (the lab's variants), which spares
-    // a call per triangle and the walk's state kept across it.
+    // to the loads, a sixth of the walk's time on the torus knot. Flattened, so that a routine the
+    // leaves call whose code is in sight is compiled into the walk (a call per triangle spared, and
+    // the walk's state kept across it); GCC does not always manage (rt-bench's mesh-size
+    // experiment, with its many instantiations, still calls the variants), and the small
+    // functions the walk calls (sortEntered and the like) are RT_BVH_INLINE, which alone inlines
+    // them for certain.
     template <class Intersect>
     RT_BVH_TARGET_AVX RT_BVH_FLATTEN bool walkAvx(const Ray& ray, real tMax, Intersect& intersect, Found& found) const
     {
@@ -365,7 +368,7 @@ private:
     };
 #endif
 
-    static int lowestBit(unsigned mask)
+    RT_BVH_INLINE static int lowestBit(unsigned mask)
     {
 #if defined(__GNUC__) || defined(__clang__)
         return __builtin_ctz(mask);
@@ -377,7 +380,7 @@ private:
     }
 
     // Asks for the node's cache lines ahead of the walk's arrival there.
-    static void prefetch(const Node& node)
+    RT_BVH_INLINE static void prefetch(const Node& node)
     {
 #if defined(__GNUC__) || defined(__clang__)
         const char* p = reinterpret_cast<const char*>(&node);
@@ -389,7 +392,7 @@ private:
 
     // A stack entry as an integer that orders as its distance does (then by child reference): the
     // distance's bits, turned so that unsigned comparison sorts floats, above the reference.
-    static std::uint64_t sortKey(const Entry& e)
+    RT_BVH_INLINE static std::uint64_t sortKey(const Entry& e)
     {
         std::uint32_t bits;
         static_assert(sizeof(float) == sizeof bits, "a float of 32 bits");
@@ -398,7 +401,7 @@ private:
         bits = (bits & 0x80000000u) ? ~bits : bits | 0x80000000u;
         return std::uint64_t(bits) << 32 | e.ref;
     }
-    static Entry fromKey(std::uint64_t key)
+    RT_BVH_INLINE static Entry fromKey(std::uint64_t key)
     {
         std::uint32_t bits = std::uint32_t(key >> 32);
         bits = (bits & 0x80000000u) ? bits & 0x7fffffffu : ~bits;
@@ -407,7 +410,7 @@ private:
         return Entry{std::uint32_t(key), enter};
     }
     // Puts the larger key first.
-    static void order2(std::uint64_t& x, std::uint64_t& y)
+    RT_BVH_INLINE static void order2(std::uint64_t& x, std::uint64_t& y)
     {
         const std::uint64_t lo = x < y ? x : y, hi = x < y ? y : x;
         x = hi;
@@ -416,7 +419,7 @@ private:
 
     // Pushes the entered children of a node nearest last, so that the nearest is walked first,
     // and returns the nearest.
-    static Entry sortEntered(Entry* stack, int& top, Entry* hit, int n)
+    RT_BVH_INLINE static Entry sortEntered(Entry* stack, int& top, Entry* hit, int n)
     {
         if (n == 2) {
             // The most common count, without a branch on the distances (mispredicted half the
