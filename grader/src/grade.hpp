@@ -87,6 +87,9 @@ struct GradeResult {
     std::uint64_t seed = 0;
     bool buildOk = false;
     std::string buildLog;
+    // Why there is no worker, in words ("" when it built): the compile failed, or a file of the
+    // submission is missing or refused. The summary, the report and every test not run say it.
+    std::string buildProblem;
     std::vector<TestEntry> tests;
     std::vector<SceneEntry> scenes;
     std::vector<DiagnosisEntry> diagnosis;

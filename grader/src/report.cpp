@@ -102,11 +102,7 @@ std::string summaryText(const GradeResult& r)
 {
     std::ostringstream out;
     out << "rt-grade: " << r.treeDir << " (seed " << r.seed << "; rerun with --seed " << r.seed << ")\n";
-    // A file missing or refused (a link, a folder) is said as it is: there was nothing to compile.
-    std::string build = r.buildOk ? "ok" : "FAILED: the submission does not compile (the compiler's messages are in report.html)";
-    for (const Event& e : r.events)
-        if (!r.buildOk && e.kind == EventKind::MissingFile) build = "FAILED: " + e.detail;
-    out << "build: " << build << format(" (%.1f s)", r.compileSeconds) << "\n";
+    out << "build: " << (r.buildOk ? "ok" : "FAILED: " + r.buildProblem) << format(" (%.1f s)", r.compileSeconds) << "\n";
     if (!r.buildOk) {
         // The compiler's first error, where the student looks first.
         std::istringstream log(r.buildLog);
@@ -248,7 +244,11 @@ std::string reportHtml(const GradeResult& r)
         for (const DiagnosisEntry& d : r.diagnosis)
             o << "<div class=\"diag\"><b>" << html(diagnosisLine(d)) << "</b><p>" << html(d.explanation) << "</p></div>\n";
     }
-    if (!r.buildOk) {
+    // A file missing or refused never reached the compiler: then the log is that reason alone.
+    if (!r.buildOk && r.buildLog == r.buildProblem) {
+        o << "<h2>Your code was not built</h2><p>" << html(r.buildProblem)
+          << ". Every test and scene scores zero until it builds.</p>\n";
+    } else if (!r.buildOk) {
         o << "<h2>Your code does not compile</h2><p>Every test and scene scores zero until it does. The compiler said:</p><pre>"
           << html(cleanText(r.buildLog, 20000)) << "</pre>\n";
     }

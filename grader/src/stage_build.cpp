@@ -45,6 +45,7 @@ Builds buildTrees(Run& run)
     const std::string subSrc = run.folder->publicDir() + "/src";
     if (const std::string copyError = copyTreeSources(run.opts.tree, subSrc); !copyError.empty()) {
         builds.submission.log = copyError;
+        result.buildProblem = copyError;
         run.event(EventKind::MissingFile, "submission", copyError);
     } else {
         ::chmod(subSrc.c_str(), 0755);
@@ -71,8 +72,10 @@ Builds buildTrees(Run& run)
                 builds.submission.log += std::string("\nthe build made no usable worker: ") + e.what();
             }
         }
-        if (!builds.submission.ok)
+        if (!builds.submission.ok) {
+            result.buildProblem = "the submission does not compile (the compiler's messages are in the report)";
             run.event(EventKind::CompileError, "build", "your code does not compile; the compiler's messages are in the report");
+        }
     }
     result.compileSeconds = since(t0);
     result.buildOk = builds.submission.ok;

@@ -291,7 +291,7 @@ void renderJob(Run& run, const Builds& builds, const SceneJob& job, SceneOutcome
     const std::string where = job.kind == SceneKind::Hidden ? "hidden scene " + std::to_string(e.hiddenNumber)
                                                              : toString(job.kind) + " " + job.name;
     if (!builds.submission.ok) {  // nothing to compare with: the solution's renders would only cost time
-        e.problem = "not rendered: the submission does not compile";
+        e.problem = "not rendered: " + result.buildProblem;
         result.scenes.push_back(e);
         outcome.allWithin = false;
         return;

@@ -145,7 +145,7 @@ std::vector<TestCaseResult> runTests(Run& run, const Builds& builds)
     } else {
         for (TestCaseResult c : listUnitTests()) {
             c.passed = false;
-            c.output = "not run: the submission does not compile";
+            c.output = "not run: " + run.result.buildProblem;
             cases.push_back(c);
         }
         scoreUnitTests(run, cases, {});
@@ -153,7 +153,7 @@ std::vector<TestCaseResult> runTests(Run& run, const Builds& builds)
             DifferentialResult d;
             d.routine = std::string(g) == "sphere" ? "intersectSphere" : "intersectTriangle";
             d.rays = rubric.differentialRays + (std::string(g) == "triangle" ? rubric.edgeRays : 0);
-            d.failure = "not run: the submission does not compile";
+            d.failure = "not run: " + run.result.buildProblem;
             addDifferential(run, d, g, ChildResult{});
         }
     }

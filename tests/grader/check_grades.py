@@ -7,8 +7,8 @@ in one batch, as an instructor would (rt-grade --batch), and checks the verdicts
   - results.json carries Gradescope's documented fields (score, execution_time, tests with name,
     score, max_score, status, output, visibility, leaderboard) and the extra_data of the contract;
   - report.html exists and every image it shows is beside it; grades.csv has a row per submission;
-  - a submission without trace.cpp scores zero, and its summary says the file is missing (there
-    was nothing to compile, so no compiler messages to point to).
+  - a submission without trace.cpp scores zero, and its summary, its report and its tests say the
+    file is missing (there was nothing to compile, so no compiler messages to point to).
 """
 import argparse
 import csv
@@ -125,6 +125,11 @@ def main():
     check(no_trace.get("score") == 0, f"no_trace: score {no_trace.get('score')}, expected 0")
     check(any(e.get("kind") == "missing_file" for e in no_trace.get("extra_data", {}).get("events", [])),
           "no_trace: results.json has no missing_file event")
+    wrong = [t["name"] for t in no_trace.get("tests", []) if "does not compile" in t.get("output", "")]
+    check(not wrong, f"no_trace: {len(wrong)} tests say the submission does not compile, e.g. {wrong[:1]}")
+    html = (out / "no_trace/report.html").read_text() if (out / "no_trace/report.html").exists() else ""
+    check("trace.cpp is missing" in html and "does not compile" not in html,
+          "no_trace: report.html does not say that trace.cpp is missing, or says the code does not compile")
 
     rows = list(csv.DictReader((out / "grades.csv").open())) if (out / "grades.csv").exists() else []
     check(sorted(r["submission"] for r in rows) == ["no_trace", "solution", "starter"], f"grades.csv rows: {rows}")
