@@ -258,6 +258,10 @@ std::string configuredBuild(const BuildRequest& request)
         unpack.limits.wallSeconds = unpack.limits.cpuSeconds = 30;
         unpack.limits.fileSize = std::size_t(64) << 20;
         if (!runChild(unpack).ok() || !fs::exists(kept + ".new/CMakeCache.txt")) return {};
+        // Readable by the compile's uid: each build copies it, permissions and all.
+        for (const auto& entry : fs::recursive_directory_iterator(kept + ".new", ec))
+            fs::permissions(entry.path(), entry.is_directory() ? fs::perms(0755) : fs::perms(0644), ec);
+        fs::permissions(kept + ".new", fs::perms(0755), ec);
         fs::rename(kept + ".new", kept, ec);
         if (ec) return {};
     }
@@ -265,8 +269,6 @@ std::string configuredBuild(const BuildRequest& request)
     const std::string copy = request.jobDir + "/configured";
     fs::copy(kept, copy, fs::copy_options::recursive, ec);
     if (ec) return {};
-    for (const auto& entry : fs::recursive_directory_iterator(copy, ec))
-        fs::permissions(entry.path(), entry.is_directory() ? fs::perms(0755) : fs::perms(0644), ec);
     fs::permissions(copy, fs::perms(0755), ec);
     return copy;
 }

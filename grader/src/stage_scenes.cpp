@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <optional>
 #include <stdexcept>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -432,6 +433,14 @@ void gradeSeeds(Run& run, const Builds& builds, const SceneOutcome* graded)
         result.outDir = run.folder->root() + "/further-seeds";
     }
     fs::create_directories(result.outDir + "/images");
+    // One query process of each tree answers the differential tests of every seed, as one answers
+    // every unit test of a grading (a process that crashes or hangs is replaced).
+    std::optional<RemoteTree> solutionTree, subTree;
+    if (builds.submission.ok) {
+        solutionTree.emplace("the solution", serverSpec(run, builds.solution.worker, nullptr, "solution"), rubric.querySeconds);
+        subTree.emplace("your submission", serverSpec(run, builds.subWorker, run.sandbox.get(), "submission"),
+                        rubric.querySeconds);
+    }
     for (int k = graded ? 1 : 0; k < run.opts.seeds; ++k) {
         result.seed = first + std::uint64_t(k);
         SceneOutcome outcome;
@@ -452,14 +461,10 @@ void gradeSeeds(Run& run, const Builds& builds, const SceneOutcome* graded)
         if (k == 0)
             for (const SceneEntry& e : result.scenes) maxPoints += e.maxScore;
         double differential = 0;
-        if (builds.submission.ok) {
-            RemoteTree solutionTree("the solution", serverSpec(run, builds.solution.worker, nullptr, "solution"),
-                                    rubric.querySeconds);
-            RemoteTree subTree("your submission", serverSpec(run, builds.subWorker, run.sandbox.get(), "submission"),
-                               rubric.querySeconds);
-            differential += differentialEntry(differentialSpheres(subTree, solutionTree, result.seed, rubric), "sphere",
+        if (subTree) {
+            differential += differentialEntry(differentialSpheres(*subTree, *solutionTree, result.seed, rubric), "sphere",
                                               rubric).score;
-            differential += differentialEntry(differentialTriangles(subTree, solutionTree, result.seed + 1, rubric),
+            differential += differentialEntry(differentialTriangles(*subTree, *solutionTree, result.seed + 1, rubric),
                                               "triangle", rubric).score;
         }
         result.seedScores.push_back({result.seed, seededPoints(result.scenes, differential)});
