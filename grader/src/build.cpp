@@ -258,10 +258,6 @@ std::string configuredBuild(const BuildRequest& request)
         unpack.limits.wallSeconds = unpack.limits.cpuSeconds = 30;
         unpack.limits.fileSize = std::size_t(64) << 20;
         if (!runChild(unpack).ok() || !fs::exists(kept + ".new/CMakeCache.txt")) return {};
-        // Readable by the compile's uid: each build copies it, permissions and all.
-        for (const auto& entry : fs::recursive_directory_iterator(kept + ".new", ec))
-            fs::permissions(entry.path(), entry.is_directory() ? fs::perms(0755) : fs::perms(0644), ec);
-        fs::permissions(kept + ".new", fs::perms(0755), ec);
         fs::rename(kept + ".new", kept, ec);
         if (ec) return {};
     }
@@ -269,6 +265,10 @@ std::string configuredBuild(const BuildRequest& request)
     const std::string copy = request.jobDir + "/configured";
     fs::copy(kept, copy, fs::copy_options::recursive, ec);
     if (ec) return {};
+    // Readable by the compile's uid whatever the cache's own permissions (Gradescope's
+    // run_autograder makes the build folder, the cache inside it, the grader's alone).
+    for (const auto& entry : fs::recursive_directory_iterator(copy, ec))
+        fs::permissions(entry.path(), entry.is_directory() ? fs::perms(0755) : fs::perms(0644), ec);
     fs::permissions(copy, fs::perms(0755), ec);
     return copy;
 }
@@ -284,10 +284,10 @@ TreeBuild buildSandboxed(const BuildRequest& request)
     const std::string out = childOutput(request, "worker");
     std::string script = "set -e\n";
     if (!configured.empty()) {
-        // Should CMake refuse the configured folder (it never has), the build configures afresh:
-        // a configure reads nothing of the submission's, so its failure is never the student's.
-        script += "mkdir \"$TMPDIR/build\"\ncp -R \"$RT_CONFIGURED/.\" \"$TMPDIR/build/\"\n";
-        script += std::string("if ! ") + kConfigureQuiet + "; then\nrm -rf \"$TMPDIR/build\"\n" + kConfigure + "fi\n";
+        // Should the copy fail, or CMake refuse the folder, the build configures afresh: neither
+        // reads anything of the submission's, so their failure must never be the student's.
+        script += std::string("if ! { mkdir \"$TMPDIR/build\" && cp -R \"$RT_CONFIGURED/.\" \"$TMPDIR/build/\" 2>/dev/null && ") +
+                  kConfigureQuiet + "; }; then\nrm -rf \"$TMPDIR/build\"\n" + kConfigure + "fi\n";
     } else {
         script += kConfigure;
     }
