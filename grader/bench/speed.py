@@ -6,7 +6,8 @@ load average before and after. Run it on an idle machine: the target is +-5%.
 
   python3 grader/bench/speed.py --rt-grade build/rt-grade [--runs 5] [TREE...]
 
-TREE defaults to the solution; give several to compare them (e.g. starter/ and a slow tree).
+TREE defaults to the solution; give several to compare them (e.g. a calibration tree and a slow
+one). Only a tree whose every image is within tolerance is timed: a wrong one exits with the reason.
 """
 import argparse
 import json
@@ -37,7 +38,12 @@ def main():
                                    capture_output=True, text=True)
                 if r.returncode != 0:
                     sys.exit(f"rt-grade {tree} failed: {r.stderr.strip()[-400:]}")
-                ratios.append(json.loads((out / "results.json").read_text())["extra_data"]["speed_ratio"])
+                ratio = json.loads((out / "results.json").read_text())["extra_data"]["speed_ratio"]
+                if not ratio > 0:
+                    said = next((line for line in (out / "summary.txt").read_text().splitlines()
+                                 if line.startswith("speed:")), "speed: not timed")
+                    sys.exit(f"{tree}: {said}")
+                ratios.append(ratio)
             mean = statistics.mean(ratios)
             spread = max(abs(x - mean) for x in ratios) / mean * 100 if mean > 0 else float("nan")
             worst = max(worst, spread)

@@ -101,7 +101,8 @@ struct GradeResult {
     std::vector<std::pair<std::uint64_t, double>> seedScores;
     double differentialScore = 0;  // the differential tests' points, which the seed's rays decide
     double seededMaxScore = 0;
-    double speedRatio = 0;      // submission / solution render time, geometric mean over scenes
+    double speedRatio = 0;      // submission / solution render time on the speed scene; 0: not timed
+    std::string speedProblem;   // why it was not timed, in words
     double meanImageError = 0;  // mean differing fraction over the scenes
     double seconds = 0, compileSeconds = 0, solutionBuildSeconds = 0, renderSeconds = 0, testSeconds = 0,
            diagnosisSeconds = 0;

@@ -65,7 +65,7 @@ double imageError(const GradeResult& r)
 
 std::string speedLine(const GradeResult& r)
 {
-    if (!(r.speedRatio > 0)) return "not timed";
+    if (!(r.speedRatio > 0)) return r.speedProblem.empty() ? "not timed" : "not timed: " + r.speedProblem;
     return "your render call takes " + format("%.2f", r.speedRatio) +
            " times the solution's CPU time on the speed scene (timed inside the process, the fastest of several runs)";
 }

@@ -588,10 +588,16 @@ def check_verdict(c, args, kinds, expect, results, out, tree):
                   if "speed" in str(e.get("name", "")).lower() and isinstance(e.get("value"), (int, float))]
         c.check(ratios and max(ratios) >= expect["min_speed_ratio"],
                 f"leaderboard {board} shows no slowdown >= {expect['min_speed_ratio']}")
-    if "max_speed_ratio" in expect:
-        ratio = results.get("extra_data", {}).get("speed_ratio", 0)
-        c.check(0 < ratio <= expect["max_speed_ratio"],
-                f"the speed ratio is {ratio}, expected above 0 and at most {expect['max_speed_ratio']}")
+    if expect.get("speed") == "not timed":
+        # A tree that gets images wrong is not timed: it would lead the speed leaderboard (the
+        # board is ascending, and 99 is its last place).
+        ratio = results.get("extra_data", {}).get("speed_ratio", -1)
+        c.check(ratio == 0, f"the speed ratio is {ratio}, expected 0 (not timed)")
+        board = results.get("leaderboard") or []
+        speeds = [e.get("value") for e in board if "speed" in str(e.get("name", "")).lower()]
+        c.check(speeds == [99.0], f"the speed leaderboard shows {speeds}, expected [99.0] (last place)")
+        c.check("speed: not timed: not every image is within tolerance" in text,
+                "the summary does not say why the speed was not timed")
     diagnosis = results.get("extra_data", {}).get("diagnosis", [])
     for group, mistake in expect.get("diagnosis", {}).items():
         named = [d.get("mistake") for d in diagnosis if d.get("group") == group]
