@@ -20,9 +20,21 @@ endif()
 if(NOT RT_TREE_PRECISIONS)
   set(RT_TREE_PRECISIONS float)
 endif()
+# RT_TREE_TRACE_OBJECT (a build of one precision): the object of a trace.cpp that is this tree's,
+# byte for byte, compiled by an earlier build of this file with the same compiler and flags. The
+# grader passes the solution's when a submission's trace.cpp is the kit's own, and it is linked
+# instead of compiling the file again.
+set(trace_source ${RT_TREE_DIR}/trace.cpp)
+if(RT_TREE_TRACE_OBJECT)
+  list(LENGTH RT_TREE_PRECISIONS precision_count)
+  if(NOT precision_count EQUAL 1)
+    message(FATAL_ERROR "RT_TREE_TRACE_OBJECT serves a build of one precision, not ${RT_TREE_PRECISIONS}")
+  endif()
+  set(trace_source ${RT_TREE_TRACE_OBJECT})
+endif()
 foreach(precision ${RT_TREE_PRECISIONS})
   add_executable(rt-grade-worker-${precision}
-    ${RT_TREE_DIR}/intersect.cpp ${RT_TREE_DIR}/trace.cpp ${CMAKE_CURRENT_LIST_DIR}/worker_entry.cpp)
+    ${RT_TREE_DIR}/intersect.cpp ${trace_source} ${CMAKE_CURRENT_LIST_DIR}/worker_entry.cpp)
   target_link_libraries(rt-grade-worker-${precision} PRIVATE rt::grade_worker_${precision})
   # Student code: warnings on, but an unused parameter in a stub is expected.
   target_compile_options(rt-grade-worker-${precision} PRIVATE -Wall -Wextra -Wno-unused-parameter)

@@ -180,7 +180,8 @@ constexpr const char* kSdkInside = "/opt/rt-sdk";
 // The configure of a sandboxed build, in sh: the SDK in $RT_SDK, the tree in $RT_SRC.
 #define RT_CONFIGURE_COMMAND                                                                              \
     "cmake -S \"$RT_SDK/tree\" -B \"$TMPDIR/build\" -G Ninja -DCMAKE_BUILD_TYPE=Release -DRT_TREE_DIR=\"$RT_SRC\" " \
-    "-DRT_TREE_PRECISIONS=\"$RT_PRECISIONS\" ${RT_CXX:+\"-DCMAKE_CXX_COMPILER=$RT_CXX\"} >\"$TMPDIR/configure.log\" 2>&1"
+    "-DRT_TREE_PRECISIONS=\"$RT_PRECISIONS\" ${RT_CXX:+\"-DCMAKE_CXX_COMPILER=$RT_CXX\"} "                \
+    "${RT_TRACE_OBJECT:+\"-DRT_TREE_TRACE_OBJECT=$RT_TRACE_OBJECT\"} >\"$TMPDIR/configure.log\" 2>&1"
 const char* const kConfigureQuiet = RT_CONFIGURE_COMMAND;
 const char* const kConfigure =
     RT_CONFIGURE_COMMAND " || { echo 'configuring the build failed:'; cat \"$TMPDIR/configure.log\"; exit 1; }\n";
@@ -291,10 +292,17 @@ TreeBuild buildSandboxed(const BuildRequest& request)
     } else {
         script += kConfigure;
     }
+    if (!request.traceObject.empty()) script += "echo \"trace.cpp is the kit's own, byte for byte: the solution's build of it is linked\"\n";
     script += "ninja -C \"$TMPDIR/build\" -j2\n"
               "cat \"$TMPDIR/build/rt-grade-worker-$RT_PRECISIONS\" >\"$RT_OUT\"\n";
     ChildSpec compile = sandboxedChild(request, script, out, request.logsDir + "/compile.log");
     if (!configured.empty()) compile.env.push_back("RT_CONFIGURED=" + configured);
+    if (!request.traceObject.empty()) {
+        // A copy in the job folder, which the compile may read and not change.
+        const std::string object = request.jobDir + "/kit-trace.o";
+        writeNewFile(object, readFile(request.traceObject), 0644);
+        compile.env.push_back("RT_TRACE_OBJECT=" + object);
+    }
     const ChildResult compiled = runChild(compile);
     build.log = compiled.output;
     build.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -318,10 +326,11 @@ TreeBuild buildTree(const BuildRequest& request)
 TreeBuild buildCachedTree(const BuildRequest& request, const std::string& cacheDir, const std::string& binDir,
                           const std::string& binName)
 {
-    // The key: the tree's files, the precisions, and the SDK's libraries it links.
+    // The key: the tree's files, the precisions, and the SDK's build of a tree and libraries.
     std::string key = readFile(request.sourceDir + "/intersect.cpp") + '\0' + readFile(request.sourceDir + "/trace.cpp");
     key += joined(request.precisions, ";");
-    for (const char* lib : {"/rt-sdk-config.cmake", "/lib/librt_framework_float.a", "/lib/librt_framework_double.a",
+    for (const char* lib : {"/rt-sdk-config.cmake", "/tree/CMakeLists.txt", "/tree/worker_entry.cpp",
+                            "/pch/student.hpp.gch", "/lib/librt_framework_float.a", "/lib/librt_framework_double.a",
                             "/lib/librt_grade_worker_float.a", "/lib/librt_grade_worker_double.a"}) {
         std::error_code ec;
         const auto when = fs::last_write_time(request.sdkDir + lib, ec);
@@ -347,8 +356,15 @@ TreeBuild buildCachedTree(const BuildRequest& request, const std::string& cacheD
         if (!build.ok) return build;
         fs::copy_file(build.worker, worker, fs::copy_options::overwrite_existing);
         if (withDouble) fs::copy_file(build.workerDouble, workerDouble, fs::copy_options::overwrite_existing);
+        // The objects of its trace.cpp, for the submissions whose trace.cpp is the same file.
+        for (const std::string& p : request.precisions)
+            for (const auto& entry : fs::recursive_directory_iterator(here.buildDir + "/CMakeFiles/rt-grade-worker-" + p + ".dir", ec))
+                if (entry.path().filename() == "trace.cpp.o")
+                    fs::copy_file(entry.path(), dir + "/trace-" + p + ".o", fs::copy_options::overwrite_existing, ec);
         fs::remove_all(here.buildDir, ec);
     }
+    for (const std::string& p : request.precisions)
+        if (fs::exists(dir + "/trace-" + p + ".o")) build.traceObjects[p] = dir + "/trace-" + p + ".o";
     // A copy per run, in the run's own folder: the sandboxed children cannot see the cache.
     fs::create_directories(binDir);
     build.worker = binDir + "/" + binName;

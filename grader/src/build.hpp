@@ -2,6 +2,7 @@
 // Building a tree (a submission, the solution, a mistake) against the framework SDK (BUILD/sdk,
 // grader/sdk/CMakeLists.txt): only the tree's intersect.cpp and trace.cpp and the worker's
 // one-line entry compile. A submission compiles in its sandbox, seeing the SDK and the system only.
+#include <map>
 #include <string>
 #include <vector>
 
@@ -20,6 +21,9 @@ struct BuildRequest {
     std::string jobDir;        // with a sandbox: the compile's own folder (root's, with tmp/ given to it)
     std::string logsDir;       // with a sandbox: where its log goes
     std::string configuredCache;  // with a sandbox: where the configured build folder is kept ("": none)
+    // With a sandbox: the object of a trace.cpp that is this tree's byte for byte, from a trusted
+    // build (TreeBuild::traceObjects), linked instead of compiling it ("": compile it).
+    std::string traceObject;
     double seconds = 120;      // for configure and build together
 };
 
@@ -30,6 +34,8 @@ struct TreeBuild {
     std::string workerDouble;  // the double-precision worker, when asked for
     double seconds = 0;
     bool cached = false;
+    // A cached trusted build's objects of its trace.cpp, by precision (kept in the cache).
+    std::map<std::string, std::string> traceObjects;
 };
 
 TreeBuild buildTree(const BuildRequest& request);

@@ -8,7 +8,10 @@ in one batch, as an instructor would (rt-grade --batch), and checks the verdicts
     score, max_score, status, output, visibility, leaderboard) and the extra_data of the contract;
   - report.html exists and every image it shows is beside it; grades.csv has a row per submission;
   - a submission without trace.cpp scores zero, and its summary, its report and its tests say the
-    file is missing (there was nothing to compile, so no compiler messages to point to).
+    file is missing (there was nothing to compile, so no compiler messages to point to);
+  - a submission's trace.cpp is compiled unless it is the kit's own, byte for byte, whose object
+    from the solution's build is linked: one that differs and does not compile fails the build
+    with its own line.
 """
 import argparse
 import csv
@@ -81,13 +84,18 @@ def main():
             shutil.copy(root / tree / f, batch / tree / f)
     (batch / "no_trace").mkdir()
     shutil.copy(root / "solution/intersect.cpp", batch / "no_trace/intersect.cpp")
+    (batch / "own_trace").mkdir()
+    shutil.copy(root / "solution/intersect.cpp", batch / "own_trace/intersect.cpp")
+    kit_trace = (root / "starter/trace.cpp").read_text()
+    (batch / "own_trace/trace.cpp").write_text(kit_trace + "#error this trace.cpp belongs to the submission\n")
+    error_line = kit_trace.count("\n") + 1
     out = work / "grades"
     start = time.monotonic()
     run = subprocess.run([args.rt_grade, "--batch", str(batch), "--out", str(out), "--seed", "20261213"],
                          capture_output=True, text=True)
     seconds = time.monotonic() - start
     check(run.returncode == 0, f"rt-grade --batch exited {run.returncode}: {run.stderr[-2000:]}")
-    print(f"graded 3 submissions in {seconds:.1f} s")
+    print(f"graded 4 submissions in {seconds:.1f} s")
 
     results = {}
     for tree in ("solution", "starter"):
@@ -106,6 +114,16 @@ def main():
             check(t["status"] == "passed" and abs(t["score"] - t["max_score"]) < 1e-6,
                   f"solution: {t['name']} got {t['score']}/{t['max_score']}: {t['output'][:300]}")
         check(sol["extra_data"]["build"]["ok"], "solution: build not ok")
+        log = sol["extra_data"]["build"]["log"]
+        check("trace.cpp is the kit's own" in log and "trace.cpp.o" not in log,
+              f"solution: its trace.cpp, the kit's own, was compiled again instead of linked: {log[-600:]}")
+
+    own = json.loads((out / "own_trace/results.json").read_text()) if (out / "own_trace/results.json").exists() else {}
+    own_log = own.get("extra_data", {}).get("build", {}).get("log", "")
+    check(own.get("extra_data", {}).get("build", {}).get("ok") is False and own.get("score") == 0,
+          f"own_trace: its trace.cpp does not compile, yet build ok is {own.get('extra_data', {}).get('build', {}).get('ok')}")
+    check(f"trace.cpp:{error_line}" in own_log and "belongs to the submission" in own_log and "kit's own" not in own_log,
+          f"own_trace: the build log does not show its own trace.cpp's error at line {error_line}: {own_log[-600:]}")
 
     st = results.get("starter")
     if st:
@@ -132,7 +150,7 @@ def main():
           "no_trace: report.html does not say that trace.cpp is missing, or says the code does not compile")
 
     rows = list(csv.DictReader((out / "grades.csv").open())) if (out / "grades.csv").exists() else []
-    check(sorted(r["submission"] for r in rows) == ["no_trace", "solution", "starter"], f"grades.csv rows: {rows}")
+    check(sorted(r["submission"] for r in rows) == ["no_trace", "own_trace", "solution", "starter"], f"grades.csv rows: {rows}")
     for r in rows:
         if r["submission"] in results:
             check(abs(float(r["score"]) - results[r["submission"]]["score"]) < 1e-3, f"grades.csv disagrees: {r}")
