@@ -131,6 +131,20 @@ std::string treeCompiler()
     return {};
 }
 
+// The object of request.reuse that this build may link instead of compiling its trace.cpp, or "".
+std::string reusableTrace(const BuildRequest& request)
+{
+    if (!request.reuse || request.precisions.size() != 1) return {};
+    const auto object = request.reuse->byPrecision.find(request.precisions.front());
+    if (object == request.reuse->byPrecision.end()) return {};
+    try {
+        if (readFile(request.sourceDir + "/trace.cpp") != request.reuse->source) return {};
+    } catch (const std::exception&) {
+        return {};
+    }
+    return object->second;
+}
+
 // A trusted tree: configure and build in buildDir, as the grader.
 TreeBuild buildTrusted(const BuildRequest& request)
 {
@@ -142,6 +156,8 @@ TreeBuild buildTrusted(const BuildRequest& request)
                       "-DCMAKE_BUILD_TYPE=Release", "-DRT_TREE_DIR=" + request.sourceDir,
                       "-DRT_TREE_PRECISIONS=" + joined(request.precisions, ";")};
     if (const std::string cxx = treeCompiler(); !cxx.empty()) configure.argv.push_back("-DCMAKE_CXX_COMPILER=" + cxx);
+    const std::string trace = reusableTrace(request);
+    if (!trace.empty()) configure.argv.push_back("-DRT_TREE_TRACE_OBJECT=" + trace);
     configure.workDir = request.buildDir;
     configure.logPath = request.buildDir + ".configure.log";
     configure.limits.wallSeconds = request.seconds;
@@ -169,6 +185,7 @@ TreeBuild buildTrusted(const BuildRequest& request)
     for (const std::string& p : request.precisions)
         if (p == "double") build.workerDouble = request.buildDir + "/rt-grade-worker-double";
     build.ok = fs::exists(build.worker) && (build.workerDouble.empty() || fs::exists(build.workerDouble));
+    build.traceReused = !trace.empty();
     if (!build.ok) build.log += "\nthe build finished without making the worker";
     return build;
 }
@@ -283,6 +300,7 @@ TreeBuild buildSandboxed(const BuildRequest& request)
     const auto start = std::chrono::steady_clock::now();
     const std::string configured = configuredBuild(request);
     const std::string out = childOutput(request, "worker");
+    const std::string trace = reusableTrace(request);
     std::string script = "set -e\n";
     if (!configured.empty()) {
         // Should the copy fail, or CMake refuse the folder, the build configures afresh: neither
@@ -292,15 +310,15 @@ TreeBuild buildSandboxed(const BuildRequest& request)
     } else {
         script += kConfigure;
     }
-    if (!request.traceObject.empty()) script += "echo \"trace.cpp is the kit's own, byte for byte: the solution's build of it is linked\"\n";
+    if (!trace.empty()) script += "echo \"trace.cpp is the kit's own, byte for byte: the solution's build of it is linked\"\n";
     script += "ninja -C \"$TMPDIR/build\" -j2\n"
               "cat \"$TMPDIR/build/rt-grade-worker-$RT_PRECISIONS\" >\"$RT_OUT\"\n";
     ChildSpec compile = sandboxedChild(request, script, out, request.logsDir + "/compile.log");
     if (!configured.empty()) compile.env.push_back("RT_CONFIGURED=" + configured);
-    if (!request.traceObject.empty()) {
+    if (!trace.empty()) {
         // A copy in the job folder, which the compile may read and not change.
         const std::string object = request.jobDir + "/kit-trace.o";
-        writeNewFile(object, readFile(request.traceObject), 0644);
+        writeNewFile(object, readFile(trace), 0644);
         compile.env.push_back("RT_TRACE_OBJECT=" + object);
     }
     const ChildResult compiled = runChild(compile);
@@ -313,6 +331,7 @@ TreeBuild buildSandboxed(const BuildRequest& request)
     }
     build.worker = out;
     build.ok = true;
+    build.traceReused = !trace.empty();
     return build;
 }
 
@@ -363,8 +382,9 @@ TreeBuild buildCachedTree(const BuildRequest& request, const std::string& cacheD
                     fs::copy_file(entry.path(), dir + "/trace-" + p + ".o", fs::copy_options::overwrite_existing, ec);
         fs::remove_all(here.buildDir, ec);
     }
+    build.trace.source = readFile(request.sourceDir + "/trace.cpp");
     for (const std::string& p : request.precisions)
-        if (fs::exists(dir + "/trace-" + p + ".o")) build.traceObjects[p] = dir + "/trace-" + p + ".o";
+        if (fs::exists(dir + "/trace-" + p + ".o")) build.trace.byPrecision[p] = dir + "/trace-" + p + ".o";
     // A copy per run, in the run's own folder: the sandboxed children cannot see the cache.
     fs::create_directories(binDir);
     build.worker = binDir + "/" + binName;

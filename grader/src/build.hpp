@@ -11,6 +11,15 @@
 
 namespace rt::grading {
 
+// The objects of a trace.cpp compiled by an earlier trusted build (the solution's), by precision,
+// and the text they were compiled from: a build of one precision whose trace.cpp is the same file,
+// byte for byte, links the object instead of compiling it again (0.7 s of CPU). Most trees keep
+// the kit's trace.cpp: the submissions and the catalogue of mistakes.
+struct TraceObjects {
+    std::string source;
+    std::map<std::string, std::string> byPrecision;
+};
+
 struct BuildRequest {
     std::string name;          // for messages: "your submission", "the solution"
     std::string sourceDir;     // a folder holding intersect.cpp and trace.cpp (already a private copy)
@@ -21,9 +30,7 @@ struct BuildRequest {
     std::string jobDir;        // with a sandbox: the compile's own folder (root's, with tmp/ given to it)
     std::string logsDir;       // with a sandbox: where its log goes
     std::string configuredCache;  // with a sandbox: where the configured build folder is kept ("": none)
-    // With a sandbox: the object of a trace.cpp that is this tree's byte for byte, from a trusted
-    // build (TreeBuild::traceObjects), linked instead of compiling it ("": compile it).
-    std::string traceObject;
+    const TraceObjects* reuse = nullptr;  // objects of a trace.cpp this tree's may be (else it compiles)
     double seconds = 120;      // for configure and build together
 };
 
@@ -34,8 +41,8 @@ struct TreeBuild {
     std::string workerDouble;  // the double-precision worker, when asked for
     double seconds = 0;
     bool cached = false;
-    // A cached trusted build's objects of its trace.cpp, by precision (kept in the cache).
-    std::map<std::string, std::string> traceObjects;
+    bool traceReused = false;  // its trace.cpp was linked from BuildRequest::reuse
+    TraceObjects trace;        // a cached trusted build's: its trace.cpp's objects, kept in the cache
 };
 
 TreeBuild buildTree(const BuildRequest& request);

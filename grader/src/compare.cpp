@@ -35,7 +35,26 @@ bool neighbourMatches(const Image& other, int x, int y, Color c, float threshold
     return false;
 }
 
+// A pixel's verdict (0 same, 1 forgiven, 2 differs), its largest channel difference in `d`.
+inline std::uint8_t verdictAt(const Image& image, const Image& truth, int x, int y, float threshold, float& d)
+{
+    const Color a = image.pixel(x, y), b = truth.pixel(x, y);
+    if (!finite(a)) {
+        d = INFINITY;
+        return 2;
+    }
+    d = channelDifference(a, b);
+    if (d <= threshold) return 0;
+    return neighbourMatches(truth, x, y, a, threshold) && neighbourMatches(image, x, y, b, threshold) ? 1 : 2;
+}
+
 }  // namespace
+
+std::uint8_t pixelVerdict(const Image& image, const Image& truth, int x, int y, float threshold)
+{
+    float d = 0;
+    return verdictAt(image, truth, x, y, threshold, d);
+}
 
 Comparison compareImages(const Image& image, const Image& truth, float threshold)
 {
@@ -49,25 +68,14 @@ Comparison compareImages(const Image& image, const Image& truth, float threshold
     result.mask.assign(std::size_t(result.total), 0);
     for (int y = 0; y < truth.height(); ++y)
         for (int x = 0; x < truth.width(); ++x) {
-            const Color a = image.pixel(x, y), b = truth.pixel(x, y);
             const std::size_t i = std::size_t(y) * std::size_t(truth.width()) + std::size_t(x);
-            if (!finite(a)) {
-                ++result.nonFinite;
-                ++result.differing;
-                result.mask[i] = 2;
-                result.maxDifference = INFINITY;
-                continue;
-            }
-            const float d = channelDifference(a, b);
+            float d = 0;
+            const std::uint8_t v = verdictAt(image, truth, x, y, threshold, d);
             result.maxDifference = std::max(result.maxDifference, double(d));
-            if (d <= threshold) continue;
-            if (neighbourMatches(truth, x, y, a, threshold) && neighbourMatches(image, x, y, b, threshold)) {
-                ++result.forgiven;
-                result.mask[i] = 1;
-            } else {
-                ++result.differing;
-                result.mask[i] = 2;
-            }
+            if (!finite(image.pixel(x, y))) ++result.nonFinite;
+            if (v == 1) ++result.forgiven;
+            if (v == 2) ++result.differing;
+            result.mask[i] = v;
         }
     return result;
 }
@@ -115,20 +123,6 @@ Image heatMap(const Image& truth, const Comparison& comparison, const Image& ima
             map.setPixel(x, y, c);
         }
     return map;
-}
-
-double agreement(const Comparison& imageVsTruth, const Comparison& mistakeVsTruth, const Comparison& imageVsMistake,
-                 long& relevant)
-{
-    relevant = 0;
-    if (!imageVsTruth.sizesMatch || !mistakeVsTruth.sizesMatch || !imageVsMistake.sizesMatch) return 0;
-    long agree = 0;
-    for (std::size_t i = 0; i < imageVsTruth.mask.size(); ++i) {
-        if (imageVsTruth.mask[i] != 2 && mistakeVsTruth.mask[i] != 2) continue;
-        ++relevant;
-        if (imageVsMistake.mask[i] != 2) ++agree;
-    }
-    return relevant > 0 ? double(agree) / double(relevant) : 1.0;
 }
 
 Image readWorkerImage(const std::string& path, int expectedWidth, int expectedHeight, int owner)

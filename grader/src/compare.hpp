@@ -27,6 +27,11 @@ struct Comparison {
 
 Comparison compareImages(const Image& image, const Image& truth, float threshold);
 
+// One pixel of compareImages's mask (0 same, 1 forgiven, 2 differs), which depends on the two
+// images' 3x3 neighbourhoods of it alone. The same either way round: pixelVerdict(a, b) ==
+// pixelVerdict(b, a).
+std::uint8_t pixelVerdict(const Image& image, const Image& truth, int x, int y, float threshold);
+
 // The pixels where either image shows something other than the background (within threshold).
 long foreground(const Image& a, const Image& b, Color background, float threshold);
 
@@ -36,12 +41,6 @@ double objectFraction(const Comparison& c, const Image& image, const Image& trut
 
 // The truth in dim grey, forgiven pixels in blue, differing pixels from red to yellow by how far off.
 Image heatMap(const Image& truth, const Comparison& comparison, const Image& image);
-
-// Of the pixels where either image differs from the truth, the share where the two agree with
-// each other (for the diagnosis: does a submission look like a mistake?). `relevant` gets how
-// many pixels that share is of.
-double agreement(const Comparison& imageVsTruth, const Comparison& mistakeVsTruth, const Comparison& imageVsMistake,
-                 long& relevant);
 
 // The raw image a worker writes (worker_protocol.hpp); throws std::runtime_error with the cause.
 // With owner >= 0 the file must be a plain file of that uid (not a link to something else).

@@ -3,8 +3,11 @@
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <optional>
 #include <sstream>
 #include <unistd.h>
 
@@ -21,10 +24,10 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// A mistake's image of a fixed scene (and what each pixel shows): rendered once per worker and
-// scene, then kept.
-bool mistakeImage(const DiagnosisInput& in, const std::string& worker, const std::string& key, const SceneJob& job,
-                  Image& image, ObjectKinds& kinds)
+// A mistake's render of a fixed scene (and what each pixel shows), rendered once per worker and
+// scene, then kept: the path of the kept image, "" when the mistake renders none (it may crash or
+// hang on a scene: no t >= 0 check...).
+std::string mistakeRender(const DiagnosisInput& in, const std::string& worker, const std::string& key, const SceneJob& job)
 {
     const std::string cached = in.cacheDir + "/mistake-renders/" + key + "_" + job.contentHash + ".raw";
     if (!fs::exists(cached)) {
@@ -40,8 +43,7 @@ bool mistakeImage(const DiagnosisInput& in, const std::string& worker, const std
         spec.limits.cpuSeconds = 120.0 * in.threads;
         spec.limits.addressSpace = in.memoryBytes;
         const ChildResult r = runChild(spec);
-        // A mistake may crash or hang on a scene (no t >= 0 check...): that is its image then, none.
-        if (!r.ok() || !fs::exists(workDir + "/image.raw")) return false;
+        if (!r.ok() || !fs::exists(workDir + "/image.raw")) return {};
         // Gradings that run at once share the cache: each copies to a name of its own and renames,
         // the ids before the image, so that a reader that sees the image sees its ids whole.
         const std::string temp = ".tmp" + std::to_string(::getpid());
@@ -52,13 +54,7 @@ bool mistakeImage(const DiagnosisInput& in, const std::string& worker, const std
         fs::copy_file(workDir + "/image.raw", cached + temp, fs::copy_options::overwrite_existing);
         fs::rename(cached + temp, cached);
     }
-    try {
-        image = readWorkerImage(cached, job.width, job.height);
-        kinds = readObjectKinds(cached + ".ids", job.width, job.height);
-        return true;
-    } catch (const std::exception&) {
-        return false;
-    }
+    return cached;
 }
 
 bool shows(std::uint8_t kind, const std::string& group)
@@ -119,46 +115,191 @@ std::vector<DiagnosisEntry> diagnose(const DiagnosisInput&) { return {}; }
 #else
 namespace {
 
-// One candidate mistake and what it shows, per fixed scene: where it differs from the solution,
-// where the submission differs from it, and what each pixel shows in it.
+// A submission's render of a fixed scene beside the solution's, once per diagnosis.
+struct SubmissionScene {
+    const Image* sub = nullptr;
+    const Image* sol = nullptr;
+    const ObjectKinds* subKinds = nullptr;
+    const ObjectKinds* solKinds = nullptr;
+    std::string solRender;               // the solution's render in the cache ("": not kept)
+    std::vector<std::uint32_t> differs;  // ascending: where compareImages(sub, sol) says 2
+    std::vector<bool> same;              // per pixel: the two renders hold the same bits
+
+    // The submission is the solution on the 3x3 neighbourhood of pixel i, which is all that
+    // pixelVerdict reads: there it judges the submission against a mistake as the solution.
+    bool solutionAround(std::uint32_t i) const
+    {
+        const int w = sol->width(), h = sol->height(), x = int(i % std::uint32_t(w)), y = int(i / std::uint32_t(w));
+        for (int ny = std::max(0, y - 1); ny <= std::min(h - 1, y + 1); ++ny)
+            for (int nx = std::max(0, x - 1); nx <= std::min(w - 1, x + 1); ++nx)
+                if (!same[std::size_t(ny) * std::size_t(w) + std::size_t(nx)]) return false;
+        return true;
+    }
+};
+
+// The pixels where a mistake's render is not the solution's (compareImages's verdict 1 or 2),
+// ascending, with their verdicts.
+struct Verdicts {
+    std::vector<std::uint32_t> pixels;
+    std::vector<std::uint8_t> verdicts;
+
+    std::uint8_t at(std::uint32_t i) const
+    {
+        const auto it = std::lower_bound(pixels.begin(), pixels.end(), i);
+        return it != pixels.end() && *it == i ? verdicts[std::size_t(it - pixels.begin())] : 0;
+    }
+};
+
+constexpr std::uint32_t kVerdictsMagic = 0x44565452;  // "RTVD"
+
+// A mistake's verdicts against the solution do not depend on the submission: kept beside the
+// mistake's render, for that render of the solution and that threshold.
+std::string verdictsFile(const DiagnosisInput& in, const std::string& render, const SubmissionScene& scene)
+{
+    if (scene.solRender.empty()) return {};
+    return render + ".vs-" + hashText(fs::path(scene.solRender).filename().string() + format("/%.9g", in.threshold));
+}
+
+bool readVerdicts(const std::string& file, std::size_t pixelCount, Verdicts& out)
+{
+    std::ifstream f(file, std::ios::binary);
+    std::uint32_t header[2] = {0, 0};
+    if (!f.read(reinterpret_cast<char*>(header), sizeof header) || header[0] != kVerdictsMagic || header[1] > pixelCount)
+        return false;
+    out.pixels.resize(header[1]);
+    out.verdicts.resize(header[1]);
+    if (!f.read(reinterpret_cast<char*>(out.pixels.data()), std::streamsize(header[1] * sizeof(std::uint32_t))) ||
+        !f.read(reinterpret_cast<char*>(out.verdicts.data()), std::streamsize(header[1])))
+        return false;
+    for (std::size_t k = 0; k < out.pixels.size(); ++k)
+        if (out.pixels[k] >= pixelCount || (k > 0 && out.pixels[k] <= out.pixels[k - 1])) return false;
+    return true;
+}
+
+void keepVerdicts(const std::string& file, const Verdicts& v)
+{
+    const std::uint32_t header[2] = {kVerdictsMagic, std::uint32_t(v.pixels.size())};
+    std::string bytes(reinterpret_cast<const char*>(header), sizeof header);
+    bytes.append(reinterpret_cast<const char*>(v.pixels.data()), v.pixels.size() * sizeof(std::uint32_t));
+    bytes.append(reinterpret_cast<const char*>(v.verdicts.data()), v.verdicts.size());
+    // Gradings that run at once share the cache: written under a name of its own, then renamed.
+    const std::string temp = file + ".tmp" + std::to_string(::getpid());
+    std::error_code ec;
+    writeFile(temp, bytes);
+    fs::rename(temp, file, ec);
+    if (ec) fs::remove(temp, ec);
+}
+
+// One fixed scene's evidence for one candidate mistake.
+struct SceneEvidence {
+    std::vector<std::uint32_t> pixels;    // of the candidate's kind, where the submission or the mistake differs from the solution
+    std::vector<std::uint8_t> flags;      // per pixel: kMistakeDiffers, kAgrees
+    std::vector<std::uint32_t> explains;  // ascending, any kind: the mistake differs from the solution, the submission agrees with it
+};
+constexpr std::uint8_t kMistakeDiffers = 1, kAgrees = 2;
+
+// The evidence of `render` (a mistake's image of `job`): of the pixels the group's routine answers
+// for (one of the images shows its kind of object there), where the submission or the mistake
+// differs from the solution, and whether the two agree there. False when the mistake's image
+// cannot be read. It is read only where the submission is not the solution.
+bool sceneEvidence(const DiagnosisInput& in, const SubmissionScene& scene, const std::string& render, const SceneJob& job,
+                   const std::string& group, SceneEvidence& ev)
+{
+    const std::size_t count = std::size_t(job.width) * std::size_t(job.height);
+    std::optional<Image> mistake;
+    bool unreadable = false;
+    const auto image = [&]() -> const Image* {
+        if (!mistake && !unreadable) {
+            try {
+                mistake = readWorkerImage(render, job.width, job.height);
+            } catch (const std::exception&) {
+                unreadable = true;
+            }
+        }
+        return mistake ? &*mistake : nullptr;
+    };
+    Verdicts misSol;
+    const std::string kept = verdictsFile(in, render, scene);
+    if (kept.empty() || !readVerdicts(kept, count, misSol)) {
+        const Image* m = image();
+        if (!m) return false;
+        misSol = {};
+        const Comparison c = compareImages(*m, *scene.sol, in.threshold);
+        for (std::size_t i = 0; i < c.mask.size(); ++i)
+            if (c.mask[i] != 0) {
+                misSol.pixels.push_back(std::uint32_t(i));
+                misSol.verdicts.push_back(c.mask[i]);
+            }
+        if (!kept.empty()) keepVerdicts(kept, misSol);
+    }
+    std::vector<std::uint32_t> misDiffers;
+    for (std::size_t k = 0; k < misSol.pixels.size(); ++k)
+        if (misSol.verdicts[k] == 2) misDiffers.push_back(misSol.pixels[k]);
+    std::vector<std::uint32_t> relevant;
+    std::set_union(scene.differs.begin(), scene.differs.end(), misDiffers.begin(), misDiffers.end(), std::back_inserter(relevant));
+
+    ObjectKinds misKinds;
+    bool kindsRead = false;
+    for (const std::uint32_t i : relevant) {
+        const bool differs = misSol.at(i) == 2;
+        std::uint8_t subMis = 0;
+        if (scene.solutionAround(i)) {
+            subMis = misSol.at(i);  // pixelVerdict is the same either way round
+        } else {
+            const Image* m = image();
+            if (!m) return false;
+            subMis = pixelVerdict(*scene.sub, *m, int(i % std::uint32_t(job.width)), int(i / std::uint32_t(job.width)), in.threshold);
+        }
+        const bool agrees = subMis != 2;
+        if (differs && agrees) ev.explains.push_back(i);
+        // Left out when some image says what the pixel shows and none shows the group's kind.
+        bool known = false, mine = false;
+        for (const ObjectKinds* k : {scene.solKinds, scene.subKinds})
+            if (k && k->size() == count) {
+                known = true;
+                mine = mine || shows((*k)[i], group);
+            }
+        if (!mine) {
+            if (!kindsRead) misKinds = readObjectKinds(render + ".ids", job.width, job.height);
+            kindsRead = true;
+            if (misKinds.size() == count) {
+                known = true;
+                mine = shows(misKinds[i], group);
+            }
+        }
+        if (known && !mine) continue;
+        ev.pixels.push_back(i);
+        ev.flags.push_back(std::uint8_t((differs ? kMistakeDiffers : 0) | (agrees ? kAgrees : 0)));
+    }
+    return true;
+}
+
+// One candidate mistake and its evidence, per fixed scene (a scene where neither the submission
+// nor the mistake differs from the solution has none).
 struct Candidate {
     const Mistake* mistake = nullptr;
     std::string group;
-    std::map<std::string, Comparison> misSol, subMis;
-    std::map<std::string, ObjectKinds> kinds;
+    std::map<std::string, SceneEvidence> scenes;
     int testsRelevant = 0, testsAgreeing = 0;
 };
 
-// Of the pixels the group's routine answers for (one of the images shows its kind of object
-// there) where the submission or the mistake differs from the solution, how many there are and
-// how many of them the two agree on. A pixel that `other` (the other routine's best mistake)
-// explains, and this mistake does not touch, is the other routine's evidence and is left out.
-void imageEvidence(const DiagnosisInput& in, const std::map<std::string, Comparison>& subSol, const Candidate& c,
-                   const Candidate* other, long& relevant, long& agreeing)
+// Of the pixels the group's routine answers for where the submission or the mistake differs from
+// the solution, how many there are and how many of them the two agree on. A pixel that `other`
+// (the other routine's best mistake) explains, and this mistake does not touch, is the other
+// routine's evidence and is left out.
+void imageEvidence(const Candidate& c, const Candidate* other, long& relevant, long& agreeing)
 {
     relevant = agreeing = 0;
-    for (const auto& [tag, mask] : subSol) {
-        if (!c.misSol.count(tag)) continue;
-        const Comparison& misSol = c.misSol.at(tag);
-        const Comparison& subMis = c.subMis.at(tag);
-        if (!mask.sizesMatch || !misSol.sizesMatch || !subMis.sizesMatch) continue;
-        const ObjectKinds* kinds[3] = {in.solKinds && in.solKinds->count(tag) ? &in.solKinds->at(tag) : nullptr,
-                                       in.subKinds && in.subKinds->count(tag) ? &in.subKinds->at(tag) : nullptr,
-                                       &c.kinds.at(tag)};
-        const bool otherHere = other && other->misSol.count(tag) && other->misSol.at(tag).sizesMatch;
-        for (std::size_t i = 0; i < mask.mask.size(); ++i) {
-            if (mask.mask[i] != 2 && misSol.mask[i] != 2) continue;
-            bool known = false, mine = false;
-            for (const ObjectKinds* k : kinds)
-                if (k && k->size() == mask.mask.size()) {
-                    known = true;
-                    mine = mine || shows((*k)[i], c.group);
-                }
-            if (known && !mine) continue;
-            if (otherHere && misSol.mask[i] != 2 && other->misSol.at(tag).mask[i] == 2 && other->subMis.at(tag).mask[i] != 2)
+    for (const auto& [tag, ev] : c.scenes) {
+        const std::vector<std::uint32_t>* explained = nullptr;
+        if (other)
+            if (const auto it = other->scenes.find(tag); it != other->scenes.end()) explained = &it->second.explains;
+        for (std::size_t k = 0; k < ev.pixels.size(); ++k) {
+            if (explained && !(ev.flags[k] & kMistakeDiffers) &&
+                std::binary_search(explained->begin(), explained->end(), ev.pixels[k]))
                 continue;
             ++relevant;
-            if (subMis.mask[i] != 2) ++agreeing;
+            if (ev.flags[k] & kAgrees) ++agreeing;
         }
     }
 }
@@ -182,8 +323,7 @@ DiagnosisEntry entryOf(const Candidate& c, long relevant, long agreeing)
 // The best candidate per group; with `others`, each group's evidence leaves out what the other
 // group's best explains.
 std::map<std::string, std::pair<DiagnosisEntry, const Candidate*>> bestPerGroup(
-    const DiagnosisInput& in, const std::map<std::string, Comparison>& subSol, const std::vector<Candidate>& candidates,
-    const std::map<std::string, const Candidate*>& others)
+    const std::vector<Candidate>& candidates, const std::map<std::string, const Candidate*>& others)
 {
     std::map<std::string, std::pair<DiagnosisEntry, const Candidate*>> best;
     for (const Candidate& c : candidates) {
@@ -191,7 +331,7 @@ std::map<std::string, std::pair<DiagnosisEntry, const Candidate*>> bestPerGroup(
         for (const auto& [group, o] : others)
             if (group != c.group) other = o;
         long relevant = 0, agreeing = 0;
-        imageEvidence(in, subSol, c, other, relevant, agreeing);
+        imageEvidence(c, other, relevant, agreeing);
         const DiagnosisEntry e = entryOf(c, relevant, agreeing);
         if (e.agreement < 0) continue;
         if (!best.count(c.group) || e.agreement > best[c.group].first.agreement) best[c.group] = {e, &c};
@@ -207,11 +347,28 @@ std::vector<DiagnosisEntry> diagnose(const DiagnosisInput& in)
     if (!fs::exists(mistakesDir) || in.groupsLost.empty()) return {};
     const std::vector<Mistake> mistakes = loadMistakes(mistakesDir);
 
-    std::map<std::string, Comparison> subSol;  // by scene tag
+    std::map<std::string, SubmissionScene> scenes;  // by scene tag
     for (const SceneJob& job : in.scenes) {
         const std::string tag = (job.kind == SceneKind::Hidden ? "hidden_" : "") + job.name;
-        if (in.subImages->count(tag) && in.solImages->count(tag))
-            subSol[tag] = compareImages(in.subImages->at(tag), in.solImages->at(tag), in.threshold);
+        if (!in.subImages->count(tag) || !in.solImages->count(tag)) continue;
+        SubmissionScene& scene = scenes[tag];
+        scene.sub = &in.subImages->at(tag);
+        scene.sol = &in.solImages->at(tag);
+        if (in.subKinds && in.subKinds->count(tag)) scene.subKinds = &in.subKinds->at(tag);
+        if (in.solKinds && in.solKinds->count(tag)) scene.solKinds = &in.solKinds->at(tag);
+        if (in.solRenders && in.solRenders->count(tag)) scene.solRender = in.solRenders->at(tag);
+        const Comparison c = compareImages(*scene.sub, *scene.sol, in.threshold);
+        if (!c.sizesMatch) {
+            scenes.erase(tag);
+            continue;
+        }
+        scene.same.resize(c.mask.size());
+        const auto& a = scene.sub->pixels();
+        const auto& b = scene.sol->pixels();
+        for (std::size_t i = 0; i < c.mask.size(); ++i) {
+            if (c.mask[i] == 2) scene.differs.push_back(std::uint32_t(i));
+            scene.same[i] = std::memcmp(&a[i], &b[i], sizeof(Color)) == 0;
+        }
     }
 
     std::vector<Candidate> candidates;
@@ -229,6 +386,7 @@ std::vector<DiagnosisEntry> diagnose(const DiagnosisInput& in)
         req.sourceDir = treeDir;
         req.sdkDir = in.support;
         req.seconds = 300;
+        req.reuse = in.solutionTrace;
         const TreeBuild build = buildCachedTree(req, in.cacheDir + "/trees", in.binDir, "mistake-" + m.id);
         if (!build.ok) continue;
         const std::string key = hashText(readFile(build.worker));
@@ -238,13 +396,12 @@ std::vector<DiagnosisEntry> diagnose(const DiagnosisInput& in)
         c.group = group;
         for (const SceneJob& job : in.scenes) {
             const std::string tag = (job.kind == SceneKind::Hidden ? "hidden_" : "") + job.name;
-            if (!subSol.count(tag)) continue;
-            Image image;
-            ObjectKinds kinds;
-            if (!mistakeImage(in, build.worker, key, job, image, kinds)) continue;
-            c.misSol[tag] = compareImages(image, in.solImages->at(tag), in.threshold);
-            c.subMis[tag] = compareImages(in.subImages->at(tag), image, in.threshold);
-            c.kinds[tag] = std::move(kinds);
+            if (!scenes.count(tag)) continue;
+            const std::string render = mistakeRender(in, build.worker, key, job);
+            if (render.empty()) continue;
+            SceneEvidence ev;
+            if (sceneEvidence(in, scenes.at(tag), render, job, group, ev) && !(ev.pixels.empty() && ev.explains.empty()))
+                c.scenes[tag] = std::move(ev);
         }
         // Tests of the same routine: of those either fails, the share with the same outcome.
         const std::string routine = group == "sphere" ? "intersectSphere" : "intersectTriangle";
@@ -262,11 +419,11 @@ std::vector<DiagnosisEntry> diagnose(const DiagnosisInput& in)
     // First each routine on all its pixels; then again without the pixels that the other
     // routine's best match explains (a sphere drawn at its far side lets a triangle behind it
     // show: those pixels show a triangle, but are the sphere's doing).
-    auto best = bestPerGroup(in, subSol, candidates, {});
+    auto best = bestPerGroup(candidates, {});
     std::map<std::string, const Candidate*> others;
     for (const auto& [group, b] : best)
         if (b.first.agreement >= in.minAgreement) others[group] = b.second;
-    if (!others.empty()) best = bestPerGroup(in, subSol, candidates, others);
+    if (!others.empty()) best = bestPerGroup(candidates, others);
 
     std::vector<DiagnosisEntry> out;
     for (const auto& [group, b] : best)

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "build.hpp"
 #include "grade.hpp"
 #include "rt/image.hpp"
 #include "scenes.hpp"
@@ -29,6 +30,7 @@ ObjectKinds readObjectKinds(const std::string& path, int width, int height);
 struct DiagnosisInput {
     std::string root, cacheDir, binDir, trustedDir, frameworkBuild, logsDir;
     std::string support;  // the framework SDK the mistakes build against
+    const TraceObjects* solutionTrace = nullptr;  // which most mistakes' trace.cpp is
     float threshold = 0.02f;
     double minAgreement = 0.9, querySeconds = 2;
     int threads = 1;
@@ -38,6 +40,7 @@ struct DiagnosisInput {
     const std::map<std::string, Image>* solImages;
     const std::map<std::string, ObjectKinds>* subKinds = nullptr;  // by scene tag
     const std::map<std::string, ObjectKinds>* solKinds = nullptr;
+    const std::map<std::string, std::string>* solRenders = nullptr;  // by scene tag, the solution's in the cache
     const std::vector<TestCaseResult>* subTests;
     std::vector<std::string> groupsLost;            // sphere and/or triangle
 };

@@ -81,7 +81,7 @@ GradeResult grade(const Options& opts)
     scoreSpeed(run, builds, scenes);
     totalUp(run);
     step(run, "diagnosing (the first grading builds the catalogue of mistakes)");
-    diagnoseRun(run, scenes, cases);
+    diagnoseRun(run, builds, scenes, cases);
     if (opts.seeds > 0) {
         step(run, "grading the further seeds");
         gradeSeeds(run, builds, &scenes);

@@ -14,8 +14,6 @@ double since(std::chrono::steady_clock::time_point start)
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
-std::string solutionSources(const Run& run) { return run.folder->trustedDir() + "/solution-src"; }
-
 }  // namespace
 
 TreeBuild buildSolution(Run& run)
@@ -23,7 +21,7 @@ TreeBuild buildSolution(Run& run)
     const auto t0 = std::chrono::steady_clock::now();
     BuildRequest solReq;
     solReq.name = "the solution";
-    solReq.sourceDir = solutionSources(run);
+    solReq.sourceDir = run.folder->trustedDir() + "/solution-src";
     if (const std::string err = copyTreeSources(run.solutionDir, solReq.sourceDir); !err.empty())
         throw std::runtime_error("the solution: " + err);
     solReq.sdkDir = run.fwBuild + "/sdk";
@@ -61,12 +59,7 @@ Builds buildTrees(Run& run)
         req.logsDir = run.folder->logsDir();
         req.configuredCache = run.cacheDir + "/configured";
         req.seconds = run.rubric.compileSeconds;
-        // Most submissions keep the kit's trace.cpp: its object from the solution's build (the
-        // same file, compiler and flags) is linked instead of compiling it again.
-        const auto object = builds.solution.traceObjects.find(run.opts.precision);
-        if (object != builds.solution.traceObjects.end() &&
-            readFile(subSrc + "/trace.cpp") == readFile(solutionSources(run) + "/trace.cpp"))
-            req.traceObject = object->second;
+        req.reuse = &builds.solution.trace;
         builds.submission = buildTree(req);
         if (builds.submission.ok) {
             // The worker, copied out of the file the compile could write into one it cannot.

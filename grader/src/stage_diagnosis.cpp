@@ -7,7 +7,7 @@
 
 namespace rt::grading {
 
-void diagnoseRun(Run& run, const SceneOutcome& scenes, const std::vector<TestCaseResult>& cases)
+void diagnoseRun(Run& run, const Builds& builds, const SceneOutcome& scenes, const std::vector<TestCaseResult>& cases)
 {
     GradeResult& result = run.result;
     const Rubric& rubric = run.rubric;
@@ -20,6 +20,7 @@ void diagnoseRun(Run& run, const SceneOutcome& scenes, const std::vector<TestCas
         in.binDir = run.folder->trustedDir() + "/bin";
         in.trustedDir = run.folder->trustedDir();
         in.support = run.fwBuild + "/sdk";
+        in.solutionTrace = &builds.solution.trace;
         in.frameworkBuild = run.fwBuild;
         in.threshold = rubric.pixelThreshold;
         in.minAgreement = rubric.minAgreement;
@@ -33,6 +34,7 @@ void diagnoseRun(Run& run, const SceneOutcome& scenes, const std::vector<TestCas
         in.subKinds = &scenes.subKinds;
         in.solKinds = &scenes.solKinds;
         in.solImages = &scenes.solImages;
+        in.solRenders = &scenes.solRenders;
         in.subTests = &cases;
         for (const GroupTotal& g : result.groups)
             if ((g.name == "sphere" || g.name == "triangle") && g.score < g.maxScore - 1e-9) in.groupsLost.push_back(g.name);

@@ -371,6 +371,7 @@ void renderJob(Run& run, const Builds& builds, const SceneJob& job, SceneOutcome
             outcome.solImages[tag] = sol.image;
             outcome.subKinds[tag] = mine.kinds;
             outcome.solKinds[tag] = sol.kinds;
+            outcome.solRenders[tag] = sol.cacheFile;
         }
     }
     result.scenes.push_back(e);

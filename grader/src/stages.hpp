@@ -35,6 +35,7 @@ struct SceneOutcome {
     std::vector<SceneJob> jobs;
     std::map<std::string, Image> subImages, solImages;  // the fixed scenes, by tag, for the diagnosis
     std::map<std::string, std::vector<std::uint8_t>> subKinds, solKinds;  // what each of their pixels shows
+    std::map<std::string, std::string> solRenders;      // the solution's render of each in the cache ("": none)
     bool allWithin = false;                             // every image within tolerance
     std::vector<SceneEntry> fixedEntries;  // the fixed scenes' entries before the variations held them
     int renderTimeouts = 0;                // renders that ran into their limit
@@ -54,7 +55,7 @@ void gradeSeeds(Run& run, const Builds& builds, const SceneOutcome* graded);
 
 void totalUp(Run& run);
 
-void diagnoseRun(Run& run, const SceneOutcome& scenes, const std::vector<TestCaseResult>& cases);
+void diagnoseRun(Run& run, const Builds& builds, const SceneOutcome& scenes, const std::vector<TestCaseResult>& cases);
 
 // Shared by the stages.
 std::string sceneTag(const SceneJob& job);  // "one_sphere", "variation_one_sphere", "hidden_sphere_row"

@@ -75,13 +75,26 @@ TEST_CASE("compareImages: images of different sizes differ entirely", "[compare]
     CHECK(c.fraction() == 1.0);
 }
 
-TEST_CASE("agreement: a submission equal to a mistake agrees with it on every pixel that differs", "[compare]")
+TEST_CASE("pixelVerdict: each pixel's verdict is compareImages's, whichever image comes first", "[compare]")
 {
-    const Image truth = disc(64, 32, 32, 10), mistake = disc(64, 32, 32, 14);
-    const auto subVsTruth = compareImages(mistake, truth, 0.02f);
-    long relevant = 0;
-    CHECK(rt::grading::agreement(subVsTruth, subVsTruth, compareImages(mistake, mistake, 0.02f), relevant) == 1.0);
-    CHECK(relevant > 0);
-    const auto other = compareImages(disc(64, 20, 32, 10), truth, 0.02f);
-    CHECK(rt::grading::agreement(other, subVsTruth, compareImages(disc(64, 20, 32, 10), mistake, 0.02f), relevant) < 0.5);
+    // The diagnosis judges a submission against a mistake pixel by pixel, and where the submission
+    // is the solution it takes the mistake's verdict against the solution instead.
+    Image a = disc(48, 24, 24, 9), b = disc(48, 25, 23, 9, Color(0.9f, 0.32f, 0.2f));
+    for (int x = 0; x < 48; ++x) b.setPixel(x, 40, Color(1.0f));  // a line only b has
+    a.setPixel(10, 10, Color(NAN, 0, 0));
+    b.setPixel(30, 12, Color(INFINITY, 0, 0));
+    a.setPixel(0, 0, Color(0.5f));  // a corner: a neighbourhood cut by the edges
+    const auto ab = compareImages(a, b, 0.02f), ba = compareImages(b, a, 0.02f);
+    int checked[3] = {0, 0, 0};
+    for (int y = 0; y < 48; ++y)
+        for (int x = 0; x < 48; ++x) {
+            const std::size_t i = std::size_t(y) * 48 + std::size_t(x);
+            const std::uint8_t v = rt::grading::pixelVerdict(a, b, x, y, 0.02f);
+            CHECK(v == ab.mask[i]);
+            CHECK(v == ba.mask[i]);
+            CHECK(v == rt::grading::pixelVerdict(b, a, x, y, 0.02f));
+            ++checked[v];
+        }
+    CHECK(checked[1] > 0);  // forgiven pixels (the moved silhouette)
+    CHECK(checked[2] > 0);  // differing ones (the line, NaN, infinity)
 }
