@@ -47,3 +47,8 @@ target_compile_definitions(rt-grade PRIVATE
 rt_warnings(rt-grade)
 set_target_properties(rt-grade PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 add_dependencies(rt-grade rt_grade_worker_float rt_grade_worker_double rt_framework_double rt_imageio)
+# Catch2's runner and the test cases only ask the worker and compare its answers, and run as fast
+# at -O1, which compiles them in two thirds of the time: they are the slowest files of the build
+# that Gradescope's setup.sh makes (g++ 11: unit_tests.cpp takes 17 s of CPU at -O3, 12 s at -O1).
+set_source_files_properties(src/unit_tests.cpp ${RT_GRADE_PUBLIC_TESTS} ${RT_GRADE_HIDDEN_TESTS}
+                            PROPERTIES COMPILE_OPTIONS -O1)
