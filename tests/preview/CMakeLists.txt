@@ -21,6 +21,10 @@ target_compile_definitions(rt-preview-tests PRIVATE
   RT_TEST_OUT="${CMAKE_CURRENT_BINARY_DIR}/out")
 rt_warnings(rt-preview-tests)
 add_dependencies(rt-preview-tests rt-preview rt-render-solution rt-render-starter)
-# RUN_SERIAL: the window tests watch a real window for deadlines (a hang reported within its
-# limit, a screenshot once a frame is done); no other test of the suite shares the cores with them.
-catch_discover_tests(rt-preview-tests PROPERTIES LABELS "preview" TIMEOUT 300 RUN_SERIAL ON)
+# The window tests ([window]) drive the one X display of the suite (xvfb-run) with xdotool, which
+# finds a window by its title: one at a time (RESOURCE_LOCK), each beside at most one other test of
+# one core. The rest share the cores as ctest -j schedules them. Their deadlines are generous (a
+# hang reported within its 2 s limit plus 3 s), and the grader's tests, which take both cores
+# (PROCESSORS 2), never run beside them.
+catch_discover_tests(rt-preview-tests TEST_SPEC "[window]" PROPERTIES LABELS "preview" TIMEOUT 300 RESOURCE_LOCK x_display)
+catch_discover_tests(rt-preview-tests TEST_SPEC "~[window]" PROPERTIES LABELS "preview" TIMEOUT 300)
