@@ -1,5 +1,6 @@
 #include "build.hpp"
 
+#include <cctype>
 #include <chrono>
 #include <cstdint>
 #include <filesystem>
@@ -145,19 +146,16 @@ std::string reusableTrace(const BuildRequest& request)
     return object->second;
 }
 
-// A trusted tree: configure and build in buildDir, as the grader.
-TreeBuild buildTrusted(const BuildRequest& request)
+// The configure of a trusted tree's build in request.buildDir, as the grader.
+ChildSpec trustedConfigure(const BuildRequest& request)
 {
-    TreeBuild build;
-    const auto start = std::chrono::steady_clock::now();
-    fs::create_directories(request.buildDir);
     ChildSpec configure;
     configure.argv = {"/usr/bin/cmake", "-S", request.sdkDir + "/tree", "-B", request.buildDir, "-G", "Ninja",
                       "-DCMAKE_BUILD_TYPE=Release", "-DRT_TREE_DIR=" + request.sourceDir,
                       "-DRT_TREE_PRECISIONS=" + joined(request.precisions, ";")};
     if (const std::string cxx = treeCompiler(); !cxx.empty()) configure.argv.push_back("-DCMAKE_CXX_COMPILER=" + cxx);
-    const std::string trace = reusableTrace(request);
-    if (!trace.empty()) configure.argv.push_back("-DRT_TREE_TRACE_OBJECT=" + trace);
+    if (const std::string trace = reusableTrace(request); !trace.empty())
+        configure.argv.push_back("-DRT_TREE_TRACE_OBJECT=" + trace);
     configure.workDir = request.buildDir;
     configure.logPath = request.buildDir + ".configure.log";
     configure.limits.wallSeconds = request.seconds;
@@ -165,6 +163,17 @@ TreeBuild buildTrusted(const BuildRequest& request)
     configure.limits.addressSpace = std::size_t(4) << 30;
     configure.limits.fileSize = std::size_t(512) << 20;
     configure.limits.outputKept = 64 << 10;
+    return configure;
+}
+
+// A trusted tree: configure and build in buildDir, as the grader.
+TreeBuild buildTrusted(const BuildRequest& request)
+{
+    TreeBuild build;
+    const auto start = std::chrono::steady_clock::now();
+    fs::create_directories(request.buildDir);
+    const ChildSpec configure = trustedConfigure(request);
+    const std::string trace = reusableTrace(request);
     const ChildResult configured = runChild(configure);
     if (!configured.ok()) {
         build.log = "configuring the build failed: " + configured.describe() + "\n" + configured.output;
@@ -246,9 +255,8 @@ std::string childOutput(const BuildRequest& request, const char* name)
 // 0.07 s instead of 0.6 s. Made by a configure of empty sources (no submission's code, so the
 // folder can be trusted) in a sandbox of the same shape, so that its paths are every build's.
 // Returns the copy in the job folder, "" when there is none (the build configures from scratch).
-std::string configuredBuild(const BuildRequest& request)
+std::string configuredKey(const BuildRequest& request)
 {
-    if (request.configuredCache.empty() || request.sandbox->mode() != Isolation::Namespaces) return {};
     const std::string compiler = treeCompiler().empty() ? "/usr/bin/c++" : treeCompiler();
     std::string key = joined(request.precisions, ";") + '\0' + compiler;
     for (const char* file : {"/tree/CMakeLists.txt", "/rt-sdk-config.cmake"}) key += '\0' + readFile(request.sdkDir + file);
@@ -256,7 +264,13 @@ std::string configuredBuild(const BuildRequest& request)
         std::error_code ec;
         key += '\0' + std::to_string(fs::last_write_time(fs::canonical(tool, ec), ec).time_since_epoch().count());
     }
-    const std::string kept = request.configuredCache + "/" + hashText(key);
+    return hashText(key);
+}
+
+std::string configuredBuild(const BuildRequest& request)
+{
+    if (request.configuredCache.empty() || request.sandbox->mode() != Isolation::Namespaces) return {};
+    const std::string kept = request.configuredCache + "/" + configuredKey(request);
     fs::create_directories(request.configuredCache);
     // Graders of a batch share the cache: one configures while the others wait for it.
     const CacheLock lock(kept);
@@ -335,6 +349,43 @@ TreeBuild buildSandboxed(const BuildRequest& request)
     return build;
 }
 
+// The trusted builds of a cache take turns in one build folder, `folder`, which this resets to a
+// configured build folder of the SDK's tree build (CMake's cache and its compiler probes' results,
+// 0.9 s of a trusted build's configure): made once by a configure of empty sources there, and kept
+// beside it. CMake's cache names the folder it was made in, so it serves that path alone. False
+// when there is none: the build configures from scratch.
+bool resetTrustedFolder(const BuildRequest& request, const std::string& folder)
+{
+    BuildRequest empty = request;
+    empty.precisions = {"float"};
+    const std::string kept = folder + ".configured-" + configuredKey(empty);
+    std::error_code ec;
+    if (!fs::exists(kept + "/CMakeCache.txt")) {
+        fs::remove_all(folder, ec);
+        empty.sourceDir = folder + ".empty";
+        empty.buildDir = folder;
+        empty.reuse = nullptr;
+        fs::create_directories(empty.sourceDir);
+        fs::create_directories(folder);
+        writeFile(empty.sourceDir + "/intersect.cpp", "");
+        writeFile(empty.sourceDir + "/trace.cpp", "");
+        ChildSpec configure = trustedConfigure(empty);
+        if (!runChild(configure).ok()) return false;
+        fs::remove_all(kept + ".new", ec);
+        fs::create_directories(kept + ".new/CMakeFiles", ec);
+        fs::copy_file(folder + "/CMakeCache.txt", kept + ".new/CMakeCache.txt", ec);
+        for (const auto& entry : fs::directory_iterator(folder + "/CMakeFiles", ec))
+            if (entry.is_directory() && std::isdigit(static_cast<unsigned char>(entry.path().filename().string()[0])))
+                fs::copy(entry.path(), kept + ".new/CMakeFiles/" + entry.path().filename().string(), fs::copy_options::recursive, ec);
+        if (ec) return false;
+        fs::rename(kept + ".new", kept, ec);
+        if (ec) return false;
+    }
+    fs::remove_all(folder, ec);
+    fs::copy(kept, folder, fs::copy_options::recursive, ec);
+    return !ec;
+}
+
 }  // namespace
 
 TreeBuild buildTree(const BuildRequest& request)
@@ -367,11 +418,21 @@ TreeBuild buildCachedTree(const BuildRequest& request, const std::string& cacheD
         build.cached = true;
     } else {
         BuildRequest here = request;
-        here.buildDir = dir + ".build";
         std::error_code ec;
-        fs::remove_all(here.buildDir, ec);
         fs::create_directories(dir);
-        build = buildTree(here);
+        // In the cache's one configured folder, in turn with the other gradings of a batch; should
+        // CMake refuse it, in a folder of the tree's own, configured from scratch.
+        const std::string shared = cacheDir + "/build";
+        const CacheLock sharedLock(shared);
+        if (!request.sandbox && resetTrustedFolder(request, shared)) {
+            here.buildDir = shared;
+            build = buildTree(here);
+        }
+        if (!build.ok) {
+            here.buildDir = dir + ".build";
+            fs::remove_all(here.buildDir, ec);
+            build = buildTree(here);
+        }
         if (!build.ok) return build;
         fs::copy_file(build.worker, worker, fs::copy_options::overwrite_existing);
         if (withDouble) fs::copy_file(build.workerDouble, workerDouble, fs::copy_options::overwrite_existing);
