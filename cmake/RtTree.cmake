@@ -31,11 +31,10 @@ function(rt_add_tree NAME DIR)
   # rt_module_NAME: the same two files built into rt-tree-NAME.so, exporting only rtTreeModule(),
   # so that the preview can hold a student's tree and the solution in one process and load a
   # rebuilt tree again. Not part of `all`: only what asks for it (the preview) builds it.
-  set(module_shim ${RT_FRAMEWORK_SOURCE_DIR}/apps/preview/tree_module.cpp)
-  if(EXISTS ${module_shim})
-    add_library(rt_module_${NAME} MODULE EXCLUDE_FROM_ALL ${module_shim} ${DIR}/intersect.cpp ${DIR}/trace.cpp)
-    target_include_directories(rt_module_${NAME} PRIVATE ${RT_FRAMEWORK_SOURCE_DIR}/apps/preview)
-    target_link_libraries(rt_module_${NAME} PRIVATE rt::framework_${ARG_PRECISION})
+  # The plug-in side (framework/apps/preview/tree_module.cpp) comes prebuilt with the preview.
+  if(TARGET rt::tree_module_${ARG_PRECISION})
+    add_library(rt_module_${NAME} MODULE EXCLUDE_FROM_ALL ${DIR}/intersect.cpp ${DIR}/trace.cpp)
+    target_link_libraries(rt_module_${NAME} PRIVATE rt::tree_module_${ARG_PRECISION})
     target_compile_options(rt_module_${NAME} PRIVATE -Wall -Wextra -Wno-unused-parameter)
     # The framework inside is a static library: keep its symbols out of the module's exports too.
     # The tree's calls of its intersection routines go through tree_module.cpp, which records

@@ -2,7 +2,7 @@
 #   cmake -S cmake/tree -B OUT -DRT_FRAMEWORK_BUILD=build -DRT_TREE_DIR=PATH [-DRT_TREE_NAME=name]
 # Only the tree's intersect.cpp and trace.cpp are compiled.
 cmake_minimum_required(VERSION 3.22)
-project(rt_tree LANGUAGES C CXX)
+project(rt_tree LANGUAGES CXX)
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)

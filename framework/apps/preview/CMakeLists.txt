@@ -46,6 +46,19 @@ rt_warnings(rt-preview)
 set_target_properties(rt-preview PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 add_dependencies(rt-preview rt-preview-server)
 
+# The plug-in side of tree_module.h, compiled once per precision and linked into each tree's module
+# (rt_add_tree) instead of beside every tree's two files: a --tree build or R compiles those alone.
+foreach(precision float double)
+  add_library(rt_tree_module_${precision} OBJECT tree_module.cpp)
+  target_include_directories(rt_tree_module_${precision} PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>)
+  target_link_libraries(rt_tree_module_${precision} PUBLIC rt::framework_${precision})
+  rt_warnings(rt_tree_module_${precision})
+  set_target_properties(rt_tree_module_${precision} PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME tree_module_${precision}
+                        CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+  add_library(rt::tree_module_${precision} ALIAS rt_tree_module_${precision})
+  set_property(GLOBAL APPEND PROPERTY RT_EXPORTED_TARGETS rt_tree_module_${precision})
+endforeach()
+
 # The trees the preview loads at run time (rt_module_NAME, cmake/RtTree.cmake). The trees are
 # defined after the framework, so name them rather than test for the targets.
 add_dependencies(rt-preview rt_module_starter)
