@@ -173,7 +173,6 @@ TreeBuild buildTrusted(const BuildRequest& request)
     const auto start = std::chrono::steady_clock::now();
     fs::create_directories(request.buildDir);
     const ChildSpec configure = trustedConfigure(request);
-    const std::string trace = reusableTrace(request);
     const ChildResult configured = runChild(configure);
     if (!configured.ok()) {
         build.log = "configuring the build failed: " + configured.describe() + "\n" + configured.output;
@@ -194,7 +193,6 @@ TreeBuild buildTrusted(const BuildRequest& request)
     for (const std::string& p : request.precisions)
         if (p == "double") build.workerDouble = request.buildDir + "/rt-grade-worker-double";
     build.ok = fs::exists(build.worker) && (build.workerDouble.empty() || fs::exists(build.workerDouble));
-    build.traceReused = !trace.empty();
     if (!build.ok) build.log += "\nthe build finished without making the worker";
     return build;
 }
@@ -250,11 +248,8 @@ std::string childOutput(const BuildRequest& request, const char* name)
     return path;
 }
 
-// CMake's cache and the results of its compiler probes for the SDK's tree build, made once and
-// kept in request.configuredCache: a sandboxed build that starts from a copy configures in about
-// 0.07 s instead of 0.6 s. Made by a configure of empty sources (no submission's code, so the
-// folder can be trusted) in a sandbox of the same shape, so that its paths are every build's.
-// Returns the copy in the job folder, "" when there is none (the build configures from scratch).
+// What a configured build folder depends on: the precisions, the compiler, the SDK's tree build
+// and the tools' versions (by their files' times).
 std::string configuredKey(const BuildRequest& request)
 {
     const std::string compiler = treeCompiler().empty() ? "/usr/bin/c++" : treeCompiler();
@@ -267,6 +262,11 @@ std::string configuredKey(const BuildRequest& request)
     return hashText(key);
 }
 
+// CMake's cache and the results of its compiler probes for the SDK's tree build, made once and
+// kept in request.configuredCache: a sandboxed build that starts from a copy configures in about
+// 0.07 s instead of 0.6 s. Made by a configure of empty sources (no submission's code, so the
+// folder can be trusted) in a sandbox of the same shape, so that its paths are every build's.
+// Returns the copy in the job folder, "" when there is none (the build configures from scratch).
 std::string configuredBuild(const BuildRequest& request)
 {
     if (request.configuredCache.empty() || request.sandbox->mode() != Isolation::Namespaces) return {};
@@ -345,7 +345,6 @@ TreeBuild buildSandboxed(const BuildRequest& request)
     }
     build.worker = out;
     build.ok = true;
-    build.traceReused = !trace.empty();
     return build;
 }
 

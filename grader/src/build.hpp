@@ -41,7 +41,6 @@ struct TreeBuild {
     std::string workerDouble;  // the double-precision worker, when asked for
     double seconds = 0;
     bool cached = false;
-    bool traceReused = false;  // its trace.cpp was linked from BuildRequest::reuse
     TraceObjects trace;        // a cached trusted build's: its trace.cpp's objects, kept in the cache
 };
 
