@@ -371,11 +371,14 @@ bool resetTrustedFolder(const BuildRequest& request, const std::string& folder)
         ChildSpec configure = trustedConfigure(empty);
         if (!runChild(configure).ok()) return false;
         fs::remove_all(kept + ".new", ec);
-        fs::create_directories(kept + ".new/CMakeFiles", ec);
-        fs::copy_file(folder + "/CMakeCache.txt", kept + ".new/CMakeCache.txt", ec);
-        for (const auto& entry : fs::directory_iterator(folder + "/CMakeFiles", ec))
-            if (entry.is_directory() && std::isdigit(static_cast<unsigned char>(entry.path().filename().string()[0])))
-                fs::copy(entry.path(), kept + ".new/CMakeFiles/" + entry.path().filename().string(), fs::copy_options::recursive, ec);
+        if (!fs::create_directories(kept + ".new/CMakeFiles", ec) ||
+            !fs::copy_file(folder + "/CMakeCache.txt", kept + ".new/CMakeCache.txt", ec))
+            return false;
+        for (const auto& entry : fs::directory_iterator(folder + "/CMakeFiles", ec)) {
+            if (!entry.is_directory() || !std::isdigit(static_cast<unsigned char>(entry.path().filename().string()[0]))) continue;
+            fs::copy(entry.path(), kept + ".new/CMakeFiles/" + entry.path().filename().string(), fs::copy_options::recursive, ec);
+            if (ec) return false;
+        }
         if (ec) return false;
         fs::rename(kept + ".new", kept, ec);
         if (ec) return false;

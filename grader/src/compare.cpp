@@ -35,11 +35,14 @@ bool neighbourMatches(const Image& other, int x, int y, Color c, float threshold
     return false;
 }
 
-// A pixel's verdict (0 same, 1 forgiven, 2 differs), its largest channel difference in `d`.
-inline std::uint8_t verdictAt(const Image& image, const Image& truth, int x, int y, float threshold, float& d)
+// A pixel's verdict (0 same, 1 forgiven, 2 differs), its largest channel difference in `d`, and
+// whether the first image's pixel is NaN or infinite.
+inline std::uint8_t verdictAt(const Image& image, const Image& truth, int x, int y, float threshold, float& d,
+                              bool& nonFinite)
 {
     const Color a = image.pixel(x, y), b = truth.pixel(x, y);
-    if (!finite(a)) {
+    nonFinite = !finite(a);
+    if (nonFinite) {
         d = INFINITY;
         return 2;
     }
@@ -53,7 +56,8 @@ inline std::uint8_t verdictAt(const Image& image, const Image& truth, int x, int
 std::uint8_t pixelVerdict(const Image& image, const Image& truth, int x, int y, float threshold)
 {
     float d = 0;
-    return verdictAt(image, truth, x, y, threshold, d);
+    bool nonFinite = false;
+    return verdictAt(image, truth, x, y, threshold, d, nonFinite);
 }
 
 Comparison compareImages(const Image& image, const Image& truth, float threshold)
@@ -70,9 +74,10 @@ Comparison compareImages(const Image& image, const Image& truth, float threshold
         for (int x = 0; x < truth.width(); ++x) {
             const std::size_t i = std::size_t(y) * std::size_t(truth.width()) + std::size_t(x);
             float d = 0;
-            const std::uint8_t v = verdictAt(image, truth, x, y, threshold, d);
+            bool nonFinite = false;
+            const std::uint8_t v = verdictAt(image, truth, x, y, threshold, d, nonFinite);
             result.maxDifference = std::max(result.maxDifference, double(d));
-            if (!finite(image.pixel(x, y))) ++result.nonFinite;
+            if (nonFinite) ++result.nonFinite;
             if (v == 1) ++result.forgiven;
             if (v == 2) ++result.differing;
             result.mask[i] = v;

@@ -357,7 +357,10 @@ std::vector<DiagnosisEntry> diagnose(const DiagnosisInput& in)
         if (in.subKinds && in.subKinds->count(tag)) scene.subKinds = &in.subKinds->at(tag);
         if (in.solKinds && in.solKinds->count(tag)) scene.solKinds = &in.solKinds->at(tag);
         if (in.solRenders && in.solRenders->count(tag)) scene.solRender = in.solRenders->at(tag);
-        const Comparison c = compareImages(*scene.sub, *scene.sol, in.threshold);
+        // The scenes stage compared the two already, with the same threshold.
+        const bool scored = in.subVsSol && in.subVsSol->count(tag);
+        const Comparison computed = scored ? Comparison{} : compareImages(*scene.sub, *scene.sol, in.threshold);
+        const Comparison& c = scored ? in.subVsSol->at(tag) : computed;
         if (!c.sizesMatch) {
             scenes.erase(tag);
             continue;

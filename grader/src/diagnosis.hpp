@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "build.hpp"
+#include "compare.hpp"
 #include "grade.hpp"
 #include "rt/image.hpp"
 #include "scenes.hpp"
@@ -41,6 +42,7 @@ struct DiagnosisInput {
     const std::map<std::string, ObjectKinds>* subKinds = nullptr;  // by scene tag
     const std::map<std::string, ObjectKinds>* solKinds = nullptr;
     const std::map<std::string, std::string>* solRenders = nullptr;  // by scene tag, the solution's in the cache
+    const std::map<std::string, Comparison>* subVsSol = nullptr;     // by scene tag, as the scenes were scored
     const std::vector<TestCaseResult>* subTests;
     std::vector<std::string> groupsLost;            // sphere and/or triangle
 };

@@ -35,6 +35,7 @@ void diagnoseRun(Run& run, const Builds& builds, const SceneOutcome& scenes, con
         in.solKinds = &scenes.solKinds;
         in.solImages = &scenes.solImages;
         in.solRenders = &scenes.solRenders;
+        in.subVsSol = &scenes.subVsSol;
         in.subTests = &cases;
         for (const GroupTotal& g : result.groups)
             if ((g.name == "sphere" || g.name == "triangle") && g.score < g.maxScore - 1e-9) in.groupsLost.push_back(g.name);

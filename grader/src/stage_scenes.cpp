@@ -372,6 +372,7 @@ void renderJob(Run& run, const Builds& builds, const SceneJob& job, SceneOutcome
             outcome.subKinds[tag] = mine.kinds;
             outcome.solKinds[tag] = sol.kinds;
             outcome.solRenders[tag] = sol.cacheFile;
+            outcome.subVsSol[tag] = c;
         }
     }
     result.scenes.push_back(e);

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "build.hpp"
+#include "compare.hpp"
 #include "rt/image.hpp"
 #include "run.hpp"
 #include "scenes.hpp"
@@ -36,6 +37,7 @@ struct SceneOutcome {
     std::map<std::string, Image> subImages, solImages;  // the fixed scenes, by tag, for the diagnosis
     std::map<std::string, std::vector<std::uint8_t>> subKinds, solKinds;  // what each of their pixels shows
     std::map<std::string, std::string> solRenders;      // the solution's render of each in the cache ("": none)
+    std::map<std::string, Comparison> subVsSol;         // the submission's render of each against the solution's
     bool allWithin = false;                             // every image within tolerance
     std::vector<SceneEntry> fixedEntries;  // the fixed scenes' entries before the variations held them
     int renderTimeouts = 0;                // renders that ran into their limit
