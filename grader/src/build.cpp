@@ -441,13 +441,21 @@ TreeBuild buildCachedTree(const BuildRequest& request, const std::string& cacheD
         // The objects of its trace.cpp, for the submissions whose trace.cpp is the same file.
         for (const std::string& p : request.precisions)
             for (const auto& entry : fs::recursive_directory_iterator(here.buildDir + "/CMakeFiles/rt-grade-worker-" + p + ".dir", ec))
-                if (entry.path().filename() == "trace.cpp.o")
-                    fs::copy_file(entry.path(), dir + "/trace-" + p + ".o", fs::copy_options::overwrite_existing, ec);
+                if (entry.path().filename() == "trace.cpp.o") {
+                    // With its hash, which every use checks: a damaged or half-copied object is
+                    // compiled afresh, never linked into every later submission.
+                    const std::string object = dir + "/trace-" + p + ".o", bytes = readFile(entry.path().string());
+                    writeFile(object + ".hash", hashText(bytes));
+                    writeFile(object, bytes);
+                }
         fs::remove_all(here.buildDir, ec);
     }
     build.trace.source = readFile(request.sourceDir + "/trace.cpp");
-    for (const std::string& p : request.precisions)
-        if (fs::exists(dir + "/trace-" + p + ".o")) build.trace.byPrecision[p] = dir + "/trace-" + p + ".o";
+    for (const std::string& p : request.precisions) {
+        const std::string object = dir + "/trace-" + p + ".o";
+        if (fs::exists(object) && fs::exists(object + ".hash") && hashText(readFile(object)) == readFile(object + ".hash"))
+            build.trace.byPrecision[p] = object;
+    }
     // A copy per run, in the run's own folder: the sandboxed children cannot see the cache.
     fs::create_directories(binDir);
     build.worker = binDir + "/" + binName;

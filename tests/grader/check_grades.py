@@ -11,7 +11,7 @@ in one batch, as an instructor would (rt-grade --batch), and checks the verdicts
     file is missing (there was nothing to compile, so no compiler messages to point to);
   - a submission's trace.cpp is compiled unless it is the kit's own, byte for byte, whose object
     from the solution's build is linked: one that differs and does not compile fails the build
-    with its own line.
+    with its own line, and a damaged object in the cache is never linked.
 """
 import argparse
 import csv
@@ -148,6 +148,26 @@ def main():
     html = (out / "no_trace/report.html").read_text() if (out / "no_trace/report.html").exists() else ""
     check("trace.cpp is missing" in html and "does not compile" not in html,
           "no_trace: report.html does not say that trace.cpp is missing, or says the code does not compile")
+
+    # A damaged object of the kit's trace.cpp in the cache is never linked: trace.cpp is compiled.
+    objects = list((pathlib.Path(args.rt_grade).resolve().parent / "grader-cache/trees").glob("*/trace-float.o"))
+    check(objects, "the cache holds no object of the solution's trace.cpp")
+    kept = {o: o.read_bytes() for o in objects}
+    try:
+        for o in objects:
+            o.write_bytes(b"damaged")
+        damaged = work / "damaged-object"
+        r = subprocess.run([args.rt_grade, str(batch / "solution"), "--out", str(damaged), "--seed", "20261213", "--quiet"],
+                           capture_output=True, text=True)
+        res = json.loads((damaged / "results.json").read_text()) if (damaged / "results.json").exists() else {}
+        log = res.get("extra_data", {}).get("build", {}).get("log", "")
+        check(r.returncode == 0 and res.get("score") == res.get("extra_data", {}).get("max_score", -1),
+              f"with a damaged object of trace.cpp in the cache the solution got {res.get('score')}: {log[-400:]}")
+        check("kit's own" not in log and "trace.cpp.o" in log,
+              f"a damaged object of trace.cpp was linked instead of compiling trace.cpp: {log[-400:]}")
+    finally:
+        for o, data in kept.items():
+            o.write_bytes(data)
 
     rows = list(csv.DictReader((out / "grades.csv").open())) if (out / "grades.csv").exists() else []
     check(sorted(r["submission"] for r in rows) == ["no_trace", "own_trace", "solution", "starter"], f"grades.csv rows: {rows}")
