@@ -48,7 +48,11 @@ add_dependencies(rt-preview rt-preview-server)
 
 # The plug-in side of tree_module.h, compiled once per precision and linked into each tree's module
 # (rt_add_tree) instead of beside every tree's two files: a --tree build or R compiles those alone.
+# One per framework this checkout builds: a handout has the double framework only with RT_DOUBLE.
 foreach(precision float double)
+  if(NOT TARGET rt::framework_${precision})
+    continue()
+  endif()
   add_library(rt_tree_module_${precision} OBJECT tree_module.cpp)
   target_include_directories(rt_tree_module_${precision} PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>)
   target_link_libraries(rt_tree_module_${precision} PUBLIC rt::framework_${precision})
