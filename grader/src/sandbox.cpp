@@ -1,5 +1,6 @@
 #include "sandbox.hpp"
 
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <csignal>
@@ -22,6 +23,7 @@
 #include <thread>
 #include <unistd.h>
 
+#include "rt/files.hpp"
 #include "text.hpp"
 
 namespace rt::grading {
@@ -105,16 +107,23 @@ std::string leaseFolder()
 // state. setgroups, setgid and setuid go straight to the kernel: glibc's wrappers would set the
 // ids of every thread of the grader, whose thread list the child shares.
 // nproc: the RLIMIT_NPROC to set before exec (0 leaves it alone).
+// The descriptor on which bubblewrap reports the program it set up (--json-status-fd).
+constexpr int kStatusFd = 4;
+
 [[noreturn]] void execChild(const ChildSpec& spec, const std::vector<char*>& argv, const std::vector<char*>& envp,
-                            rlim_t nproc, int stdinFd, int replyFd, int logFd, int errPipe)
+                            rlim_t nproc, int stdinFd, int replyFd, int logFd, int statusFd, int errPipe)
 {
+    // Every descriptor the child keeps is first moved above the numbers it gets (0 to 4), so
+    // that placing one never closes another that happened to hold its number.
+    errPipe = ::fcntl(errPipe, F_DUPFD_CLOEXEC, 64);
     auto fail = [&](const char* what) {
         const int err = errno;
         char buf[256];
         const int n = std::snprintf(buf, sizeof buf, "%s: %s", what, std::strerror(err));
-        if (n > 0) (void)!::write(errPipe, buf, std::size_t(n));
+        if (n > 0 && errPipe >= 0) (void)!::write(errPipe, buf, std::size_t(n));
         ::_exit(127);
     };
+    if (errPipe < 0) fail("fcntl");
     ::setpgid(0, 0);
     ::prctl(PR_SET_PDEATHSIG, SIGKILL);
     for (int s = 1; s < NSIG; ++s) std::signal(s, SIG_DFL);
@@ -122,16 +131,22 @@ std::string leaseFolder()
     sigemptyset(&none);
     sigprocmask(SIG_SETMASK, &none, nullptr);
 
-    // The descriptors: 0 requests (or /dev/null), 1 and 2 the log, 3 replies.
+    auto lift = [&](int fd) {
+        if (fd < 0) return -1;
+        const int high = ::fcntl(fd, F_DUPFD, 64);
+        if (high < 0) fail("fcntl");
+        return high;
+    };
     const int devnull = ::open("/dev/null", O_RDONLY);
-    if (::dup2(stdinFd >= 0 ? stdinFd : devnull, 0) < 0) fail("dup2");
-    if (::dup2(logFd, 1) < 0 || ::dup2(logFd, 2) < 0) fail("dup2");
-    if (replyFd >= 0) {
-        if (::dup2(replyFd, 3) < 0) fail("dup2");
-    }
-    const int firstToClose = replyFd >= 0 ? 4 : 3;
+    const int in = lift(stdinFd >= 0 ? stdinFd : devnull), log = lift(logFd), reply = lift(replyFd), status = lift(statusFd);
+    // The descriptors: 0 requests (or /dev/null), 1 and 2 the log, 3 replies, 4 bubblewrap's report.
+    if (::dup2(in, 0) < 0 || ::dup2(log, 1) < 0 || ::dup2(log, 2) < 0) fail("dup2");
+    if (reply >= 0 && ::dup2(reply, 3) < 0) fail("dup2");
+    if (status >= 0 && ::dup2(status, kStatusFd) < 0) fail("dup2");
+    const int firstToClose = status >= 0 ? kStatusFd + 1 : reply >= 0 ? 4 : 3;
     for (int fd = firstToClose; fd < 1024; ++fd)
         if (fd != errPipe) ::close(fd);
+    if (reply < 0 && status >= 0) ::close(3);
 
     if (const Sandbox* box = spec.sandbox) {
         if (box->uid() >= 0) {
@@ -155,6 +170,11 @@ std::string leaseFolder()
     fail("exec");
     ::_exit(127);
 }
+
+bool inNamespaces(const ChildSpec& spec) { return spec.sandbox && spec.sandbox->mode() == Isolation::Namespaces; }
+
+// Where bubblewrap's report of a child goes: beside its log, in a folder of the grader's own.
+std::string statusPath(const ChildSpec& spec) { return spec.logPath + ".status"; }
 
 struct Prepared {
     std::vector<std::string> argvStrings, envStrings;
@@ -218,9 +238,19 @@ int spawn(const ChildSpec& spec, int stdinFd, int replyFd, ChildResult& result)
         result.error = "cannot create " + spec.logPath + ": " + std::strerror(errno);
         return -1;
     }
+    int statusFd = -1;
+    if (inNamespaces(spec)) {
+        statusFd = ::open(statusPath(spec).c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_NOFOLLOW | O_CLOEXEC, 0600);
+        if (statusFd < 0) {
+            ::close(logFd);
+            result.error = "cannot create " + statusPath(spec) + ": " + std::strerror(errno);
+            return -1;
+        }
+    }
     int errPipe[2];
     if (::pipe2(errPipe, O_CLOEXEC) != 0) {
         ::close(logFd);
+        if (statusFd >= 0) ::close(statusFd);
         result.error = std::string("pipe: ") + std::strerror(errno);
         return -1;
     }
@@ -234,11 +264,12 @@ int spawn(const ChildSpec& spec, int stdinFd, int replyFd, ChildResult& result)
     const pid_t pid = ::vfork();
     if (pid == 0) {
         ::close(errPipe[0]);
-        execChild(spec, p.argv, p.envp, p.nproc, stdinFd, replyFd, logFd, errPipe[1]);
+        execChild(spec, p.argv, p.envp, p.nproc, stdinFd, replyFd, logFd, statusFd, errPipe[1]);
     }
     const int forkError = errno;
     ::pthread_sigmask(SIG_SETMASK, &before, nullptr);
     ::close(logFd);
+    if (statusFd >= 0) ::close(statusFd);
     ::close(errPipe[1]);
     if (pid < 0) {
         ::close(errPipe[0]);
@@ -260,13 +291,35 @@ int spawn(const ChildSpec& spec, int stdinFd, int replyFd, ChildResult& result)
     return pid;
 }
 
+// Whether bubblewrap set up the sandbox and ran the program: it writes the program's exit to
+// --json-status-fd ({ "exit-code": N }) only then. Its setup failing, or the program not found,
+// leave no such line. The child cannot write there: bubblewrap closes the descriptor in it.
+bool programRan(const ChildSpec& spec)
+{
+    std::string report;
+    try {
+        report = readFile(statusPath(spec));
+    } catch (const std::exception&) {
+        return false;
+    }
+    return report.find("\"exit-code\"") != std::string::npos;
+}
+
 void finish(const ChildSpec& spec, int status, const rusage& usage, ChildResult& result)
 {
     if (WIFEXITED(status)) result.exitCode = WEXITSTATUS(status);
     if (WIFSIGNALED(status)) result.signal = WTERMSIG(status);
+    // A bubblewrap that exited by itself without running the program: its own messages say why.
+    // (One that the grader killed, at a limit, had a program running, or hung in its setup.)
+    if (inNamespaces(spec) && WIFEXITED(status) && !result.timedOut && !programRan(spec)) {
+        result.sandboxFailed = true;
+        result.error = "bubblewrap (" + spec.sandbox->bwrap() + ") exited with status " + std::to_string(result.exitCode) +
+                       " before the program ran: " + readTail(spec.logPath, 600);
+        while (!result.error.empty() && (result.error.back() == '\n' || result.error.back() == ' ')) result.error.pop_back();
+    }
+    if (inNamespaces(spec)) ::unlink(statusPath(spec).c_str());
     // bubblewrap exits with 128 + the signal that killed the program it ran.
-    if (spec.sandbox && spec.sandbox->mode() == Isolation::Namespaces && result.exitCode > 128 &&
-        result.exitCode < 128 + NSIG) {
+    if (inNamespaces(spec) && result.exitCode > 128 && result.exitCode < 128 + NSIG) {
         result.signal = result.exitCode - 128;
         result.exitCode = -1;
     }
@@ -278,30 +331,10 @@ void finish(const ChildSpec& spec, int status, const rusage& usage, ChildResult&
     if (spec.sandbox) spec.sandbox->afterChild();
 }
 
-// Runs argv (a probe of the sandbox) as `box` would run a child; its exit status and output.
-std::pair<int, std::string> probe(const Sandbox& box, const std::vector<std::string>& argv)
+[[noreturn]] void sandboxFault(const ChildSpec& spec, const ChildResult& result)
 {
-    char logTemplate[] = "/tmp/rt-grade-probe-XXXXXX";
-    const int fd = ::mkstemp(logTemplate);
-    if (fd < 0) return {-1, "cannot make a probe log"};
-    ::close(fd);
-    ChildSpec spec;
-    spec.argv = argv;
-    spec.workDir = "/";
-    spec.logPath = logTemplate;
-    spec.sandbox = &box;
-    spec.readOnly = {};
-    spec.limits.wallSeconds = 10;
-    spec.limits.processes = 16;  // the probe starts its child as every child is started
-    ChildResult r;
-    const int pid = spawn(spec, -1, -1, r);
-    if (pid < 0) return {-1, r.error};
-    int status = 0;
-    ::waitpid(pid, &status, 0);
-    std::string out = readTail(logTemplate, 400);
-    ::unlink(logTemplate);
-    while (!out.empty() && out.back() == '\n') out.pop_back();
-    return {WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status), out};
+    const std::string what = spec.argv.empty() ? std::string("a child") : spec.argv.front();
+    throw GraderFault("the sandbox could not start " + what + ": " + result.error);
 }
 
 }  // namespace
@@ -369,47 +402,85 @@ void killProcessesOf(int uid)
     }
 }
 
-std::unique_ptr<Sandbox> Sandbox::create(IsolationRequest request, int uid)
+namespace {
+
+// An executable file by that name: a path as it is, a bare name on $PATH.
+std::string findProgram(const std::string& name)
+{
+    if (name.find('/') != std::string::npos) return ::access(name.c_str(), X_OK) == 0 ? name : std::string();
+    const char* path = std::getenv("PATH");
+    std::string dirs = path && *path ? path : "/usr/local/bin:/usr/bin:/bin";
+    for (std::size_t from = 0; from <= dirs.size();) {
+        const std::size_t to = std::min(dirs.find(':', from), dirs.size());
+        const std::string dir = dirs.substr(from, to - from);
+        from = to + 1;
+        if (dir.empty() || dir[0] != '/') continue;  // a relative entry of PATH names nothing fixed
+        const std::string candidate = dir + "/" + name;
+        struct stat st {};
+        if (::stat(candidate.c_str(), &st) == 0 && S_ISREG(st.st_mode) && ::access(candidate.c_str(), X_OK) == 0)
+            return candidate;
+    }
+    return {};
+}
+
+}  // namespace
+
+std::unique_ptr<Sandbox> Sandbox::create(IsolationRequest request, int uid, const std::string& bwrap)
 {
     std::unique_ptr<Sandbox> box(new Sandbox);
     if (isRoot()) {
         box->lease_ = UidLease::acquire(uid);
         box->uid_ = box->gid_ = box->lease_->uid();
     }
+    box->request_ = request;
     box->mode_ = Isolation::Fallback;
     if (request == IsolationRequest::Fallback) {
         box->fallbackReason_ = "the fallback was asked for (--isolation fallback)";
         return box;
     }
-    for (const char* path : {"/usr/bin/bwrap", "/bin/bwrap"})
-        if (::access(path, X_OK) == 0) {
-            box->bwrap_ = path;
-            break;
-        }
+    std::string wanted = bwrap;
+    if (wanted.empty())
+        if (const char* env = std::getenv("RT_GRADE_BWRAP"); env && *env) wanted = env;
+    const bool named = !wanted.empty();
+    if (!named) wanted = "bwrap";
+    box->bwrap_ = findProgram(wanted);
+    // A bubblewrap named on the command line or in the environment must be absolute: every child
+    // runs it from its own folder, as its own uid.
+    if (!box->bwrap_.empty() && box->bwrap_[0] != '/') {
+        char* real = ::realpath(box->bwrap_.c_str(), nullptr);
+        box->bwrap_ = real ? real : "";
+        std::free(real);
+    }
     for (const char* path : {"/usr/bin/prlimit", "/bin/prlimit"})  // util-linux
         if (::access(path, X_OK) == 0) {
             box->prlimit_ = path;
             break;
         }
     if (box->bwrap_.empty()) {
-        box->fallbackReason_ = "bubblewrap (bwrap) is not installed";
-    } else {
-        // Namespaces work here when bubblewrap, run as the children will be, can run a program.
-        box->mode_ = Isolation::Namespaces;
-        box->tmpfsSize_ = true;
-        auto [status, out] = probe(*box, {"/bin/true"});
-        if (status != 0) {
-            box->tmpfsSize_ = false;  // bubblewrap before 0.7 has no --size
-            std::tie(status, out) = probe(*box, {"/bin/true"});
-        }
-        if (status != 0) {
-            box->mode_ = Isolation::Fallback;
-            box->fallbackReason_ = "bubblewrap cannot make namespaces here (" + (out.empty() ? "exit " + std::to_string(status) : out) + ")";
-        }
+        box->fallbackReason_ = named ? "the bubblewrap named (" + wanted + ") is not an executable file"
+                                     : "bubblewrap (bwrap) is not installed";
+        if (named || request == IsolationRequest::Namespaces)
+            throw GraderFault((request == IsolationRequest::Namespaces ? "--isolation namespaces: " : std::string()) +
+                              box->fallbackReason_);
+        return box;
     }
-    if (request == IsolationRequest::Namespaces && box->mode_ != Isolation::Namespaces)
-        throw std::runtime_error("--isolation namespaces: " + box->fallbackReason_);
+    box->mode_ = Isolation::Namespaces;
+    box->tmpfsSize_ = true;
     return box;
+}
+
+bool Sandbox::probed(bool ran, const std::string& why)
+{
+    if (ran || mode_ != Isolation::Namespaces) return false;
+    if (tmpfsSize_) {
+        tmpfsSize_ = false;  // bubblewrap before 0.7 has no --size: once more without it
+        return true;
+    }
+    const std::string reason = "bubblewrap (" + bwrap_ + ") cannot run a job here: " + why;
+    if (request_ == IsolationRequest::Namespaces) throw GraderFault("--isolation namespaces: " + reason);
+    mode_ = Isolation::Fallback;
+    fallbackReason_ = reason;
+    return false;
 }
 
 std::string Sandbox::describe() const
@@ -425,12 +496,61 @@ std::string Sandbox::describe() const
     return text;
 }
 
+namespace {
+
+bool beneath(const std::string& path, const std::string& folder)
+{
+    return path.size() > folder.size() && path.compare(0, folder.size(), folder) == 0 && path[folder.size()] == '/';
+}
+
+// The mounts that show `folder` (at its own path) read-only, with the writable paths beneath it
+// writable. A folder holding none is one bind mount. One that holds some is made by bubblewrap
+// (--dir), and each of its entries is bound, or recreated as the same link, in it: so no mount is
+// ever made beneath another one, whose parent bubblewrap could not be trusted to create or walk
+// in every version (0.12 cannot open a 0711 folder's bind to make a mount point in it).
+void showFolder(std::vector<std::string>& a, const std::string& folder, const std::vector<std::string>& writable)
+{
+    const bool holds = std::any_of(writable.begin(), writable.end(), [&](const std::string& w) { return beneath(w, folder); });
+    if (!holds) {
+        a.insert(a.end(), {"--ro-bind", folder, folder});
+        return;
+    }
+    a.insert(a.end(), {"--dir", folder});
+    DIR* d = ::opendir(folder.c_str());
+    if (!d) throw GraderFault("cannot list " + folder + " for the sandbox: " + std::strerror(errno));
+    std::vector<std::string> names;
+    while (const dirent* entry = ::readdir(d))
+        if (std::strcmp(entry->d_name, ".") != 0 && std::strcmp(entry->d_name, "..") != 0) names.push_back(entry->d_name);
+    ::closedir(d);
+    std::sort(names.begin(), names.end());
+    for (const std::string& name : names) {
+        const std::string path = folder + "/" + name;
+        if (std::find(writable.begin(), writable.end(), path) != writable.end()) {
+            a.insert(a.end(), {"--bind", path, path});
+            continue;
+        }
+        struct stat st {};
+        if (::lstat(path.c_str(), &st) != 0) continue;
+        if (S_ISLNK(st.st_mode)) {
+            std::string target(4096, '\0');
+            const ssize_t n = ::readlink(path.c_str(), target.data(), target.size() - 1);
+            if (n > 0) a.insert(a.end(), {"--symlink", target.substr(0, std::size_t(n)), path});
+        } else if (S_ISDIR(st.st_mode)) {
+            showFolder(a, path, writable);
+        } else if (S_ISREG(st.st_mode)) {
+            a.insert(a.end(), {"--ro-bind", path, path});
+        }
+    }
+}
+
+}  // namespace
+
 std::vector<std::string> Sandbox::wrap(const std::vector<std::string>& readOnly, const std::vector<std::string>& writable,
                                        const std::vector<std::pair<std::string, std::string>>& mounts,
                                        const std::string& workDir, std::size_t scratchBytes) const
 {
     std::vector<std::string> a = {bwrap_, "--unshare-all", "--die-with-parent", "--new-session", "--hostname", "rt-grade",
-                                  "--ro-bind", "/usr", "/usr"};
+                                  "--json-status-fd", std::to_string(kStatusFd), "--ro-bind", "/usr", "/usr"};
     // A merged /usr has /bin, /lib, ... as links into it; an older layout has them as folders.
     for (const char* top : {"/bin", "/sbin", "/lib", "/lib32", "/lib64", "/libx32"}) {
         struct stat st {};
@@ -452,10 +572,23 @@ std::vector<std::string> Sandbox::wrap(const std::vector<std::string>& readOnly,
     a.insert(a.end(), {"--tmpfs", "/tmp"});
     if (tmpfsSize_) a.insert(a.end(), {"--size", std::to_string(std::size_t(1) << 20)});
     a.insert(a.end(), {"--tmpfs", "/dev/shm"});
-    for (const std::string& path : readOnly) a.insert(a.end(), {"--ro-bind", path, path});
+    // The folders, outermost first; one inside another shown folder is visible through it.
+    std::vector<std::string> folders = readOnly;
+    std::sort(folders.begin(), folders.end());
+    folders.erase(std::unique(folders.begin(), folders.end()), folders.end());
+    std::vector<std::string> shown;
+    for (const std::string& folder : folders) {
+        if (std::any_of(shown.begin(), shown.end(), [&](const std::string& s) { return beneath(folder, s); })) continue;
+        showFolder(a, folder, writable);
+        shown.push_back(folder);
+    }
     for (const auto& [host, inside] : mounts) a.insert(a.end(), {"--ro-bind", host, inside});
-    for (const std::string& path : writable) a.insert(a.end(), {"--bind", path, path});
-    a.insert(a.end(), {"--chdir", workDir, "--"});
+    for (const std::string& path : writable)
+        if (std::none_of(shown.begin(), shown.end(), [&](const std::string& s) { return beneath(path, s); }))
+            a.insert(a.end(), {"--bind", path, path});
+    // The root bubblewrap made (a tmpfs holding the mount points) is no scratch space of the
+    // child's: it has /tmp, whose size is limited.
+    a.insert(a.end(), {"--remount-ro", "/", "--chdir", workDir, "--"});
     return a;
 }
 
@@ -531,7 +664,13 @@ ChildResult runChild(const ChildSpec& spec)
     ChildResult result;
     const auto start = Clock::now();
     const int pid = spawn(spec, -1, -1, result);
-    if (pid < 0) return result;
+    if (pid < 0) {
+        if (spec.sandbox) {
+            result.sandboxFailed = true;
+            sandboxFault(spec, result);
+        }
+        return result;
+    }
     int status = 0;
     rusage usage{};
     auto pause = std::chrono::microseconds(200);
@@ -550,6 +689,7 @@ ChildResult runChild(const ChildSpec& spec)
     result.wallSeconds = secondsSince(start);
     ::kill(-pid, SIGKILL);  // whatever it forked into its group
     finish(spec, status, usage, result);
+    if (result.sandboxFailed) sandboxFault(spec, result);
     return result;
 }
 
@@ -574,6 +714,10 @@ bool ChildProcess::start(const ChildSpec& spec)
     fromChild_ = reply[0];
     if (pid_ < 0) {
         stop();
+        if (spec.sandbox) {
+            result_.sandboxFailed = true;
+            sandboxFault(spec, result_);
+        }
         return false;
     }
     ::fcntl(toChild_, F_SETFL, O_NONBLOCK);
@@ -602,7 +746,9 @@ bool ChildProcess::exchange(const std::string& request, std::string& reply, std:
             const ssize_t w = ::write(toChild_, request.data() + sent, request.size() - sent);
             if (w > 0) sent += std::size_t(w);
             else if (w < 0 && errno != EAGAIN) {
-                reap(true);
+                // It closed its input: it died, exited, or its sandbox never started.
+                reap(false);
+                if (result_.sandboxFailed) sandboxFault(spec_, result_);
                 return false;
             }
         }
@@ -611,6 +757,7 @@ bool ChildProcess::exchange(const std::string& request, std::string& reply, std:
             if (r > 0) reply.append(chunk.data(), std::size_t(r));
             else if (r == 0 || errno != EAGAIN) {
                 reap(false);  // it closed its end: it died or exited
+                if (result_.sandboxFailed) sandboxFault(spec_, result_);
                 return false;
             }
         }

@@ -9,12 +9,35 @@
 // fallback keeps what can be had there: the leased uid, file permissions, rlimits, and a kill of
 // that uid's processes after each child. Either way each child has rlimits and a wall-clock
 // limit, and its output is captured to a capped log.
+//
+// The mount layout holds with every bubblewrap the kit meets (0.6 to 0.12): no bind mount is made
+// beneath another. A folder that holds a writable path is made by bubblewrap itself and its
+// entries bound one by one, so that no version's handling of a parent it cannot read (a job
+// folder is 0711) decides whether a child starts. The root that bubblewrap builds is made
+// read-only once every mount is in place.
+//
+// A failure of the sandbox is never the child's: bubblewrap reports on --json-status-fd the exit
+// of a program it set up and started, so a child whose bubblewrap exited without that report
+// never ran, and runChild() throws GraderFault.
 #include <cstddef>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace rt::grading {
+
+// The grader or the kit failed, not the submission: the sandbox could not be set up, a trusted
+// build broke. Deliberately not a std::exception, so that no stage's handler of the child's
+// errors takes it for the submission's: it ends the grading (rt-grade exits 2, no score).
+class GraderFault {
+public:
+    explicit GraderFault(std::string what) : what_(std::move(what)) {}
+    const std::string& what() const { return what_; }
+
+private:
+    std::string what_;
+};
 
 enum class Isolation { Namespaces, Fallback };
 enum class IsolationRequest { Auto, Namespaces, Fallback };
@@ -57,9 +80,18 @@ struct Limits {
 
 class Sandbox {
 public:
-    // Chooses the isolation for one grading: namespaces when bubblewrap can make them here
-    // (probed), else the fallback; `request` can force either. A uid of its own when root.
-    static std::unique_ptr<Sandbox> create(IsolationRequest request, int uid);
+    // Chooses the isolation for one grading: namespaces when bubblewrap is installed, else the
+    // fallback; `request` can force either. A uid of its own when root. `bwrap`: the bubblewrap
+    // to run ("" : $RT_GRADE_BWRAP, else `bwrap` on PATH). Whether namespaces work here is
+    // known only from a child of a job's real shape: see probed().
+    static std::unique_ptr<Sandbox> create(IsolationRequest request, int uid, const std::string& bwrap = "");
+    // The outcome of the probe job (a compile's shape, run by the caller before the first child):
+    // `ran` says whether it did its work. With namespaces that failed, a retry without --size
+    // (bubblewrap before 0.7) is asked for by returning true once; then, under
+    // IsolationRequest::Auto, the fallback is taken with `why` as its reason, and under
+    // IsolationRequest::Namespaces GraderFault is thrown.
+    bool probed(bool ran, const std::string& why);
+    const std::string& bwrap() const { return bwrap_; }
     Isolation mode() const { return mode_; }
     int uid() const { return uid_; }
     int gid() const { return gid_; }
@@ -84,6 +116,7 @@ private:
     Isolation mode_ = Isolation::Fallback;
     int uid_ = -1, gid_ = -1;  // -1: the grader's own
     std::unique_ptr<UidLease> lease_;
+    IsolationRequest request_ = IsolationRequest::Auto;
     std::string bwrap_, prlimit_;
     bool tmpfsSize_ = false;
     std::string fallbackReason_;
@@ -116,6 +149,9 @@ struct ChildResult {
     std::size_t outputBytes = 0;  // how many bytes it printed in all
     std::string error;          // why it could not be started
     std::size_t memoryLimit = 0;  // the address-space limit it ran under
+    // A sandboxed child whose sandbox was never set up (bubblewrap gave up before the program
+    // ran), or that could not be started at all: the grader's fault. `error` says why.
+    bool sandboxFailed = false;
 
     bool ok() const { return started && !timedOut && signal == 0 && exitCode == 0; }
     bool outOfMemory() const { return started && !timedOut && signal == 0 && exitCode == kOutOfMemoryExit; }
@@ -125,6 +161,8 @@ struct ChildResult {
     static constexpr int kOutOfMemoryExit = 5;
 };
 
+// Throws GraderFault when a sandboxed child's sandbox failed (ChildResult::sandboxFailed);
+// ChildProcess::start and exchange do the same.
 ChildResult runChild(const ChildSpec& spec);
 
 // A long-lived child that answers requests on a pipe: the query server of a tree.
@@ -137,6 +175,7 @@ public:
 
     // Starts spec.argv with fd 0 = requests and fd 3 = replies.
     bool start(const ChildSpec& spec);
+    // exchange() and start() throw GraderFault when the sandbox failed.
     bool running() const { return pid_ > 0; }
     // Sends `request` and reads exactly `replySize` bytes within `seconds`; false when the child
     // died, timed out or answered short; then the child is stopped and why() says what happened.
