@@ -390,6 +390,36 @@ bool resetTrustedFolder(const BuildRequest& request, const std::string& folder)
 
 }  // namespace
 
+std::string probeSandbox(const BuildRequest& request)
+{
+    const std::string out = childOutput(request, "probe");
+    writeNewFile(request.jobDir + "/probe-input", "probe\n", 0644);
+    const std::string script =
+        "set -e\ntest -r \"$RT_SDK/rt-sdk-config.cmake\" || { echo \"the SDK is not readable at $RT_SDK\"; exit 1; }\n"
+        "test -r \"$RT_SRC/probe-input\" || { echo \"the job folder is not readable at $RT_SRC\"; exit 1; }\n"
+        "echo scratch >\"$TMPDIR/scratch\" || { echo \"$TMPDIR is not writable\"; exit 1; }\n"
+        "printf ok >\"$RT_OUT\"\n";
+    BuildRequest probe = request;
+    probe.sourceDir = request.jobDir;
+    ChildSpec child = sandboxedChild(probe, script, out, request.logsDir + "/probe.log");
+    child.limits.wallSeconds = child.limits.cpuSeconds = 20;
+    ChildResult r;
+    try {
+        r = runChild(child);
+    } catch (const GraderFault& fault) {
+        return fault.what();
+    }
+    if (!r.ok()) return "the probe job " + r.describe() + (r.output.empty() ? "" : ": " + r.output);
+    std::string written;
+    try {
+        written = readChildFile(out, 16);
+    } catch (const std::exception& e) {
+        return std::string("the probe job's output: ") + e.what();
+    }
+    if (written != "ok") return "the probe job's output was not written";
+    return {};
+}
+
 TreeBuild buildTree(const BuildRequest& request)
 {
     return request.sandbox ? buildSandboxed(request) : buildTrusted(request);

@@ -46,6 +46,12 @@ struct TreeBuild {
 
 TreeBuild buildTree(const BuildRequest& request);
 
+// Runs one child of a sandboxed compile's exact shape (request.sandbox, its job folder read-only
+// with the one writable output in it, the SDK at its path inside, the size-limited /tmp, the
+// process cap) that checks what a compile needs and writes its output. "" when it did; else why
+// not, in words: bubblewrap's own messages when the sandbox failed.
+std::string probeSandbox(const BuildRequest& request);
+
 // A trusted tree (solution, mistake, calibration) built once and kept under cacheDir, keyed by
 // the content of its two files and of the framework build; the workers are copied to binDir.
 TreeBuild buildCachedTree(const BuildRequest& request, const std::string& cacheDir, const std::string& binDir,

@@ -33,6 +33,25 @@ std::string cacheFolder(const std::string& fwBuild)
     return dir;
 }
 
+// Whether namespaces work here is known from a child of a compile's exact shape, run before the
+// first real one: bubblewrap's versions differ in what mount layouts they accept, and a probe of
+// another shape passed where every job then failed. Sandbox::probed() decides what follows.
+void chooseIsolation(Run& run)
+{
+    Sandbox& box = *run.sandbox;
+    for (int attempt = 0; box.mode() == Isolation::Namespaces && attempt < 2; ++attempt) {
+        BuildRequest probe;
+        probe.sandbox = &box;
+        probe.sdkDir = run.sdkDir;
+        probe.jobDir = run.folder->newJob("probe", &box);
+        probe.logsDir = run.folder->logsDir();
+        const std::string why = rt::grading::probeSandbox(probe);
+        std::error_code ec;
+        fs::remove_all(probe.jobDir, ec);
+        if (!box.probed(why.empty(), why)) break;
+    }
+}
+
 }  // namespace
 
 void prepare(Run& run)
@@ -61,7 +80,13 @@ void prepare(Run& run)
 
     run.cacheDir = cacheFolder(run.fwBuild);
 
-    run.sandbox = Sandbox::create(opts.isolation, opts.uid);
+    run.sandbox = Sandbox::create(opts.isolation, opts.uid, opts.bwrap);
+    run.folder = std::make_unique<RunFolder>();
+    // What the children see of the kit: the SDK, a copy of its own in the run's public folder.
+    run.sdkDir = run.folder->publicDir() + "/sdk";
+    copyTree(run.fwBuild + "/sdk", run.sdkDir);
+    chooseIsolation(run);
+
     result.isolationMode = run.sandbox->mode();
     result.isolation = run.sandbox->describe();
     if (run.sandbox->mode() == Isolation::Fallback && ::geteuid() == 0) {
@@ -72,11 +97,6 @@ void prepare(Run& run)
     }
     if (run.sandbox->mode() == Isolation::Fallback)
         run.event(EventKind::Sandbox, "isolation", "the grader runs without namespaces: " + result.isolation);
-
-    run.folder = std::make_unique<RunFolder>();
-    // What the children see of the kit: the SDK, a copy of its own in the run's public folder.
-    run.sdkDir = run.folder->publicDir() + "/sdk";
-    copyTree(run.fwBuild + "/sdk", run.sdkDir);
     run.threads = opts.jobs > 0 ? opts.jobs : std::max(1, std::min(4, hardwareThreads()));
 }
 
