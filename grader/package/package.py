@@ -221,7 +221,12 @@ if [ -f "$WORK/timed-out" ]; then
 elif [ $rc -eq 0 ] && [ -f "$WORK/out/results.json" ]; then
   cp "$WORK/out/results.json" "$RESULTS"
 else
-  fail "The grader could not run (exit $rc). Tell the course staff: $(tail -n 3 "$WORK/rt-grade.log" | tr '\n' ' ')"
+  # A fault of the grader or the kit (rt-grade exits 2: the sandbox, the solution's build): never
+  # a zero for the student. No results.json and a failed exit make Gradescope show a failed
+  # autograder run, which the instructor sees and can rerun; the reason is in the log above.
+  rm -f "$RESULTS"
+  echo "run_autograder: the grader could not grade this submission (rt-grade exit $rc); no score was given." >&2
+  exit 1
 fi
 """
 

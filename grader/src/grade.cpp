@@ -34,6 +34,7 @@ std::string toString(EventKind kind)
     case EventKind::Output: return "output";
     case EventKind::MissingFile: return "missing_file";
     case EventKind::Sandbox: return "sandbox";
+    case EventKind::Stub: return "stub";
     case EventKind::Note: return "note";
     }
     return "note";
@@ -59,19 +60,18 @@ void step(const Run& run, const char* what)
 }
 }  // namespace
 
-GradeResult grade(const Options& opts)
+std::string graderFaultText(const std::string& what) { return "the grader could not grade this submission: " + what; }
+
+namespace {
+
+void gradeStages(Run& run, GradeResult& result)
 {
-    const auto start = std::chrono::steady_clock::now();
-    GradeResult result;
-    Run run(result);
-    run.opts = opts;
-    prepare(run);
+    const Options& opts = run.opts;
     step(run, "building the solution (cached after the first grading) and the submission");
     const Builds builds = buildTrees(run);
     if (opts.seeds > 0 && !opts.fullFirstSeed) {
         gradeSeeds(run, builds, nullptr);
-        result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-        return result;
+        return;
     }
     step(run, "rendering the scenes");
     const SceneOutcome scenes = renderScenes(run, builds);
@@ -86,8 +86,32 @@ GradeResult grade(const Options& opts)
         step(run, "grading the further seeds");
         gradeSeeds(run, builds, &scenes);
     }
+    (void)result;
+}
+
+}  // namespace
+
+GradeResult grade(const Options& opts)
+{
+    const auto start = std::chrono::steady_clock::now();
+    GradeResult result;
+    {
+        Run run(result);
+        run.opts = opts;
+        // Before the output folder is known there is nowhere to say it: the caller does.
+        try {
+            prepare(run);
+            gradeStages(run, result);
+        } catch (const GraderFault& fault) {
+            if (result.outDir.empty()) throw;
+            result.graderFault = fault.what();
+        } catch (const std::exception& e) {
+            if (result.outDir.empty()) throw;
+            result.graderFault = e.what();
+        }
+    }  // the run's folder goes with `run`; the uid lease with its sandbox
     result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    return result;  // the run's folder goes with `run`; the uid lease with its sandbox
+    return result;
 }
 
 void prepareCache(const Options& opts)

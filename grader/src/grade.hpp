@@ -21,12 +21,13 @@ struct Options {
     std::string precision = "float";
     int uid = 0;                    // run the submission as exactly this uid (root only); 0: lease one
     IsolationRequest isolation = IsolationRequest::Auto;
+    std::string bwrap;              // the bubblewrap to run ("": $RT_GRADE_BWRAP, else bwrap on PATH)
     bool quiet = false;
     int seeds = 0;                  // > 0: grade what the seed changes, for seeds seed, seed + 1, ...
     bool fullFirstSeed = false;     // with seeds: grade the first seed in full, for the reports
 };
 
-enum class EventKind { CompileError, Crash, Timeout, OutOfMemory, Exit, BadImage, NonFinite, Output, MissingFile, Sandbox, Note };
+enum class EventKind { CompileError, Crash, Timeout, OutOfMemory, Exit, BadImage, NonFinite, Output, MissingFile, Sandbox, Stub, Note };
 // "compile_error", "crash", ... as results.json and the tests name them.
 std::string toString(EventKind kind);
 // What a failed child's exit says it was: a timeout, a crash, running out of memory, an exit.
@@ -82,6 +83,10 @@ struct GroupTotal {
 
 struct GradeResult {
     std::string treeName, treeDir, outDir;
+    // Why the grader could not grade this submission ("" when it could): a fault of the grader or
+    // the kit (the sandbox, the solution's build), never the submission's. Then nothing below
+    // counts: the reports say so and give no score, and rt-grade exits 2.
+    std::string graderFault;
     std::string isolation;      // what protected the host, in words
     Isolation isolationMode = Isolation::Fallback;
     std::uint64_t seed = 0;
@@ -108,8 +113,12 @@ struct GradeResult {
            diagnosisSeconds = 0;
 };
 
-// Grades opts.tree. Throws std::runtime_error only when the grader itself cannot run.
+// Grades opts.tree. A fault of the grader's or the kit's once the output folder is known ends in
+// GradeResult::graderFault; one before it (no such folder, no SDK) is thrown as
+// std::runtime_error or GraderFault.
 GradeResult grade(const Options& opts);
+// "the grader could not grade this submission: " + what.
+std::string graderFaultText(const std::string& what);
 
 // Fills the grader's cache with all that does not depend on a submission: the solution's builds,
 // the starter's stub outcomes, the solution's renders of the fixed scenes (rt-grade prepare).

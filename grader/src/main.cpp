@@ -1,7 +1,7 @@
 // rt-grade: grades a submission (a tree like starter/) against the solution; see docs/grading.md.
 //
 //   rt-grade [TREE] [--out DIR] [--seed N] [--jobs N] [--solution DIR] [--precision float|double]
-//            [--isolation auto|namespaces|fallback] [--uid N]
+//            [--isolation auto|namespaces|fallback] [--uid N] [--bwrap PATH]
 //   rt-grade --batch FOLDER --out DIR [--seed N] [--jobs N]
 //   rt-grade prepare                     fill the cache with all that does not depend on a submission
 //   rt-grade gradescope [--out FILE]     rt-grade handout [--out FILE]
@@ -11,7 +11,9 @@
 //       first seed is graded in full and its reports written to DIR
 //
 // Exit status: 0 when grading completed, whatever the score; 1 on a bad command line; 2 when the
-// grader itself cannot run (the reason on stderr).
+// grader could not grade (a fault of the grader or the kit, never the submission's: the reason on
+// stderr, and, once the output folder is known, in summary.txt, results.json and report.html,
+// which then hold no score). A batch exits 2 when any of its gradings did.
 #include <algorithm>
 #include <chrono>
 #include <csignal>
@@ -40,7 +42,7 @@ int usage(const std::string& problem)
 {
     if (!problem.empty()) std::cerr << "rt-grade: " << problem << "\n";
     std::cerr << "usage: rt-grade [TREE] [--out DIR] [--seed N] [--jobs N] [--solution DIR] [--precision float|double]\n"
-                 "                [--isolation auto|namespaces|fallback] [--uid N]\n"
+                 "                [--isolation auto|namespaces|fallback] [--uid N] [--bwrap PATH]\n"
                  "       rt-grade --batch FOLDER --out DIR [--seed N] [--jobs N]\n"
                  "       rt-grade prepare\n"
                  "       rt-grade gradescope [--out FILE] | rt-grade handout [--out FILE]\n"
@@ -112,9 +114,10 @@ int batch(const std::string& folder, const std::string& out, const Options& base
         while (next < subs.size() && int(which.size()) < parallel) {
             // Each grading leases a uid of its own: no two share one, in this batch or another.
             const std::string name = subs[next].filename().string();
-            const std::vector<std::string> args = {self, subs[next].string(), "--out", out + "/" + name, "--seed",
-                                                   std::to_string(seed), "--jobs", "1", "--isolation", isolationName(base),
-                                                   "--quiet"};
+            std::vector<std::string> args = {self, subs[next].string(), "--out", out + "/" + name, "--seed",
+                                             std::to_string(seed), "--jobs", "1", "--isolation", isolationName(base),
+                                             "--quiet"};
+            if (!base.bwrap.empty()) args.insert(args.end(), {"--bwrap", base.bwrap});
             const std::string log = out + "/" + name + ".log";
             const pid_t pid = ::fork();
             if (pid == 0) {
@@ -147,10 +150,13 @@ int batch(const std::string& folder, const std::string& out, const Options& base
         const std::string name = subs[i].filename().string();
         std::ifstream in(out + "/" + name + "/results.json");
         nlohmann::json j;
-        if (status[i] != 0 || !in || !(in >> j)) {
+        const bool read = in && (in >> j);
+        if (status[i] != 0 || !read || !j.contains("score")) {
             ++failed;
-            const std::string why = readTail(out + "/" + name + ".log", 300);
-            csv << csvField(name) << ",,,,,,,,,," << csvField("the grader failed: " + why) << "\n";
+            std::string why = read && j.contains("extra_data") && j["extra_data"].contains("grader_error")
+                                  ? j["extra_data"]["grader_error"].get<std::string>()
+                                  : "the grader failed: " + readTail(out + "/" + name + ".log", 300);
+            csv << csvField(name) << ",,,,,,,,,," << csvField(why) << "\n";
             continue;
         }
         const auto& x = j["extra_data"];
@@ -162,8 +168,9 @@ int batch(const std::string& folder, const std::string& out, const Options& base
             << (x["build"]["ok"].get<bool>() ? "yes" : "no") << "," << x["speed_ratio"].dump() << "," << csvField(diag) << ",\n";
     }
     std::cerr << "rt-grade: wrote " << out << "/grades.csv (" << subs.size() - std::size_t(failed) << " graded"
-              << (failed ? ", " + std::to_string(failed) + " could not be graded" : std::string()) << ")\n";
-    return 0;
+              << (failed ? ", " + std::to_string(failed) + " could not be graded: the grader's fault, see their .log" : std::string())
+              << ")\n";
+    return failed ? 2 : 0;
 }
 
 }  // namespace
@@ -215,6 +222,7 @@ int main(int argc, char** argv)
                 if (opts.uid <= 0) throw std::invalid_argument("--uid: expected a uid above 0 (not root's)");
             }
             else if (a == "--isolation") opts.isolation = parseIsolation(value());
+            else if (a == "--bwrap") opts.bwrap = value();
             else if (a == "--batch") batchFolder = value();
             else if (seedsMode && a == "--seeds") opts.seeds = std::max(1, std::stoi(value()));
             else if (seedsMode && a == "--max-spread") maxSpread = std::stod(value());
@@ -257,6 +265,10 @@ int main(int argc, char** argv)
             opts.fullFirstSeed = !opts.out.empty();
             const GradeResult result = grade(opts);
             if (opts.fullFirstSeed) writeReports(result);
+            if (!result.graderFault.empty()) {
+                std::cerr << "rt-grade: " << graderFaultText(result.graderFault) << "\n";
+                return 2;
+            }
             double lo = 1e300, hi = -1e300;
             for (const auto& [seed, points] : result.seedScores) {
                 std::printf("seed %llu: %.2f of %.0f points\n", static_cast<unsigned long long>(seed), points,
@@ -273,10 +285,18 @@ int main(int argc, char** argv)
         }
         const GradeResult result = grade(opts);
         writeReports(result);
+        if (!result.graderFault.empty()) {
+            std::cerr << "rt-grade: " << graderFaultText(result.graderFault) << "\n"
+                      << "rt-grade: no score was given (written to " << result.outDir << "/summary.txt)\n";
+            return 2;
+        }
         if (!opts.quiet) std::cout << summaryText(result);
         return 0;
+    } catch (const GraderFault& fault) {
+        std::cerr << "rt-grade: " << graderFaultText(fault.what()) << "\n";
+        return 2;
     } catch (const std::exception& e) {
-        std::cerr << "rt-grade: cannot grade: " << e.what() << "\n";
+        std::cerr << "rt-grade: " << graderFaultText(e.what()) << "\n";
         return 2;
     }
 }

@@ -98,8 +98,21 @@ std::string diagnosisLine(const DiagnosisEntry& d)
 
 }  // namespace
 
+namespace {
+
+// What every report says when the grader could not grade: the fault, and that no score was given.
+std::string faultText(const GradeResult& r)
+{
+    return "rt-grade: " + r.treeDir + "\n" + graderFaultText(cleanText(r.graderFault, 4000)) +
+           "\nThis is a fault of the grader or of the kit, not of the submission: no score was given. "
+           "Tell the course staff; the grading can be run again once it is mended.\n";
+}
+
+}  // namespace
+
 std::string summaryText(const GradeResult& r)
 {
+    if (!r.graderFault.empty()) return faultText(r);
     std::ostringstream out;
     out << "rt-grade: " << r.treeDir << " (seed " << r.seed << "; rerun with --seed " << r.seed << ")\n";
     out << "build: " << (r.buildOk ? "ok" : "FAILED: " + r.buildProblem) << format(" (%.1f s)", r.compileSeconds) << "\n";
@@ -149,6 +162,14 @@ std::string summaryText(const GradeResult& r)
 std::string resultsJson(const GradeResult& r)
 {
     json j;
+    if (!r.graderFault.empty()) {
+        // No score and no tests: Gradescope takes such a file for a failed run, never a zero.
+        j["output"] = faultText(r);
+        j["output_format"] = "text";
+        j["visibility"] = "visible";
+        j["extra_data"] = {{"grader_error", graderFaultText(cleanText(r.graderFault, 4000))}, {"seed", r.seed}};
+        return j.dump(2);
+    }
     j["score"] = std::round(r.score * 1000) / 1000;
     j["execution_time"] = std::round(r.seconds * 10) / 10;
     j["output"] = cleanText(summaryText(r), 20000);
@@ -220,6 +241,13 @@ std::string resultsJson(const GradeResult& r)
 std::string reportHtml(const GradeResult& r)
 {
     std::ostringstream o;
+    if (!r.graderFault.empty()) {
+        o << "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>Not graded: " << html(r.treeName)
+          << "</title></head><body style=\"font-family:sans-serif;margin:2em;max-width:900px\">\n<h1>" << html(r.treeName)
+          << " was not graded</h1>\n<pre style=\"white-space:pre-wrap;background:#fde;padding:10px\">" << html(faultText(r))
+          << "</pre>\n</body></html>\n";
+        return o.str();
+    }
     o << "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>Grade: " << html(r.treeName) << "</title>\n"
       << "<style>body{font-family:sans-serif;margin:2em;max-width:1300px;color:#222}"
          "table{border-collapse:collapse}td,th{padding:3px 10px;border-bottom:1px solid #ddd;text-align:left;vertical-align:top}"
