@@ -126,6 +126,33 @@ std::map<std::string, bool> stubOutcomes(Run& run, const std::vector<TestCaseRes
     }
 }
 
+// A routine whose every test ends as the starter's stub's does (and fails some) is still the stub:
+// said once, plainly, before the failing tests that follow from it.
+void sayStubs(Run& run, const std::vector<TestCaseResult>& cases, const std::map<std::string, bool>& stubPasses)
+{
+    if (stubPasses.empty()) return;
+    for (const std::string routine : {"intersectSphere", "intersectTriangle"}) {
+        int tests = 0, failed = 0;
+        bool asStub = true;
+        for (const TestCaseResult& c : cases) {
+            if (c.routine != routine) continue;
+            const auto stub = stubPasses.find(c.name);
+            if (stub == stubPasses.end()) {
+                asStub = false;
+                break;
+            }
+            ++tests;
+            failed += c.passed ? 0 : 1;
+            asStub = asStub && stub->second == c.passed;
+        }
+        if (asStub && tests > 0 && failed > 0)
+            run.event(EventKind::Stub, routine,
+                      "still the starter's stub: it never reports a hit, so every test that needs one fails (" +
+                          std::to_string(failed) + " of " + std::to_string(tests) +
+                          "). Fill it in as docs/student-guide.md explains");
+    }
+}
+
 std::vector<TestCaseResult> runTests(Run& run, const Builds& builds)
 {
     const auto t0 = std::chrono::steady_clock::now();
@@ -136,7 +163,9 @@ std::vector<TestCaseResult> runTests(Run& run, const Builds& builds)
         RemoteTree subTree("your submission", serverSpec(run, builds.subWorker, run.sandbox.get(), "submission"),
                            rubric.querySeconds);
         cases = runUnitTests(subTree);
-        scoreUnitTests(run, cases, stubOutcomes(run, cases));
+        const std::map<std::string, bool> stubPasses = stubOutcomes(run, cases);
+        scoreUnitTests(run, cases, stubPasses);
+        sayStubs(run, cases, stubPasses);
         const DifferentialResult spheres = differentialSpheres(subTree, solutionTree, run.result.seed, rubric);
         addDifferential(run, spheres, "sphere", subTree.lastResult());
         const DifferentialResult triangles =
