@@ -1,12 +1,12 @@
 # The project's own tests: the framework, the trees, the reference images.
-find_package(Catch2 2 CONFIG REQUIRED)
-include(Catch)
+include(RtCatch2)
 
 # Framework tests that need a working tree use the solution; a handout has none and skips them.
 if(RT_HAVE_SOLUTION)
   add_executable(rt-framework-tests
     test_scene_loader.cpp test_camera.cpp test_schedule.cpp test_image_io.cpp test_references.cpp)
-  target_link_libraries(rt-framework-tests PRIVATE rt_tree_solution rt::imageio Catch2::Catch2WithMain)
+  target_link_libraries(rt-framework-tests PRIVATE rt_tree_solution rt::imageio)
+  rt_link_catch2(rt-framework-tests)
   target_compile_definitions(rt-framework-tests PRIVATE RT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   catch_discover_tests(rt-framework-tests PROPERTIES LABELS "framework")
 
@@ -28,7 +28,8 @@ if(RT_HAVE_SOLUTION)
       set(tree solution_double)
     endif()
     add_executable(rt-bvh-tests-${variant} test_bvh.cpp)
-    target_link_libraries(rt-bvh-tests-${variant} PRIVATE rt_tree_${tree} Catch2::Catch2WithMain)
+    target_link_libraries(rt-bvh-tests-${variant} PRIVATE rt_tree_${tree})
+    rt_link_catch2(rt-bvh-tests-${variant})
     target_compile_definitions(rt-bvh-tests-${variant} PRIVATE RT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
     if(variant STREQUAL "scalar")
       target_compile_definitions(rt-bvh-tests-${variant} PRIVATE RT_BVH_SCALAR)
@@ -46,7 +47,8 @@ endif()
 
 # The starter as handed out: it builds, and renders every scene as background without crashing.
 add_executable(rt-starter-tests test_starter.cpp)
-target_link_libraries(rt-starter-tests PRIVATE rt_tree_starter Catch2::Catch2WithMain)
+target_link_libraries(rt-starter-tests PRIVATE rt_tree_starter)
+rt_link_catch2(rt-starter-tests)
 target_compile_definitions(rt-starter-tests PRIVATE RT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 catch_discover_tests(rt-starter-tests PROPERTIES LABELS "framework")
 

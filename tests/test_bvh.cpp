@@ -3,7 +3,7 @@
 // answers negative t, and on degenerate input. Built as the kit builds it (the SIMD walks where
 // SSE2 is there, AVX chosen at run time), with RT_BVH_SCALAR (the fallback walk), in double, and
 // with -mavx (the AVX walk alone) where the machine runs AVX.
-#include <catch2/catch.hpp>
+#include "catch_compat.hpp"
 
 #include <cmath>
 #include <random>

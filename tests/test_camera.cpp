@@ -1,5 +1,5 @@
 // The camera and the ray per pixel, in the slides' convention.
-#include <catch2/catch.hpp>
+#include "catch_compat.hpp"
 
 #include "rt/student.hpp"
 

@@ -1,5 +1,5 @@
 // Image files: what is written is read back, and a failed write leaves nothing behind.
-#include <catch2/catch.hpp>
+#include "catch_compat.hpp"
 
 #include <filesystem>
 #include <unistd.h>

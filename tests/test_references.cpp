@@ -6,7 +6,7 @@
 // which moves a value across an 8-bit rounding boundary (1/255), or flips a few silhouette pixels
 // whose rays graze an edge — and the precision scenes are made of such pixels. A wrong change to
 // the solution, the camera or the shading moves far more than that.
-#include <catch2/catch.hpp>
+#include "catch_compat.hpp"
 
 #include <cmath>
 #include <filesystem>

@@ -1,6 +1,6 @@
 // The scene loader: every fixed scene loads, and every kind of bad scene gets an error that names
 // the file, the line and what was expected.
-#include <catch2/catch.hpp>
+#include "catch_compat.hpp"
 
 #include <filesystem>
 #include <fstream>

@@ -1,5 +1,5 @@
 // Row bands: every row once, on several threads, and errors come back to the caller.
-#include <catch2/catch.hpp>
+#include "catch_compat.hpp"
 
 #include <atomic>
 #include <mutex>

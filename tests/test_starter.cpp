@@ -1,5 +1,5 @@
 // The starter as a student first meets it: it compiles, and every scene renders as background.
-#include <catch2/catch.hpp>
+#include "catch_compat.hpp"
 
 #include "rt/schedule.hpp"
 #include "rt/student.hpp"

@@ -1,9 +1,9 @@
 # The lab's tests (ctest label "lab"): what the variants teach, and the bench's quick run.
-find_package(Catch2 2 CONFIG REQUIRED)
-include(Catch)
+include(RtCatch2)
 
 add_executable(rt-lab-tests test_lab.cpp)
-target_link_libraries(rt-lab-tests PRIVATE rt::lab Catch2::Catch2WithMain)
+target_link_libraries(rt-lab-tests PRIVATE rt::lab)
+rt_link_catch2(rt-lab-tests)
 rt_warnings(rt-lab-tests)
 catch_discover_tests(rt-lab-tests TEST_PREFIX "lab: " PROPERTIES LABELS "lab")
 

@@ -1,6 +1,6 @@
 // What the lecture should teach about the variants, asserted on the lab's own sweeps (the same
 // code the bench runs, at a few fixed magnitudes).
-#include <catch2/catch.hpp>
+#include "catch_compat.hpp"
 
 #include <cmath>
 #include <string>

@@ -9,8 +9,8 @@ endif()
 
 add_executable(rt-preview-tests test_preview.cpp test_orbit.cpp test_frame_policy.cpp test_render_process.cpp
                                 test_window.cpp)
-target_link_libraries(rt-preview-tests PRIVATE rt_preview_core rt::imageio glm::glm nlohmann_json::nlohmann_json
-                                               Catch2::Catch2WithMain)
+target_link_libraries(rt-preview-tests PRIVATE rt_preview_core rt::imageio glm::glm nlohmann_json::nlohmann_json)
+rt_link_catch2(rt-preview-tests)
 target_compile_definitions(rt-preview-tests PRIVATE
   RT_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
   RT_PREVIEW="$<TARGET_FILE:rt-preview>"

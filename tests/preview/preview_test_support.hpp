@@ -11,7 +11,7 @@
 #include <string>
 #include <sys/wait.h>
 
-#include <catch2/catch.hpp>
+#include "catch_compat.hpp"
 
 namespace rt::preview::test {
 

@@ -1,5 +1,5 @@
 // The coarse-to-fine frames: what a person dragging the camera waits for.
-#include <catch2/catch.hpp>
+#include "catch_compat.hpp"
 
 #include "frame_policy.hpp"
 

@@ -1,7 +1,7 @@
 // The mouse camera: what a person dragging in the window relies on.
 #include <cmath>
 
-#include <catch2/catch.hpp>
+#include "catch_compat.hpp"
 
 #include "orbit.hpp"
 

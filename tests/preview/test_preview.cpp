@@ -7,7 +7,7 @@
 #include <filesystem>
 #include <string>
 
-#include <catch2/catch.hpp>
+#include "catch_compat.hpp"
 
 #include "preview_test_support.hpp"
 #include "rt/image_io.hpp"

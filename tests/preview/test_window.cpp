@@ -11,7 +11,7 @@
 #include <fstream>
 #include <string>
 
-#include <catch2/catch.hpp>
+#include "catch_compat.hpp"
 #include <nlohmann/json.hpp>
 
 #include "preview_test_support.hpp"

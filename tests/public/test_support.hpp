@@ -1,6 +1,6 @@
 #pragma once
 // Helpers for the intersection tests: they hold in float and in double (rt::real).
-#include <catch2/catch.hpp>
+#include "catch_compat.hpp"
 #include <limits>
 #include <optional>
 #include <sstream>
