@@ -1,5 +1,5 @@
 // The image comparison the scores rest on: what it forgives and what it does not.
-#include <catch2/catch.hpp>
+#include "catch_compat.hpp"
 #include <cmath>
 
 #include "compare.hpp"

@@ -8,7 +8,7 @@
 
 #include <unistd.h>
 
-#include <catch2/catch.hpp>
+#include "catch_compat.hpp"
 
 #include "mistakes.hpp"
 #include "rt/files.hpp"

@@ -1,7 +1,7 @@
 // grader/rubric.json is the only source of the grader's numbers: the kit's own file loads with
 // the values it states, and a misspelt, missing or mistyped field is refused, naming the file and
 // the field.
-#include <catch2/catch.hpp>
+#include "catch_compat.hpp"
 #include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
