@@ -1,8 +1,7 @@
 # The grader's own tests (label "grader"): the image comparison and the rubric, rt-grade end to end
 # on the solution and the starter, the mistakes catalogue, the calibration trees, the hostile
 # fixtures graded by rt-grade, and the Gradescope/handout packages.
-find_package(Catch2 2 REQUIRED)
-include(Catch)
+include(RtCatch2)
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
 include(${CMAKE_SOURCE_DIR}/grader/mistakes/mistakes.cmake)
 
@@ -10,7 +9,8 @@ if(EXISTS ${CMAKE_SOURCE_DIR}/grader/CMakeLists.txt)
   set(grader_src ${CMAKE_SOURCE_DIR}/grader/src)
   add_executable(rt-grade-selftest test_compare.cpp test_rubric.cpp ${grader_src}/compare.cpp ${grader_src}/rubric.cpp)
   target_include_directories(rt-grade-selftest PRIVATE ${grader_src})
-  target_link_libraries(rt-grade-selftest PRIVATE rt::framework_float Catch2::Catch2WithMain nlohmann_json::nlohmann_json)
+  target_link_libraries(rt-grade-selftest PRIVATE rt::framework_float nlohmann_json::nlohmann_json)
+  rt_link_catch2(rt-grade-selftest)
   target_compile_definitions(rt-grade-selftest PRIVATE RT_GRADE_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
                                                        RT_GRADE_TEST_DIR="${CMAKE_CURRENT_BINARY_DIR}")
   catch_discover_tests(rt-grade-selftest TEST_PREFIX "grader.core: " PROPERTIES LABELS grader.unit)
@@ -26,7 +26,8 @@ if(EXISTS ${CMAKE_SOURCE_DIR}/grader/CMakeLists.txt)
 endif()
 
 add_executable(rt-test-mistakes test_mistakes.cpp)
-target_link_libraries(rt-test-mistakes PRIVATE rt::mistakes Catch2::Catch2WithMain)
+target_link_libraries(rt-test-mistakes PRIVATE rt::mistakes)
+rt_link_catch2(rt-test-mistakes)
 target_include_directories(rt-test-mistakes PRIVATE ${RT_FRAMEWORK_SOURCE_DIR}/include)  # rt/files.hpp
 catch_discover_tests(rt-test-mistakes TEST_PREFIX "grader.mistakes: " PROPERTIES LABELS grader.unit)
 
