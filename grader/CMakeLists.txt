@@ -1,7 +1,7 @@
 # The grader: rt-grade builds a submission against the framework SDK (BUILD/sdk), renders and
 # queries it in sandboxed children, compares with the solution rendered in the same run, scores
 # by grader/rubric.json and writes the reports. See docs/grading.md.
-find_package(Catch2 2 CONFIG REQUIRED)
+include(RtCatch2)
 
 # The worker's code, in both precisions, exported in the framework SDK so that a tree's build
 # (grader/sdk/CMakeLists.txt) compiles only the tree and a one-line entry.
@@ -22,7 +22,7 @@ file(GLOB RT_GRADE_HIDDEN_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/hi
 # the workers, never in the grader).
 add_library(rt_grade_catch INTERFACE)
 target_link_libraries(rt_grade_catch INTERFACE Catch2::Catch2)
-target_compile_definitions(rt_grade_catch INTERFACE CATCH_CONFIG_NO_POSIX_SIGNALS)
+target_compile_definitions(rt_grade_catch INTERFACE CATCH_CONFIG_NO_POSIX_SIGNALS RT_CATCH2_MAJOR=${RT_CATCH2_MAJOR})
 
 set(RT_GRADE_MISTAKES_SOURCES)
 if(EXISTS ${CMAKE_SOURCE_DIR}/grader/mistakes/mistakes.cpp)

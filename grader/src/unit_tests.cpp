@@ -2,7 +2,7 @@
 
 // Catch2's runner lives here: rt-grade drives Catch::Session itself (never its main()).
 #define CATCH_CONFIG_RUNNER
-#include <catch2/catch.hpp>
+#include "catch_compat.hpp"
 
 namespace rt::grading {
 
