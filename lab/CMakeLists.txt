@@ -1,6 +1,13 @@
 # The speed-versus-accuracy lab: the intersection variants (header only, templated on the
 # scalar type), the bench that measures them (rt-bench, run by ./rt bench) and their tests.
-find_package(embree 3 CONFIG REQUIRED)
+# Embree is the bar the framework's BVH is timed against: Embree 4 where the system has it (Debian
+# 13, Ubuntu 24.04), else Embree 3 (Debian 12, Ubuntu 22.04). Both name their target `embree`.
+find_package(embree 4 CONFIG QUIET)
+if(NOT embree_FOUND)
+  find_package(embree 3 CONFIG REQUIRED)
+endif()
+string(REGEX MATCH "^[0-9]+" RT_EMBREE_MAJOR "${embree_VERSION}")
+message(STATUS "The lab's Embree: ${embree_VERSION}")
 
 # The variants and the stability sweeps, for the bench and the tests.
 add_library(rt_lab INTERFACE)
@@ -14,6 +21,7 @@ add_executable(rt-bench bench.cpp
   experiments/cracks.cpp experiments/scenes.cpp experiments/mesh_sizes.cpp experiments/summary.cpp
   scene_trace.cpp embree_scene.cpp)
 target_link_libraries(rt-bench PRIVATE rt::lab rt::imageio embree CLI11::CLI11)
+set_source_files_properties(embree_scene.cpp PROPERTIES COMPILE_DEFINITIONS RT_EMBREE_MAJOR=${RT_EMBREE_MAJOR})
 target_compile_definitions(rt-bench PRIVATE
   RT_LAB_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
   RT_LAB_SCENES_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../scenes")

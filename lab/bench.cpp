@@ -8,7 +8,7 @@
 //    tolerance of stability.hpp, and the special inputs that must never hit.
 // 3. Cracks and double hits at shared edges, by offset from the origin, and by triangle size.
 // 4. The fixed scenes: mismatched pixels against the oracle's render, Mrays/s with the framework's
-//    BVH and brute force, one thread and all, and Embree 3 on the same rays, in the same run.
+//    BVH and brute force, one thread and all, and Embree on the same rays, in the same run.
 // 5. The framework's BVH against Embree by mesh size (the torus knot, and generated meshes of 1k
 //    to 1M triangles): the build times and the speed ratios, on one thread and all.
 // Tables go to stdout, progress to stderr, CSV files and PNG plots to the output folder. Each table

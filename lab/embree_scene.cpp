@@ -4,7 +4,13 @@
 #include <stdexcept>
 #include <string>
 
+// Embree 4 where it is installed (Debian 13, Ubuntu 24.04), else Embree 3 (Debian 12, Ubuntu 22.04):
+// lab/CMakeLists.txt says which it found. The calls differ in the intersection context only.
+#if RT_EMBREE_MAJOR >= 4
+#include <embree4/rtcore.h>
+#else
 #include <embree3/rtcore.h>
+#endif
 
 namespace rt::lab {
 
@@ -30,6 +36,11 @@ void check(RTCDevice device, const char* step)
 }
 
 }  // namespace
+
+const char* embreeVersion()
+{
+    return RTC_VERSION_STRING;
+}
 
 EmbreeScene::EmbreeScene(const std::vector<Triangle>& triangles)
 {
@@ -67,8 +78,6 @@ EmbreeScene::~EmbreeScene()
 
 std::optional<EmbreeHit> EmbreeScene::closestHit(const Ray& ray) const
 {
-    RTCIntersectContext context;
-    rtcInitIntersectContext(&context);
     RTCRayHit rh;
     rh.ray.org_x = float(ray.origin.x);
     rh.ray.org_y = float(ray.origin.y);
@@ -84,7 +93,14 @@ std::optional<EmbreeHit> EmbreeScene::closestHit(const Ray& ray) const
     rh.ray.flags = 0;
     rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
     rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+#if RTC_VERSION_MAJOR >= 4
+    // Embree 4: the context is optional (the default: closest hit, no filter), its arguments too.
+    rtcIntersect1(static_cast<RTCScene>(scene_), &rh);
+#else
+    RTCIntersectContext context;
+    rtcInitIntersectContext(&context);
     rtcIntersect1(static_cast<RTCScene>(scene_), &context, &rh);
+#endif
     if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return std::nullopt;
     return EmbreeHit{rh.hit.primID, rh.ray.tfar};
 }

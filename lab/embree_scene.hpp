@@ -1,6 +1,6 @@
 #pragma once
-// Embree 3 as the bar: the same triangles, traced with rtcIntersect1 one ray at a time, as the
-// framework's BVH is.
+// Embree (4 where installed, else 3) as the bar: the same triangles, traced with rtcIntersect1 one
+// ray at a time, as the framework's BVH is.
 #include <cstdint>
 #include <optional>
 #include <vector>
@@ -9,6 +9,9 @@
 #include "rt/ray.hpp"
 
 namespace rt::lab {
+
+// The version of Embree the lab was built with, e.g. "4.3.3".
+const char* embreeVersion();
 
 struct EmbreeHit {
     std::uint32_t primitive;

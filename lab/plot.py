@@ -191,7 +191,7 @@ def plot_speed(folder, embree):
     ax.axhline(1.0, color="grey", ls="-", lw=0.8)
     ax.set_xticks(list(xs))
     ax.set_xticklabels(labels, fontsize=7)
-    ax.set_ylabel("Mrays/s relative to Embree 3 (rtcIntersect1)")
+    ax.set_ylabel("Mrays/s relative to Embree (rtcIntersect1)")
     e1 = sorted(float(r["embree_mrays_1thread"]) for r in rows)[len(rows) // 2]
     ax.set_title(f'{rows[0]["scene"]} ({rows[0]["triangles"]} triangles), primary rays, closest hit: '
                  f"the framework BVH with each variant\n(Embree: {e1:.1f} Mrays/s on 1 thread in this run)")
@@ -230,7 +230,7 @@ def plot_sizes(folder, rows, images=None):
     ax.set_xscale("log")
     ax.set_ylim(0, max(1.2, max(float(r["ratio_1thread"]) for r in rows) * 1.1))
     ax.set_xlabel("triangles (generated torus knot, scenes/meshes/make_mesh.py)")
-    ax.set_ylabel("Mrays/s relative to Embree 3 (rtcIntersect1)")
+    ax.set_ylabel("Mrays/s relative to Embree (rtcIntersect1)")
     build = next((r for r in rows if int(r["triangles"]) >= 1000000), rows[-1])
     ax.set_title("The framework's 8-wide BVH with the tree's own triangle test, against Embree on the same rays\n"
                  f'(timed in alternation; build of {int(build["triangles"]):,} triangles on {threads} threads: '

@@ -125,7 +125,7 @@ void reportCrackSizes(const Options& opt, const std::vector<CrackSizeRow>& rows)
 
 // ---------------------------------------------------------------------------------------------
 // 4. The fixed scenes (scenes.cpp): mismatched pixels against the oracle's render, Mrays/s with
-//    the framework's BVH and brute force, one thread and all, and Embree 3 on the same rays.
+//    the framework's BVH and brute force, one thread and all, and Embree on the same rays.
 
 struct SceneRow {
     std::string scene, renderer;

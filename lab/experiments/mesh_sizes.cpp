@@ -149,8 +149,8 @@ void reportSizes(const Options& opt, const std::vector<SizeRow>& rows, const std
 {
     const int threads = allThreads(opt);
     const std::string loadAfter = loadAverage();
-    std::printf("\n== The framework's BVH (8 wide, %s) against Embree 3 (rtcIntersect1), by mesh size: the same "
-                "rays, timed in alternation ==\n", Bvh::walkName());
+    std::printf("\n== The framework's BVH (8 wide, %s) against Embree %s (rtcIntersect1), by mesh size: the same "
+                "rays, timed in alternation ==\n", Bvh::walkName(), embreeVersion());
     std::printf("load average before %s, after %s; %d threads = all\n", loadBefore.c_str(), loadAfter.c_str(), threads);
     std::printf("Mrays/s = ratio to Embree by the wall clock, (ratio by CPU time); build: wall seconds, (CPU "
                 "seconds of all threads)\n");

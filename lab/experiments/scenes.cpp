@@ -1,5 +1,5 @@
 // 4. The fixed scenes: mismatched pixels against the oracle's render, Mrays/s with the framework's
-//    BVH and brute force, one thread and all, and Embree 3 on the same rays, in the same run.
+//    BVH and brute force, one thread and all, and Embree on the same rays, in the same run.
 #include <algorithm>
 #include <cstdio>
 #include <memory>
@@ -250,8 +250,8 @@ void reportScenes(const Options& opt, const std::vector<SceneRow>& rows, const s
     Table csv({{"scene"}, {"triangles"}, {"embree_mrays_1thread"}, {"embree_mrays_all_threads"}, {"oracle_disagree"},
                {"renderer"}, {"bvh_mrays_1thread"}, {"bvh_mrays_all_threads"}, {"ratio_bvh_1thread"},
                {"ratio_bvh_all_threads"}, {"renderer_disagree"}});
-    std::printf("\n== Embree 3 (rtcIntersect1) against the framework's BVH with each variant: the same rays and threads, "
-                "timed in alternation ==\n");
+    std::printf("\n== Embree %s (rtcIntersect1) against the framework's BVH with each variant: the same rays and "
+                "threads, timed in alternation ==\n", embreeVersion());
     for (const EmbreeRow& e : embreeRows) {
         std::printf("%s: %ld triangles, Embree %.2f Mrays/s on 1 thread, %.2f on %d (timed alone); the oracle "
                     "disagrees with Embree on %ld pixels\n",
