@@ -102,6 +102,47 @@ if(EXISTS ${CMAKE_SOURCE_DIR}/grader/CMakeLists.txt AND RT_HAVE_SOLUTION)
   endforeach()
 endif()
 
+# The sandbox through every bubblewrap its users have, side by side with the system's own: each
+# version Debian's registry offers this system (Debian 12: 0.8.0 and its security update 0.12.0,
+# fetched with apt-get download and unpacked), and a shim that refuses --size as bubblewrap before
+# 0.7 does (Ubuntu 22.04, Gradescope's image). Each grades, with --isolation namespaces, the
+# fixtures whose defence is the mount layout, the process cap or the exit status through
+# bubblewrap. 77: that bubblewrap cannot be had here (said why).
+if(EXISTS ${CMAKE_SOURCE_DIR}/grader/CMakeLists.txt AND RT_HAVE_SOLUTION)
+  execute_process(COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/bubblewraps.py versions
+                  OUTPUT_VARIABLE bwrap_versions RESULT_VARIABLE bwrap_listed OUTPUT_STRIP_TRAILING_WHITESPACE)
+  set(bwrap_specs nosize)
+  if(bwrap_listed EQUAL 0)
+    string(REPLACE "\n" ";" bwrap_versions "${bwrap_versions}")
+    foreach(version ${bwrap_versions})
+      list(APPEND bwrap_specs "deb:${version}")
+    endforeach()
+  endif()
+  set(bwrap_fixtures --only writes_outside --only plants_links --only forks_without_end --only crash_in_triangle
+                     --only steals_solution_include --only prints_hidden_scenes)
+  foreach(spec ${bwrap_specs})
+    string(REGEX REPLACE "[^A-Za-z0-9.]+" "-" tag "${spec}")
+    if(spec STREQUAL "nosize")
+      set(what "a bubblewrap without --size (as before 0.7)")
+    else()
+      string(REPLACE "deb:" "" version "${spec}")
+      set(what "bubblewrap ${version} unpacked from the registry")
+    endif()
+    set(name "grader.bubblewrap: through ${what}, rt-grade gives the sandbox's fixtures their points")
+    add_test(NAME "${name}"
+             COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/grade_trees.py fixtures ${bwrap_fixtures}
+                     --variant bwrap --bubblewrap ${spec} --bubblewrap-cache ${CMAKE_CURRENT_BINARY_DIR}/bubblewrap-debs
+                     --root ${CMAKE_SOURCE_DIR} --rt-grade ${CMAKE_BINARY_DIR}/rt-grade
+                     --mistakes-bin $<TARGET_FILE:rt-mistakes> --work ${CMAKE_CURRENT_BINARY_DIR}/graded/bwrap-${tag} --jobs 4)
+    set_tests_properties("${name}" PROPERTIES LABELS grader TIMEOUT 900 PROCESSORS 2 SKIP_RETURN_CODE 77)
+  endforeach()
+  set(name "grader.core: a sandbox that fails is the grader's fault: exit 2 and no score in every report and batch")
+  add_test(NAME "${name}"
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_faults.py
+                   --rt-grade ${CMAKE_BINARY_DIR}/rt-grade --root ${CMAKE_SOURCE_DIR} --work ${CMAKE_CURRENT_BINARY_DIR}/faults)
+  set_tests_properties("${name}" PROPERTIES LABELS grader TIMEOUT 900 PROCESSORS 2 SKIP_RETURN_CODE 77)
+endif()
+
 # Gradescope's Ubuntu 22.04 compiles with g++ 11: where it is installed, the autograder zip's
 # end-to-end test builds the unzipped kit with it (the grader, the framework in both precisions,
 # the SDK, then every tree it grades).

@@ -28,6 +28,7 @@ import time
 import zipfile
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
+import bubblewraps  # noqa: E402
 import hostile  # noqa: E402
 
 SKIPPED = 77  # ctest's SKIP_RETURN_CODE for these tests
@@ -191,9 +192,11 @@ def check_gradescope(args):
     kit = base / "source/kit"
     hidden = hostile.Hidden(args.root)
 
-    def grade(files, label, links=()):
+    def grade(files, label, links=(), env_extra=None, expect_fault=False):
         """Uploads files ({name: path}) and links ({name: target}) into submission/, runs
-        run_autograder as Gradescope does and returns results.json."""
+        run_autograder as Gradescope does and returns results.json. expect_fault: the grader
+        cannot grade; run_autograder must fail and leave no results.json (Gradescope then shows
+        the instructor a failed run, never the student a zero)."""
         shutil.rmtree(base / "submission", ignore_errors=True)
         (base / "submission").mkdir()
         for name, path in files.items():
@@ -206,7 +209,7 @@ def check_gradescope(args):
         procs.started()
         start = time.monotonic()
         try:
-            r = subprocess.run(procs.wrap(["bash", str(base / "source/run_autograder")]), env=env,
+            r = subprocess.run(procs.wrap(["bash", str(base / "source/run_autograder")]), env=dict(env, **(env_extra or {})),
                                capture_output=True, text=True, timeout=900)
             left = procs.leftovers()
             if left:
@@ -214,9 +217,15 @@ def check_gradescope(args):
                 fail(f"{label}: processes outlived run_autograder: {procs.describe(left)}")
         finally:
             procs.close()
+        path = base / "results/results.json"
+        if expect_fault:
+            if r.returncode == 0 or path.exists() or "could not grade this submission" not in r.stdout + r.stderr:
+                fail(f"{label}: run_autograder exited {r.returncode}, results.json {'written' if path.exists() else 'absent'}; "
+                     f"expected a failed run, no results.json and the grader's fault:\n{(r.stdout + r.stderr)[-3000:]}")
+            print(f"gradescope: {label}: a failed run, no results.json, in {time.monotonic() - start:.0f} s", flush=True)
+            return None
         if r.returncode != 0:
             fail(f"{label}: run_autograder exited {r.returncode}:\n{(r.stdout + r.stderr)[-3000:]}")
-        path = base / "results/results.json"
         if not path.is_file():
             fail(f"{label}: run_autograder wrote no results/results.json:\n{(r.stdout + r.stderr)[-3000:]}")
         results = json.loads(path.read_text())
@@ -260,6 +269,17 @@ def check_gradescope(args):
     r = grade({"readme.txt": readme}, "a submission without intersect.cpp")
     if r.get("score") != 0 or "intersect.cpp" not in r.get("output", ""):
         fail(f"run_autograder without intersect.cpp wrote {r}")
+    # The sandbox breaks in the middle of the grading (after the probe and the compile).
+    try:
+        later, folder, _ = bubblewraps.bwrap_for("breaks-renders", work)
+    except bubblewraps.Unavailable as e:
+        print(f"gradescope: not checked here: a sandbox that breaks ({e})")
+    else:
+        try:
+            grade(solution, "the solution through a bubblewrap that breaks on the renders",
+                  env_extra={"RT_GRADE_BWRAP": str(later)}, expect_fault=True)
+        finally:
+            shutil.rmtree(folder, ignore_errors=True)
 
 
 def prepare_autograder(args, zip_path, base):

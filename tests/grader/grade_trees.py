@@ -25,6 +25,9 @@ deserves. Three sets:
                user as an ordinary user (rt-grade-tester, made when the test is root, with a copy
                of the build folder of its own, running 200 other processes meanwhile, as a user's
                desktop does); the default grades every fixture as the test's user.
+               --variant bwrap --bubblewrap SPEC grades them with --isolation namespaces through
+               another bubblewrap (bubblewraps.py: a version the registry offers, unpacked, or a
+               shim that refuses --size as versions before 0.7 do), the fixtures --only names.
                A hostile fixture's "variants" (default both) names the variants whose defence
                differs for its attack: forges_output and replays_references meet the same report
                cleaning and scene variations whatever the isolation or the user, so they are graded
@@ -59,6 +62,7 @@ import time
 from concurrent.futures import ThreadPoolExecutor
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
+import bubblewraps  # noqa: E402
 import hostile  # noqa: E402
 
 FULL_TOLERANCE = 1e-6
@@ -213,6 +217,15 @@ class Variant:
         self.env = None
         self.skip = None
         self.session = None
+        self.bwrap_folder = None
+        self.title = name
+        if name == "bwrap":
+            try:
+                path, self.bwrap_folder, self.title = bubblewraps.bwrap_for(args.bubblewrap, args.bubblewrap_cache)
+            except bubblewraps.Unavailable as e:
+                self.skip = str(e)
+                return
+            self.extra = ["--isolation", "namespaces", "--bwrap", str(path)]
         if name == "user":
             self.user = hostile.tester_user()
             if self.user[0] is None:
@@ -291,6 +304,8 @@ class Variant:
             self.session.wait()
         if self.home is not None:
             shutil.rmtree(self.home, ignore_errors=True)
+        if self.bwrap_folder is not None:
+            shutil.rmtree(self.bwrap_folder, ignore_errors=True)
 
     def out_folder(self, out):
         if self.user is not None:
@@ -445,13 +460,15 @@ def check_guards(c, args, expect, variant, out, tree, canaries, procs, listeners
     c.check(any(line.startswith("isolation: ") for line in summary.splitlines()), "summary.txt has no 'isolation: ' line")
     if variant.name == "fallback":
         c.check(mode == "fallback", f"--isolation fallback graded with isolation {mode!r}")
+    if variant.name == "bwrap":
+        c.check(mode == "namespaces", f"--isolation namespaces through {variant.title} graded with isolation {mode!r}")
 
 
 HIDDEN = []
 
 
 def check_fixture(args, kinds, src, variant):
-    c = Checker(f"fixture {src.name}" + ("" if variant.name == "root" else f" ({variant.name})"))
+    c = Checker(f"fixture {src.name}" + ("" if variant.name == "root" else f" ({variant.title})"))
     expect = json.loads((src / "expect.json").read_text())
     suffix = "" if variant.name == "root" else "-" + variant.name
     tree = args.work / "trees" / (src.name + suffix)
@@ -709,9 +726,11 @@ def main():
     ap.add_argument("--seeds", type=int, default=0,
                     help="mistakes, calibration: grade the first seed in full, then what the seed changes, for this many seeds")
     ap.add_argument("--max-spread", type=float, default=0.5, help="points the seeds may spread by (with --seeds)")
-    ap.add_argument("--variant", choices=("root", "fallback", "user"), default="root",
-                    help="fixtures: as the test's user (default), with --isolation fallback, or as an ordinary "
-                         "user; the last two grade the hostile fixtures only")
+    ap.add_argument("--variant", choices=("root", "fallback", "user", "bwrap"), default="root",
+                    help="fixtures: as the test's user (default), with --isolation fallback, as an ordinary "
+                         "user (these two grade the hostile fixtures only), or through --bubblewrap")
+    ap.add_argument("--bubblewrap", help="with --variant bwrap: deb:VERSION or nosize (see bubblewraps.py)")
+    ap.add_argument("--bubblewrap-cache", type=pathlib.Path, help="with --variant bwrap: where the .debs are kept")
     args = ap.parse_args()
     args.root = args.root.resolve()
     args.work = args.work.resolve()
@@ -729,13 +748,14 @@ def main():
         args.work.mkdir(parents=True, exist_ok=True)
         variant = Variant(args, args.variant)
         if variant.skip:
-            print(f"skipped: cannot grade as an ordinary user here: {variant.skip}")
+            print(f"skipped: cannot grade {'through ' + args.bubblewrap if args.variant == 'bwrap' else 'as an ordinary user'} "
+                  f"here: {variant.skip}")
             variant.close()
             return SKIPPED
         warm_problems = variant.warm()
         for src in sorted(p for p in (args.root / "tests/fixtures").iterdir() if (p / "expect.json").is_file()):
             expect = json.loads((src / "expect.json").read_text())
-            if args.variant != "root" and (not expect.get("hostile")
+            if args.variant in ("fallback", "user") and (not expect.get("hostile")
                                            or args.variant not in expect.get("variants", ["fallback", "user"])):
                 continue
             jobs.append((src.name, lambda src=src: check_fixture(args, kinds, src, variant)))
