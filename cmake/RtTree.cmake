@@ -26,6 +26,11 @@ function(rt_add_tree NAME DIR)
 
   add_executable(rt-render-${NAME} ${RT_FRAMEWORK_SOURCE_DIR}/apps/render_entry.cpp)
   target_link_libraries(rt-render-${NAME} PRIVATE rt::render_app_${ARG_PRECISION} rt_tree_${NAME})
+  # The tree's calls of its intersection routines go through framework/apps/render_watch.cpp,
+  # which records them for the render's crash and time-limit reports.
+  target_link_options(rt-render-${NAME} PRIVATE
+    -Wl,--wrap=_ZN2rt15intersectSphereERKNS_3RayERKNS_6SphereE
+    -Wl,--wrap=_ZN2rt17intersectTriangleERKNS_3RayERKNS_8TriangleE)
 
   # --- The preview's plug-in of this tree (framework/apps/preview/tree_module.h) ---
   # rt_module_NAME: the same two files built into rt-tree-NAME.so, exporting only rtTreeModule(),

@@ -19,7 +19,7 @@ function(rt_add_framework PRECISION)
 
   # The render command, less the tree: main() and its options.
   set(app rt_render_app_${PRECISION})
-  add_library(${app} STATIC apps/render.cpp)
+  add_library(${app} STATIC apps/render.cpp apps/render_watch.cpp)
   add_library(rt::render_app_${PRECISION} ALIAS ${app})
   set_target_properties(${app} PROPERTIES EXPORT_NAME render_app_${PRECISION})
   target_link_libraries(${app} PUBLIC ${lib} rt_imageio CLI11::CLI11)

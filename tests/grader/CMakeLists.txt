@@ -143,6 +143,16 @@ if(EXISTS ${CMAKE_SOURCE_DIR}/grader/CMakeLists.txt AND RT_HAVE_SOLUTION)
   set_tests_properties("${name}" PROPERTIES LABELS grader TIMEOUT 900 PROCESSORS 2 SKIP_RETURN_CODE 77)
 endif()
 
+# ./rt render with a tree that crashes or hangs says the signal or the time limit, the routine, the
+# object, the scene and the pixel (framework/apps/render_watch.cpp).
+if(RT_HAVE_SOLUTION)
+  set(name "framework.render: a tree that crashes or hangs is reported with its routine, scene and pixel, and writes no image")
+  add_test(NAME "${name}"
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_render_failures.py --root ${CMAKE_SOURCE_DIR}
+                   --build ${CMAKE_BINARY_DIR} --mistakes-bin $<TARGET_FILE:rt-mistakes> --work ${CMAKE_CURRENT_BINARY_DIR}/render-failures)
+  set_tests_properties("${name}" PROPERTIES LABELS framework TIMEOUT 300)
+endif()
+
 # Gradescope's Ubuntu 22.04 compiles with g++ 11: where it is installed, the autograder zip's
 # end-to-end test builds the unzipped kit with it (the grader, the framework in both precisions,
 # the SDK, then every tree it grades).
