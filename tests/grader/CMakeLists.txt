@@ -150,7 +150,7 @@ if(RT_HAVE_SOLUTION)
   add_test(NAME "${name}"
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_render_failures.py --root ${CMAKE_SOURCE_DIR}
                    --build ${CMAKE_BINARY_DIR} --mistakes-bin $<TARGET_FILE:rt-mistakes> --work ${CMAKE_CURRENT_BINARY_DIR}/render-failures)
-  set_tests_properties("${name}" PROPERTIES LABELS framework TIMEOUT 300)
+  set_tests_properties("${name}" PROPERTIES LABELS framework.render TIMEOUT 300)
 endif()
 
 # Gradescope's Ubuntu 22.04 compiles with g++ 11: where it is installed, the autograder zip's

@@ -2,8 +2,16 @@
 """The two zips of grader/package/package.py, checked as their users meet them.
 
   handout     unzips with unzip, holds no solution code (no line of a BEGIN/END SOLUTION region of
-              solution/*.cpp, in any file) and none of the instructor's files, then configures and
-              builds on its own and renders a scene with the starter.
+              solution/*.cpp, in any file) and none of the instructor's files; then its README's
+              commands run as written in the unzipped folder, as a student runs them (see student).
+  student     the README's commands of an unzipped handout (--kit), exactly as written, in order,
+              each checked: ./rt setup builds the starter, the preview and the public tests and
+              installs the packages the README lists; ./rt test runs the public tests, every [hit]
+              case failing and every [miss] case passing on the starter's stubs; ./rt test -R X
+              runs only those; ./rt render writes a PNG of the scene's size, all background;
+              ./rt preview --headless --screenshot saves a PNG of that size; ./rt preview opens
+              its window (under xvfb-run without a display), which Q closes (xdotool). --enter
+              runs each command on another system (tools/ci-debian13: a Debian 13 root).
   gradescope  has setup.sh and an executable run_autograder at its root, the kit under kit/ with the
               solution, the rubric and the hidden scenes, and nothing of the project's own tests;
               with --end-to-end (as root), the zip is unzipped into a stand-in /autograder, setup.sh
@@ -122,40 +130,250 @@ def check_handout(args):
         if command not in listed:
             fail(f"./rt help in the handout does not list '{command}'")
     print(f"handout: {len(files)} files, none with any of {len(secret)} solution lines")
+    run_student_commands(kit, [], args.jobs)
 
-    start = time.monotonic()
-    build = work / "build"
-    run(["cmake", "-S", str(kit), "-B", str(build), "-G", "Ninja", "-DCMAKE_BUILD_TYPE=Release",
-         f"-DRT_BUILD_PREVIEW={'ON' if args.preview else 'OFF'}"])
-    # The starter's renderer and the public tests: what a student builds first. --all builds
-    # everything (the framework in both precisions, the preview), about three times as long.
-    targets = [] if args.all else ["--target", "rt-render-starter", "rt-intersection-tests"]
-    # Nothing a student does not use: no starter generator, no double framework, no grader.
-    ninja = (build / "build.ninja").read_text()
-    for target in ("rt-make-starter", "rt_framework_double", "rt-grade"):
-        if f"\nbuild {target}: phony" in ninja:
-            fail(f"the handout's build has a target {target}, which a student never uses")
-    run(["cmake", "--build", str(build), "-j", str(args.jobs), *targets])
-    print(f"handout: configured and built in {time.monotonic() - start:.0f} s")
-    image = work / "one_sphere.png"
-    run([str(build / "rt-render-starter"), str(kit / "scenes/one_sphere.json"), "-o", str(image)], cwd=kit)
-    if not image.is_file() or image.stat().st_size == 0:
-        fail("the handout's starter rendered no image")
-    print("handout: the starter renders scenes/one_sphere.json")
-    # The public tests (tests/public) run under the handout's ctest, against the starter: its stubs
-    # fail them, case by case (the tests run to the end and say so), and nothing crashes.
-    listed = run(["ctest", "-N"], cwd=build).stdout
-    count = re.search(r"Total Tests: (\d+)", listed)
-    if not count or int(count.group(1)) < 10:
-        fail(f"the handout's ctest lists {count.group(1) if count else 'no'} public tests:\n{listed[-1500:]}")
-    r = subprocess.run([str(build / "rt-intersection-tests")], cwd=kit,
-                       capture_output=True, text=True, timeout=300)
-    totals = re.search(r"test cases: *(\d+) \| *(\d+) passed \| *(\d+) failed", r.stdout)
-    if r.returncode <= 0 or r.returncode >= 128 or not totals or int(totals.group(3)) == 0:
-        fail(f"the handout's public tests on the starter exited {r.returncode}, expected failures reported by "
-             f"Catch2:\n{(r.stdout + r.stderr)[-1500:]}")
-    print(f"handout: ctest lists {count.group(1)} public tests; on the starter {totals.group(1)} cases ran, "
-          f"{totals.group(3)} failed")
+
+# --- The handout's README, run as a student runs it ---------------------------------------------
+
+def readme_commands(kit):
+    """The ./rt command lines of the README's sh blocks, in order, without their comments."""
+    commands, in_sh = [], False
+    for line in (kit / "README.md").read_text().splitlines():
+        stripped = line.strip()
+        if stripped.startswith("```"):
+            in_sh = stripped in ("```sh", "```bash", "```shell")
+            continue
+        if in_sh:
+            command = re.sub(r"\s+#.*$", "", stripped)
+            if command.startswith("./rt"):
+                commands.append(command)
+    return commands
+
+
+def readme_packages(kit):
+    """The package names of the README's ```text block that follows the words "installs these"."""
+    text = (kit / "README.md").read_text()
+    m = re.search(r"installs these.*?```text\n(.*?)```", text, re.S)
+    return sorted(m.group(1).split()) if m else None
+
+
+def png_size(path):
+    data = path.read_bytes()
+    if data[:8] != b"\x89PNG\r\n\x1a\n" or data[12:16] != b"IHDR":
+        fail(f"{path} is not a PNG")
+    return int.from_bytes(data[16:20], "big"), int.from_bytes(data[20:24], "big")
+
+
+def png_colours(path, most=2):
+    """Up to `most` distinct pixel values of an 8-bit RGB or RGBA PNG (a minimal reader: enough to
+    tell a picture from an image of one colour)."""
+    import zlib
+    data = path.read_bytes()
+    width, height = png_size(path)
+    depth, kind, interlace = data[24], data[25], data[28]
+    if depth != 8 or kind not in (2, 6) or interlace:
+        fail(f"{path}: a PNG of depth {depth}, colour type {kind}, interlace {interlace}: not what ./rt render writes")
+    channels = 3 if kind == 2 else 4
+    raw, at = b"", 8
+    while at < len(data):
+        length = int.from_bytes(data[at:at + 4], "big")
+        if data[at + 4:at + 8] == b"IDAT":
+            raw += data[at + 8:at + 8 + length]
+        at += 12 + length
+    raw = zlib.decompress(raw)
+    stride = width * channels
+    previous, seen = bytearray(stride), set()
+    for y in range(height):
+        kind_of_filter, row = raw[y * (stride + 1)], bytearray(raw[y * (stride + 1) + 1:(y + 1) * (stride + 1)])
+        for x in range(stride):
+            a = row[x - channels] if x >= channels else 0
+            b = previous[x]
+            c = previous[x - channels] if x >= channels else 0
+            if kind_of_filter == 1:
+                row[x] = (row[x] + a) & 255
+            elif kind_of_filter == 2:
+                row[x] = (row[x] + b) & 255
+            elif kind_of_filter == 3:
+                row[x] = (row[x] + (a + b) // 2) & 255
+            elif kind_of_filter == 4:
+                p = a + b - c
+                pa, pb, pc = abs(p - a), abs(p - b), abs(p - c)
+                row[x] = (row[x] + (a if pa <= pb and pa <= pc else b if pb <= pc else c)) & 255
+        for x in range(0, stride, channels):
+            seen.add(bytes(row[x:x + channels]))
+        if len(seen) >= most:
+            break
+        previous = row
+    return seen
+
+
+def scene_size(kit, scene):
+    image = json.loads((kit / scene).read_text())["image"]
+    return image["width"], image["height"]
+
+
+def ctest_results(output):
+    """{test name: passed} from ctest's progress lines."""
+    results = {}
+    for m in re.finditer(r"^\s*\d+/\d+ Test\s+#\d+: (.+?) \.+\s*(\**)(Passed|Failed|Exception|Timeout|Not Run|\w+)",
+                         output, re.M):
+        results[m.group(1).strip()] = m.group(3) == "Passed"
+    return results
+
+
+def tagged_cases(binary, tag):
+    """The names of the test cases of `binary` with `tag`, in Catch2 2 or 3."""
+    # Catch2 2 lists with --list-test-names-only (its exit status: how many), 3 with --verbosity quiet.
+    for listing in (["--list-test-names-only"], ["--list-tests", "--verbosity", "quiet"]):
+        r = subprocess.run([str(binary), f"[{tag}]", *listing], capture_output=True, text=True, timeout=60)
+        names = [line.strip() for line in r.stdout.splitlines() if line.strip()]
+        if 0 <= r.returncode < 128 and names and "Unrecognised" not in r.stdout + r.stderr:
+            return set(names)
+    fail(f"{binary} lists no test cases tagged [{tag}]")
+
+
+WINDOW = r"""
+set -u
+cd "$1"
+shift
+if [ -z "${DISPLAY:-}" ]; then
+  command -v xvfb-run >/dev/null || { echo "no display and no xvfb-run: the window cannot be opened here"; exit 77; }
+  exec xvfb-run -a -s "-screen 0 1280x1024x24" bash "$0" "$PWD" "$@"
+fi
+"$@" > preview-window.log 2>&1 &
+pid=$!
+if command -v xdotool >/dev/null; then
+  wid=$(timeout 120 xdotool search --sync --onlyvisible --name '^rt-preview' | head -n 1)
+  [ -n "$wid" ] || { echo "no window of rt-preview within 120 s"; kill -9 "$pid"; exit 1; }
+  echo "window $wid: $(xdotool getwindowname "$wid")"
+  sleep 1
+  xdotool windowfocus --sync "$wid" 2>/dev/null; xdotool key q
+  for i in $(seq 1 100); do kill -0 "$pid" 2>/dev/null || break; sleep 0.1; done
+  if kill -0 "$pid" 2>/dev/null; then echo "still running 10 s after Q"; kill -9 "$pid"; exit 1; fi
+  wait "$pid"; rc=$?
+  echo "quit with Q, exit $rc"
+  exit "$rc"
+fi
+echo "no xdotool: the window is left open 10 s, then stopped"
+sleep 10
+kill -0 "$pid" 2>/dev/null || { wait "$pid"; echo "rt-preview ended by itself, exit $?"; exit 1; }
+kill -TERM "$pid"; wait "$pid"
+echo "still open after 10 s"
+exit 0
+"""
+
+
+def run_student_commands(kit, enter, jobs):
+    """Runs the handout's README commands in `kit` exactly as written and checks what each gives.
+    `enter`: a prefix that runs a command on the student's system (a Debian 13 root), else here.
+    The environment is a student's: none of the kit's own RT_* variables."""
+    env = {k: v for k, v in os.environ.items() if not k.startswith(("RT_", "CTEST_"))}
+    commands = readme_commands(kit)
+    if not commands or commands[0] != "./rt setup":
+        fail(f"the handout's README does not start with ./rt setup: {commands}")
+    for needed in ("./rt test", "./rt render", "./rt preview"):
+        if not any(c == needed or c.startswith(needed + " ") for c in commands):
+            fail(f"the handout's README has no {needed} command in its sh blocks: {commands}")
+
+    def student(command, timeout=900, script=None):
+        argv = ["bash", "-c", f"cd {shlex_quote(kit)} && {command}"] if script is None else script
+        start = time.monotonic()
+        r = subprocess.run([*enter, *argv], capture_output=True, text=True, timeout=timeout, env=env, cwd=kit)
+        print(f"handout: `{command}` exited {r.returncode} in {time.monotonic() - start:.0f} s", flush=True)
+        return r
+
+    def expect_zero(command, r):
+        if r.returncode != 0:
+            fail(f"`{command}` in the handout exited {r.returncode}:\n{(r.stdout + r.stderr)[-4000:]}")
+
+    build = kit / "build"
+    everything = None  # the number of public tests, from the README's ./rt test
+    for command in commands:
+        words = command.split()
+        sub = words[1] if len(words) > 1 else ""
+        if sub == "setup":
+            r = student(command)
+            expect_zero(command, r)
+            for target in ("rt-render-starter", "rt-preview", "rt-preview-server", "rt-intersection-tests"):
+                if not (build / target).is_file():
+                    fail(f"`{command}` built no build/{target}:\n{(r.stdout + r.stderr)[-2000:]}")
+            ninja = (build / "build.ninja").read_text()
+            for target in ("rt-make-starter", "rt_framework_double", "rt-grade", "rt-bench"):
+                if f"\nbuild {target}: phony" in ninja:
+                    fail(f"the handout's build has a target {target}, which a student never uses")
+            packages = student("./rt setup --list", timeout=120)
+            expect_zero("./rt setup --list", packages)
+            listed, shown = sorted(packages.stdout.split()), readme_packages(kit)
+            if shown != listed:
+                fail(f"the handout's README lists the packages {shown}, its ./rt setup installs {listed}")
+            print(f"handout: setup built the starter, the preview and the public tests; it installs "
+                  f"{len(listed)} packages, the README's list")
+        elif sub == "test":
+            r = student(command, timeout=600)
+            out = r.stdout + r.stderr
+            results = ctest_results(out)
+            if r.returncode in (0,) or r.returncode >= 128 or not results:
+                fail(f"`{command}` on the starter exited {r.returncode}, expected failing tests reported by ctest:\n{out[-3000:]}")
+            names = {re.sub(r"^starter: ?", "", n): ok for n, ok in results.items()}
+            filters = [words[i + 1] for i, w in enumerate(words[:-1]) if w == "-R"]
+            if not filters:
+                hits = tagged_cases(build / "rt-intersection-tests", "hit")
+                misses = tagged_cases(build / "rt-intersection-tests", "miss")
+                if not (hits | misses) <= set(names):
+                    fail(f"`{command}` ran {len(names)} tests, fewer than the [hit] and [miss] cases")
+                wrong = sorted(n for n in hits if names.get(n, True)) + sorted(n for n in misses if not names.get(n, False))
+                if wrong:
+                    fail(f"on the starter, whose routines never hit, a [hit] case passed or a [miss] case failed: {wrong}")
+                everything = len(names)
+                print(f"handout: `{command}`: {everything} public tests, {sum(names.values())} pass on the starter "
+                      f"(every [miss] case), {everything - sum(names.values())} fail (every [hit] case)")
+            else:
+                if not all(re.search(f, n) for f in filters for n in results) or (everything and len(names) >= everything):
+                    fail(f"`{command}` ran {sorted(names)}: not only the tests matching {filters}")
+                print(f"handout: `{command}`: {len(names)} of the {everything} tests")
+        elif sub == "render":
+            r = student(command, timeout=300)
+            expect_zero(command, r)
+            out = kit / words[words.index("-o") + 1]
+            scene = next(w for w in words if w.endswith(".json"))
+            if not out.is_file() or png_size(out) != scene_size(kit, scene):
+                fail(f"`{command}` wrote {out if out.is_file() else 'no image'}, not a PNG of {scene_size(kit, scene)}")
+            if len(png_colours(out)) != 1:
+                fail(f"`{command}`: the starter's image is not all background, yet its routines are stubs")
+            print(f"handout: `{command}`: a {png_size(out)} PNG, all background (the starter's stubs)")
+        elif sub == "preview" and "--screenshot" in words:
+            out = kit / words[words.index("--screenshot") + 1]
+            r = student(command, timeout=300)
+            expect_zero(command, r)
+            scene = next(w for w in words if w.endswith(".json"))
+            if not out.is_file() or png_size(out) != scene_size(kit, scene):
+                fail(f"`{command}` saved {out if out.is_file() else 'no screenshot'}, not a PNG of {scene_size(kit, scene)}")
+            print(f"handout: `{command}`: a {png_size(out)} screenshot")
+        elif sub == "preview":
+            script = kit.parent / "preview-window.sh"
+            script.write_text(WINDOW)
+            r = student(command, timeout=300, script=["bash", str(script), str(kit), *words])
+            log = kit / "preview-window.log"
+            detail = (r.stdout + r.stderr + "\n--- rt-preview:\n" + (log.read_text() if log.is_file() else ""))[-3000:]
+            if r.returncode == 77:
+                print(f"handout: `{command}` not run: {r.stdout.strip()}")
+            elif r.returncode != 0:
+                fail(f"`{command}` in the handout: {detail}")
+            else:
+                print(f"handout: `{command}`: {r.stdout.strip().splitlines()[-1]}")
+        else:
+            fail(f"the handout's README has `{command}`, which this test does not know how to check")
+
+
+def shlex_quote(path):
+    import shlex
+    return shlex.quote(str(path))
+
+
+def check_student(args):
+    """The README's commands of an unzipped handout (--kit), run through --enter."""
+    import shlex
+    run_student_commands(args.kit.resolve(), shlex.split(args.enter or ""), args.jobs)
 
 
 def check_gradescope(args):
@@ -318,18 +536,26 @@ def prepare_autograder(args, zip_path, base):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("what", choices=("handout", "gradescope"))
-    ap.add_argument("--root", required=True, type=pathlib.Path)
-    ap.add_argument("--work", required=True, type=pathlib.Path)
+    ap.add_argument("what", choices=("handout", "gradescope", "student"))
+    ap.add_argument("--root", type=pathlib.Path, help="the kit (handout, gradescope)")
+    ap.add_argument("--work", type=pathlib.Path, help="a folder for the zips and their builds (handout, gradescope)")
+    ap.add_argument("--kit", type=pathlib.Path, help="student: an unzipped handout, to run its README's commands in")
+    ap.add_argument("--enter", help="student: the command prefix that runs a command on the student's system")
     ap.add_argument("--make-starter", type=pathlib.Path, help="the kit's rt-make-starter (default ROOT/build/rt-make-starter)")
     ap.add_argument("--jobs", type=int, default=2)
-    ap.add_argument("--preview", action="store_true", help="configure the handout's preview too")
-    ap.add_argument("--all", action="store_true", help="build every target of the handout")
     ap.add_argument("--end-to-end", action="store_true",
                     help="run setup.sh and run_autograder in a stand-in /autograder (as root)")
     ap.add_argument("--cc", help="the C compiler setup.sh builds with (CC), with --cxx")
     ap.add_argument("--cxx", help="the C++ compiler setup.sh builds with (CXX): g++ 11, as on Gradescope")
     args = ap.parse_args()
+    if args.what == "student":
+        if not args.kit:
+            ap.error("student needs --kit")
+        check_student(args)
+        print("ok")
+        return
+    if not args.root or not args.work:
+        ap.error(f"{args.what} needs --root and --work")
     args.root = args.root.resolve()
     args.work = args.work.resolve()
     args.make_starter = (args.make_starter or args.root / "build/rt-make-starter").resolve()
