@@ -163,15 +163,18 @@ if(RT_GXX11 AND RT_GCC11)
   set(gradescope_compiler --cc ${RT_GCC11} --cxx ${RT_GXX11})
 endif()
 
-# The zips: the handout builds on its own and holds no solution code; the autograder zip is
-# complete and its run_autograder grades a submission in a stand-in /autograder.
+# The zips: the handout holds no solution code and its README's commands work as a student types
+# them; the autograder zip is complete and its run_autograder grades a submission in a stand-in
+# /autograder.
 if(RT_HAVE_SOLUTION)
-  add_test(NAME "grader.package: the handout unzips, builds on its own and holds no solution code"
+  # Unzipped into a fresh folder: ./rt setup, ./rt test, ./rt render, ./rt preview (its window on
+  # the suite's X display, hence the lock) and ./rt preview --headless --screenshot, as written.
+  set(name "grader.package: the handout unzips, holds no solution code, and its README's commands work as written")
+  add_test(NAME "${name}"
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_packages.py handout
                    --root ${CMAKE_SOURCE_DIR} --work ${CMAKE_CURRENT_BINARY_DIR}/packages
                    --make-starter $<TARGET_FILE:rt-make-starter>)
-  set_tests_properties("grader.package: the handout unzips, builds on its own and holds no solution code"
-                       PROPERTIES LABELS grader TIMEOUT 900 PROCESSORS 2)
+  set_tests_properties("${name}" PROPERTIES LABELS grader TIMEOUT 900 PROCESSORS 2 RESOURCE_LOCK x_display)
   if(EXISTS ${CMAKE_SOURCE_DIR}/grader/CMakeLists.txt)
     add_test(NAME "grader.package: the autograder zip holds setup.sh, run_autograder and the kit, not the project's tests"
              COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_packages.py gradescope
