@@ -215,7 +215,7 @@ def scene_size(kit, scene):
 def ctest_results(output):
     """{test name: passed} from ctest's progress lines."""
     results = {}
-    for m in re.finditer(r"^\s*\d+/\d+ Test\s+#\d+: (.+?) \.+\s*(\**)(Passed|Failed|Exception|Timeout|Not Run|\w+)",
+    for m in re.finditer(r"^\s*\d+/\d+ Test\s+#\d+: (.+?) \.{3,}\s*(\**)(Passed|Failed|Exception|Timeout|Not Run|Skipped|Disabled)",
                          output, re.M):
         results[m.group(1).strip()] = m.group(3) == "Passed"
     return results
@@ -326,7 +326,7 @@ def run_student_commands(kit, enter, jobs):
                     fail(f"on the starter, whose routines never hit, a [hit] case passed or a [miss] case failed: {wrong}")
                 everything = len(names)
                 print(f"handout: `{command}`: {everything} public tests, {sum(names.values())} pass on the starter "
-                      f"(every [miss] case), {everything - sum(names.values())} fail (every [hit] case)")
+                      f"(every [miss] case among them), {everything - sum(names.values())} fail (every [hit] case among them)")
             else:
                 if not all(re.search(f, n) for f in filters for n in results) or (everything and len(names) >= everything):
                     fail(f"`{command}` ran {sorted(names)}: not only the tests matching {filters}")
