@@ -4,6 +4,8 @@
 #include "catch_compat.hpp"
 #include <cstdio>
 #include <fstream>
+#include <sys/stat.h>
+#include <unistd.h>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -28,15 +30,20 @@ std::string errorAfter(Edit edit)
 {
     nlohmann::json j = kitRubric();
     edit(j);
-    const std::string path = std::string(RT_GRADE_TEST_DIR) + "/rubric-under-test.json";
+    // A folder of this process's own: ctest runs the test cases as processes side by side.
+    const std::string dir = std::string(RT_GRADE_TEST_DIR) + "/rubric-" + std::to_string(::getpid());
+    ::mkdir(dir.c_str(), 0755);
+    const std::string path = dir + "/rubric-under-test.json";
     std::ofstream(path) << j.dump(2);
     try {
         loadRubric(path);
     } catch (const std::exception& e) {
         std::remove(path.c_str());
+        ::rmdir(dir.c_str());
         return e.what();
     }
     std::remove(path.c_str());
+    ::rmdir(dir.c_str());
     return "";
 }
 
