@@ -30,6 +30,7 @@
 #include "build.hpp"
 #include "grade.hpp"
 #include "report.hpp"
+#include "text.hpp"
 #include "rt/progress.hpp"
 #include "rt/schedule.hpp"
 
@@ -78,9 +79,15 @@ int package(const std::string& what, int argc, char** argv)
     return 2;
 }
 
-std::string csvField(const std::string& s)
+// A cell of grades.csv: cleaned (a folder's name is the upload's), quoted where it must be, and a
+// cell a spreadsheet would take for a formula (=, +, -, @ first) kept as text behind a quote mark.
+std::string csvField(const std::string& text)
 {
-    if (s.find_first_of(",\"\n") == std::string::npos) return s;
+    std::string s = cleanText(text, 4000);
+    for (char& c : s)
+        if (c == '\n' || c == '\t') c = ' ';
+    if (!s.empty() && (s[0] == '=' || s[0] == '+' || s[0] == '-' || s[0] == '@')) s = "'" + s;
+    if (s.find_first_of(",\"'") == std::string::npos) return s;
     std::string out = "\"";
     for (char c : s) out += c == '"' ? std::string("\"\"") : std::string(1, c);
     return out + "\"";

@@ -168,7 +168,7 @@ std::string resultsJson(const GradeResult& r)
         j["output_format"] = "text";
         j["visibility"] = "visible";
         j["extra_data"] = {{"grader_error", graderFaultText(cleanText(r.graderFault, 4000))}, {"seed", r.seed}};
-        return j.dump(2);
+        return j.dump(2, ' ', false, json::error_handler_t::replace);
     }
     j["score"] = std::round(r.score * 1000) / 1000;
     j["execution_time"] = std::round(r.seconds * 10) / 10;
@@ -235,7 +235,7 @@ std::string resultsJson(const GradeResult& r)
         {"timings", {{"total", r.seconds}, {"solution_build", r.solutionBuildSeconds}, {"compile", r.compileSeconds},
                      {"renders", r.renderSeconds}, {"tests", r.testSeconds}, {"diagnosis", r.diagnosisSeconds}}},
     };
-    return j.dump(2);
+    return j.dump(2, ' ', false, json::error_handler_t::replace);
 }
 
 std::string reportHtml(const GradeResult& r)

@@ -1,7 +1,10 @@
 #pragma once
 // Text from untrusted places (a submission's output, its file names) made safe to show: valid
-// UTF-8 only, no control characters but newline and tab (no escape sequences reach a terminal,
-// summary.txt, report.html or results.json), and kept short.
+// UTF-8 only (a byte that starts no well-formed sequence, an overlong form or a surrogate becomes
+// U+FFFD, never an error), no control characters but newline and tab (no escape sequences reach a
+// terminal, summary.txt, report.html or results.json), no Unicode format characters (the
+// bidirectional controls, the invisible joiners, U+2028, U+FEFF: none can reorder or hide what an
+// instructor reads), and kept short.
 #include <cstddef>
 #include <string>
 

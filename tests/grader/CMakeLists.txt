@@ -7,7 +7,8 @@ include(${CMAKE_SOURCE_DIR}/grader/mistakes/mistakes.cmake)
 
 if(EXISTS ${CMAKE_SOURCE_DIR}/grader/CMakeLists.txt)
   set(grader_src ${CMAKE_SOURCE_DIR}/grader/src)
-  add_executable(rt-grade-selftest test_compare.cpp test_rubric.cpp ${grader_src}/compare.cpp ${grader_src}/rubric.cpp)
+  add_executable(rt-grade-selftest test_compare.cpp test_rubric.cpp test_text.cpp ${grader_src}/compare.cpp ${grader_src}/rubric.cpp
+                                   ${grader_src}/text.cpp)
   target_include_directories(rt-grade-selftest PRIVATE ${grader_src})
   target_link_libraries(rt-grade-selftest PRIVATE rt::framework_float nlohmann_json::nlohmann_json)
   rt_link_catch2(rt-grade-selftest)
