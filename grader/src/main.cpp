@@ -83,9 +83,7 @@ int package(const std::string& what, int argc, char** argv)
 // cell a spreadsheet would take for a formula (=, +, -, @ first) kept as text behind a quote mark.
 std::string csvField(const std::string& text)
 {
-    std::string s = cleanText(text, 4000);
-    for (char& c : s)
-        if (c == '\n' || c == '\t') c = ' ';
+    std::string s = cleanLine(text, 4000);
     if (!s.empty() && (s[0] == '=' || s[0] == '+' || s[0] == '-' || s[0] == '@')) s = "'" + s;
     if (s.find_first_of(",\"'") == std::string::npos) return s;
     std::string out = "\"";
@@ -104,10 +102,18 @@ int batch(const std::string& folder, const std::string& out, const Options& base
         std::cerr << "rt-grade: --batch " << folder << ": not a folder\n";
         return 2;
     }
-    std::vector<fs::path> subs;
-    for (const auto& entry : fs::directory_iterator(folder))
-        if (entry.is_directory()) subs.push_back(entry.path());
+    // Each sub-folder is a submission. A link is never followed: it could name a neighbour's
+    // folder or the kit's solution/, and be graded as theirs. It is listed as refused.
+    std::vector<fs::path> subs, links;
+    for (const auto& entry : fs::directory_iterator(folder)) {
+        if (entry.is_symlink()) links.push_back(entry.path());
+        else if (entry.is_directory()) subs.push_back(entry.path());
+    }
     std::sort(subs.begin(), subs.end());
+    std::sort(links.begin(), links.end());
+    for (const fs::path& link : links)
+        std::cerr << "rt-grade: " << cleanLine(link.string())
+                  << ": a link, not graded (a submission is a folder of its own; copy it in)\n";
     fs::create_directories(out);
     const int parallel = std::max(1, base.jobs > 0 ? base.jobs : rt::hardwareThreads());
     const std::uint64_t seed = base.seedGiven ? base.seed : (std::uint64_t(::getpid()) << 20) ^ std::uint64_t(::time(nullptr));
@@ -174,6 +180,9 @@ int batch(const std::string& folder, const std::string& out, const Options& base
             << group("triangle") << "," << group("scenes") << "," << group("stability") << ","
             << (x["build"]["ok"].get<bool>() ? "yes" : "no") << "," << x["speed_ratio"].dump() << "," << csvField(diag) << ",\n";
     }
+    for (const fs::path& link : links)
+        csv << csvField(link.filename().string()) << ",,,,,,,,,,"
+            << csvField("not graded: a link, not a folder (a submission is a folder of its own)") << "\n";
     std::cerr << "rt-grade: wrote " << out << "/grades.csv (" << subs.size() - std::size_t(failed) << " graded"
               << (failed ? ", " + std::to_string(failed) + " could not be graded: the grader's fault, see their .log" : std::string())
               << ")\n";
@@ -294,7 +303,7 @@ int main(int argc, char** argv)
         writeReports(result);
         if (!result.graderFault.empty()) {
             std::cerr << "rt-grade: " << graderFaultText(result.graderFault) << "\n"
-                      << "rt-grade: no score was given (written to " << result.outDir << "/summary.txt)\n";
+                      << "rt-grade: no score was given (written to " << cleanLine(result.outDir) << "/summary.txt)\n";
             return 2;
         }
         if (!opts.quiet) std::cout << summaryText(result);

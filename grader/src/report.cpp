@@ -72,17 +72,17 @@ std::string speedLine(const GradeResult& r)
 
 std::string html(const std::string& text)
 {
+    // Cleaned first: no control byte, no invalid UTF-8 and no format character a submission or an
+    // upload's name carried reaches the page.
     std::string out;
-    for (char c : text) {
+    for (char c : cleanText(text, text.size() + 64)) {
         switch (c) {
         case '&': out += "&amp;"; break;
         case '<': out += "&lt;"; break;
         case '>': out += "&gt;"; break;
         case '"': out += "&quot;"; break;
-        default:
-            // Control bytes a submission printed are dropped: the page shows text, nothing else.
-            if (static_cast<unsigned char>(c) < 32 && c != '\n' && c != '\t') continue;
-            out += c;
+        case '\'': out += "&#39;"; break;
+        default: out += c;
         }
     }
     return out;
@@ -103,7 +103,7 @@ namespace {
 // What every report says when the grader could not grade: the fault, and that no score was given.
 std::string faultText(const GradeResult& r)
 {
-    return "rt-grade: " + r.treeDir + "\n" + graderFaultText(cleanText(r.graderFault, 4000)) +
+    return "rt-grade: " + cleanLine(r.treeDir) + "\n" + graderFaultText(cleanText(r.graderFault, 4000)) +
            "\nThis is a fault of the grader or of the kit, not of the submission: no score was given. "
            "Tell the course staff; the grading can be run again once it is mended.\n";
 }
@@ -114,7 +114,7 @@ std::string summaryText(const GradeResult& r)
 {
     if (!r.graderFault.empty()) return faultText(r);
     std::ostringstream out;
-    out << "rt-grade: " << r.treeDir << " (seed " << r.seed << "; rerun with --seed " << r.seed << ")\n";
+    out << "rt-grade: " << cleanLine(r.treeDir) << " (seed " << r.seed << "; rerun with --seed " << r.seed << ")\n";
     out << "build: " << (r.buildOk ? "ok" : "FAILED: " + r.buildProblem) << format(" (%.1f s)", r.compileSeconds) << "\n";
     if (!r.buildOk) {
         // The compiler's first error, where the student looks first.
@@ -155,7 +155,7 @@ std::string summaryText(const GradeResult& r)
     out << "isolation: " << r.isolation << "\n";
     out << "speed: " << speedLine(r) << "\n";
     out << "total: " << points(r.score, r.maxScore) << format("  (graded in %.1f s)", r.seconds) << "\n";
-    out << "report: " << r.outDir << "/report.html\n";
+    out << "report: " << cleanLine(r.outDir) << "/report.html\n";
     return out.str();
 }
 

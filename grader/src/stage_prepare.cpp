@@ -8,6 +8,7 @@
 
 #include "rt/schedule.hpp"
 #include "stages.hpp"
+#include "text.hpp"
 
 namespace rt::grading {
 
@@ -76,7 +77,7 @@ void prepare(Run& run)
     fs::create_directories(result.outDir);
     result.outDir = fs::canonical(result.outDir).string();
     if (::geteuid() == 0) ::chmod(result.outDir.c_str(), 0700);
-    if (!opts.quiet) std::cerr << "rt-grade: grading " << result.treeDir << " with seed " << result.seed << "\n";
+    if (!opts.quiet) std::cerr << "rt-grade: grading " << cleanLine(result.treeDir) << " with seed " << result.seed << "\n";
 
     run.cacheDir = cacheFolder(run.fwBuild);
 

@@ -69,6 +69,14 @@ std::string cleanText(const std::string& text, std::size_t max)
     return out;
 }
 
+std::string cleanLine(const std::string& text, std::size_t max)
+{
+    std::string line = cleanText(text, max);
+    for (char& c : line)
+        if (c == '\n' || c == '\t') c = '?';
+    return line;
+}
+
 std::string quoteOutput(const std::string& text, std::size_t bytesPrinted, std::size_t maxShown)
 {
     std::string shown = text.size() > maxShown ? text.substr(text.size() - maxShown) : text;

@@ -15,6 +15,10 @@ namespace rt::grading {
 // At most `max` bytes of `text`, cleaned; a cut is said at the end.
 std::string cleanText(const std::string& text, std::size_t max = 6000);
 
+// cleanText on one line: a name or a path (an upload's folder may be named with a newline and a
+// "total:" of its own), newlines and tabs shown as '?'.
+std::string cleanLine(const std::string& text, std::size_t max = 1000);
+
 // What a child printed, quoted so that no line of it can pass for the grader's own: each line
 // behind "    | ", with how many bytes it printed in all (`bytesPrinted`), not how many are shown.
 std::string quoteOutput(const std::string& text, std::size_t bytesPrinted, std::size_t maxShown = 2000);

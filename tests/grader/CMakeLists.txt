@@ -137,6 +137,11 @@ if(EXISTS ${CMAKE_SOURCE_DIR}/grader/CMakeLists.txt AND RT_HAVE_SOLUTION)
                      --mistakes-bin $<TARGET_FILE:rt-mistakes> --work ${CMAKE_CURRENT_BINARY_DIR}/graded/bwrap-${tag} --jobs 4)
     set_tests_properties("${name}" PROPERTIES LABELS grader TIMEOUT 900 PROCESSORS 2 SKIP_RETURN_CODE 77)
   endforeach()
+  set(name "grader.core: a batch's folder names cannot break or spoof grades.csv and the reports, and a link is never graded")
+  add_test(NAME "${name}"
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_batch_entries.py
+                   --rt-grade ${CMAKE_BINARY_DIR}/rt-grade --root ${CMAKE_SOURCE_DIR} --work ${CMAKE_CURRENT_BINARY_DIR}/batch-entries)
+  set_tests_properties("${name}" PROPERTIES LABELS grader TIMEOUT 600 PROCESSORS 2)
   set(name "grader.core: a sandbox that fails is the grader's fault: exit 2 and no score in every report and batch")
   add_test(NAME "${name}"
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_faults.py
