@@ -138,14 +138,13 @@ void copyTree(const std::string& from, const std::string& to)
             copyTree(entry.path().string(), to + "/" + name);
         } else if (fs::is_regular_file(status)) {
             const bool exec = (status.permissions() & fs::perms::owner_exec) != fs::perms::none;
-            // A large file (the precompiled header, 70 MB) is linked where it can be, not copied:
-            // the grader's own, mode 0644, read-only to every child.
-            std::error_code ec;
-            if (entry.file_size(ec) > (std::uintmax_t(1) << 20) && !ec) {
-                fs::create_hard_link(entry.path(), to + "/" + name, ec);
-                if (!ec) continue;
-            }
-            writeNewFile(to + "/" + name, readFile(entry.path().string()), exec ? 0755 : 0644);
+            // Always a copy, never a hard link: a link is the kit's own file, which a child that
+            // runs as the grader's uid (an ordinary user's fallback) could then change for every
+            // later grading. The kernel copies it (copy_file_range): the 70 MB precompiled header
+            // in about 30 ms.
+            const std::string target = to + "/" + name;
+            fs::copy_file(entry.path(), target, fs::copy_options::none);
+            fs::permissions(target, exec ? fs::perms(0755) : fs::perms(0644));
         }
     }
 }

@@ -61,7 +61,7 @@ private:
     std::string dir_;
 };
 
-// Copies a folder tree (folders 0755, files 0644 or 0755), never following a link.
+// Copies a folder tree (folders 0755, files 0644 or 0755), never following a link, never linking a file.
 void copyTree(const std::string& from, const std::string& to);
 
 struct Run {

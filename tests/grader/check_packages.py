@@ -221,11 +221,11 @@ def ctest_results(output):
     return results
 
 
-def tagged_cases(binary, tag):
-    """The names of the test cases of `binary` with `tag`, in Catch2 2 or 3."""
+def tagged_cases(binary, tag, enter=()):
+    """The names of the test cases of `binary` with `tag`, in Catch2 2 or 3 (run through `enter`)."""
     # Catch2 2 lists with --list-test-names-only (its exit status: how many), 3 with --verbosity quiet.
     for listing in (["--list-test-names-only"], ["--list-tests", "--verbosity", "quiet"]):
-        r = subprocess.run([str(binary), f"[{tag}]", *listing], capture_output=True, text=True, timeout=60)
+        r = subprocess.run([*enter, str(binary), f"[{tag}]", *listing], capture_output=True, text=True, timeout=60)
         names = [line.strip() for line in r.stdout.splitlines() if line.strip()]
         if 0 <= r.returncode < 128 and names and "Unrecognised" not in r.stdout + r.stderr:
             return set(names)
@@ -306,8 +306,13 @@ def run_student_commands(kit, enter, jobs):
             listed, shown = sorted(packages.stdout.split()), readme_packages(kit)
             if shown != listed:
                 fail(f"the handout's README lists the packages {shown}, its ./rt setup installs {listed}")
-            print(f"handout: setup built the starter, the preview and the public tests; it installs "
-                  f"{len(listed)} packages, the README's list")
+            # What it installed where they were missing (all of them on a fresh system): the list.
+            installed = re.findall(r"^rt: installing (.*)$", r.stdout + r.stderr, re.M)
+            installed = sorted(" ".join(installed).split())
+            if not set(installed) <= set(listed):
+                fail(f"`{command}` installed {sorted(set(installed) - set(listed))}, which the README does not list")
+            print(f"handout: setup built the starter, the preview and the public tests; the README lists the "
+                  f"{len(listed)} packages it installs; it installed {len(installed)} here: {' '.join(installed) or 'none'}")
         elif sub == "test":
             r = student(command, timeout=600)
             out = r.stdout + r.stderr
@@ -317,8 +322,8 @@ def run_student_commands(kit, enter, jobs):
             names = {re.sub(r"^starter: ?", "", n): ok for n, ok in results.items()}
             filters = [words[i + 1] for i, w in enumerate(words[:-1]) if w == "-R"]
             if not filters:
-                hits = tagged_cases(build / "rt-intersection-tests", "hit")
-                misses = tagged_cases(build / "rt-intersection-tests", "miss")
+                hits = tagged_cases(build / "rt-intersection-tests", "hit", enter)
+                misses = tagged_cases(build / "rt-intersection-tests", "miss", enter)
                 if not (hits | misses) <= set(names):
                     fail(f"`{command}` ran {len(names)} tests, fewer than the [hit] and [miss] cases")
                 wrong = sorted(n for n in hits if names.get(n, True)) + sorted(n for n in misses if not names.get(n, False))

@@ -23,19 +23,19 @@ namespace Catch::Matchers {
 // Catch2 3's own Contains(x) is the range matcher "holds an element equal to x"; these overloads
 // keep Catch2 2's meaning for a string, "holds this substring". They are not templates, so each
 // wins over Catch2 3's template for the same argument.
-inline ContainsSubstringMatcher Contains(const std::string& text, CaseSensitive cs = CaseSensitive::Yes)
+inline StringContainsMatcher Contains(const std::string& text, CaseSensitive cs = CaseSensitive::Yes)
 {
     return ContainsSubstring(text, cs);
 }
-inline ContainsSubstringMatcher Contains(std::string& text, CaseSensitive cs = CaseSensitive::Yes)
+inline StringContainsMatcher Contains(std::string& text, CaseSensitive cs = CaseSensitive::Yes)
 {
     return ContainsSubstring(text, cs);
 }
-inline ContainsSubstringMatcher Contains(std::string&& text, CaseSensitive cs = CaseSensitive::Yes)
+inline StringContainsMatcher Contains(std::string&& text, CaseSensitive cs = CaseSensitive::Yes)
 {
     return ContainsSubstring(text, cs);
 }
-inline ContainsSubstringMatcher Contains(const char* text, CaseSensitive cs = CaseSensitive::Yes)
+inline StringContainsMatcher Contains(const char* text, CaseSensitive cs = CaseSensitive::Yes)
 {
     return ContainsSubstring(text, cs);
 }

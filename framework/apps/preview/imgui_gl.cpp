@@ -3,6 +3,7 @@
 #include "gl_program.hpp"
 
 #include <cstddef>
+#include <cstdint>
 #include <stdexcept>
 #include <string>
 
