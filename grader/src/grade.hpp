@@ -22,6 +22,9 @@ struct Options {
     int uid = 0;                    // run the submission as exactly this uid (root only); 0: lease one
     IsolationRequest isolation = IsolationRequest::Auto;
     std::string bwrap;              // the bubblewrap to run ("": $RT_GRADE_BWRAP, else bwrap on PATH)
+    // Grade even where nothing separates the submission from the grader's own user (no namespaces,
+    // no uid of its own: an ordinary user where user namespaces are off).
+    bool trustedSubmissions = false;
     bool quiet = false;
     int seeds = 0;                  // > 0: grade what the seed changes, for seeds seed, seed + 1, ...
     bool fullFirstSeed = false;     // with seeds: grade the first seed in full, for the reports

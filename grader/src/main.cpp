@@ -1,7 +1,7 @@
 // rt-grade: grades a submission (a tree like starter/) against the solution; see docs/grading.md.
 //
 //   rt-grade [TREE] [--out DIR] [--seed N] [--jobs N] [--solution DIR] [--precision float|double]
-//            [--isolation auto|namespaces|fallback] [--uid N] [--bwrap PATH]
+//            [--isolation auto|namespaces|fallback] [--uid N] [--bwrap PATH] [--trusted-submissions]
 //   rt-grade --batch FOLDER --out DIR [--seed N] [--jobs N]
 //   rt-grade prepare                     fill the cache with all that does not depend on a submission
 //   rt-grade gradescope [--out FILE]     rt-grade handout [--out FILE]
@@ -43,7 +43,7 @@ int usage(const std::string& problem)
 {
     if (!problem.empty()) std::cerr << "rt-grade: " << problem << "\n";
     std::cerr << "usage: rt-grade [TREE] [--out DIR] [--seed N] [--jobs N] [--solution DIR] [--precision float|double]\n"
-                 "                [--isolation auto|namespaces|fallback] [--uid N] [--bwrap PATH]\n"
+                 "                [--isolation auto|namespaces|fallback] [--uid N] [--bwrap PATH] [--trusted-submissions]\n"
                  "       rt-grade --batch FOLDER --out DIR [--seed N] [--jobs N]\n"
                  "       rt-grade prepare\n"
                  "       rt-grade gradescope [--out FILE] | rt-grade handout [--out FILE]\n"
@@ -131,6 +131,7 @@ int batch(const std::string& folder, const std::string& out, const Options& base
                                              std::to_string(seed), "--jobs", "1", "--isolation", isolationName(base),
                                              "--quiet"};
             if (!base.bwrap.empty()) args.insert(args.end(), {"--bwrap", base.bwrap});
+            if (base.trustedSubmissions) args.push_back("--trusted-submissions");
             const std::string log = out + "/" + name + ".log";
             const pid_t pid = ::fork();
             if (pid == 0) {
@@ -239,6 +240,7 @@ int main(int argc, char** argv)
             }
             else if (a == "--isolation") opts.isolation = parseIsolation(value());
             else if (a == "--bwrap") opts.bwrap = value();
+            else if (a == "--trusted-submissions") opts.trustedSubmissions = true;
             else if (a == "--batch") batchFolder = value();
             else if (seedsMode && a == "--seeds") opts.seeds = std::max(1, std::stoi(value()));
             else if (seedsMode && a == "--max-spread") maxSpread = std::stod(value());

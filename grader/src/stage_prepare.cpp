@@ -88,6 +88,17 @@ void prepare(Run& run)
     copyTree(run.fwBuild + "/sdk", run.sdkDir);
     chooseIsolation(run);
 
+    if (run.sandbox->mode() == Isolation::Fallback && !run.sandbox->ownUid()) {
+        // Neither namespaces nor a uid of its own: the submission would run as the grader's own
+        // user, able to read and change whatever that user may (the solution, the grader's cache).
+        if (!opts.trustedSubmissions)
+            throw GraderFault("refusing to run the submission as this user (" + run.sandbox->fallbackReason() +
+                              ", and only root can give it a uid of its own): it could read the solution and change "
+                              "the grader's files. Grade as root, or where user namespaces are allowed; or, for code "
+                              "you trust (your own), pass --trusted-submissions");
+        run.event(EventKind::Sandbox, "isolation",
+                  "--trusted-submissions: the submission ran as the grader's own user, with rlimits only");
+    }
     result.isolationMode = run.sandbox->mode();
     result.isolation = run.sandbox->describe();
     if (run.sandbox->mode() == Isolation::Fallback && ::geteuid() == 0) {

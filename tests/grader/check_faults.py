@@ -8,13 +8,17 @@ bubblewraps.py, as the user runs rt-grade:
   - the same under --isolation auto: the probe job fails, the grading takes the fallback, says why
     in the summary, and gives the solution full marks;
   - a bubblewrap that breaks on the renders, after the probe and the compile passed: exit 2 and the
-    same reports, in a single grading and in a batch (exit 2, the reason in grades.csv).
+    same reports, in a single grading and in a batch (exit 2, the reason in grades.csv);
+  - an ordinary user without namespaces (--isolation fallback, no uid of its own): rt-grade refuses
+    to run the submission as that user (exit 2, saying why and naming --trusted-submissions) and
+    grades with --trusted-submissions.
 
 Exit status 0 when all hold, 77 when bubblewrap is not here.
 """
 import argparse
 import csv
 import json
+import os
 import pathlib
 import shutil
 import subprocess
@@ -22,6 +26,7 @@ import sys
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
 import bubblewraps  # noqa: E402
+import hostile  # noqa: E402
 
 FAULT = "the grader could not grade this submission"
 failures = []
@@ -60,6 +65,36 @@ def check_fault_reports(label, r, out):
         check("total:" not in texts["summary.txt"], f"{label}: summary.txt gives a total")
 
 
+def check_ordinary_user(args):
+    user = hostile.tester_user()
+    if user[0] is None:
+        print(f"note: not checked as an ordinary user: {user[1]}")
+        return
+    out = args.work / "ordinary-user"
+    shutil.rmtree(out, ignore_errors=True)
+    out.mkdir(parents=True)
+    os.chown(out, user[1], user[2])
+    sdk = pathlib.Path(args.rt_grade).resolve().parent / "sdk/rt-sdk-config.cmake"
+    probe = subprocess.run(hostile.as_user(user, ["test", "-x", args.rt_grade, "-a", "-r", str(sdk), "-a", "-r",
+                                                 str(args.root / "solution/intersect.cpp")]))
+    if probe.returncode != 0:
+        print(f"note: not checked as an ordinary user: {user[0]} cannot run {args.rt_grade} or read the kit here")
+        return
+    env = dict(os.environ, TMPDIR="/tmp")
+    # runuser sets HOME to the user's own, which a system user may not have: the cache goes here.
+    base = ["env", f"HOME={out}", f"XDG_CACHE_HOME={out}/cache", args.rt_grade, str(args.root / "solution"), "--out", str(out / "grade"), "--seed", "3", "--isolation", "fallback"]
+    r = subprocess.run(hostile.as_user(user, base), capture_output=True, text=True, env=env, timeout=600)
+    label = f"{user[0]} under --isolation fallback"
+    check(r.returncode == 2 and "refusing to run the submission as this user" in r.stderr and "--trusted-submissions" in r.stderr,
+          f"{label}: exit {r.returncode}, expected a refusal that names --trusted-submissions:\n{r.stderr[-1200:]}")
+    r = subprocess.run(hostile.as_user(user, [*base, "--trusted-submissions"]), capture_output=True, text=True, env=env,
+                       timeout=600)
+    results = out / "grade/results.json"
+    score = json.loads(results.read_text()).get("score") if results.is_file() else None
+    check(r.returncode == 0 and score is not None and score > 0,
+          f"{label} with --trusted-submissions: exit {r.returncode}, score {score}:\n{r.stderr[-1200:]}")
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--rt-grade", required=True)
@@ -67,6 +102,7 @@ def main():
     ap.add_argument("--work", required=True, type=pathlib.Path)
     args = ap.parse_args()
     args.root = args.root.resolve()
+    args.rt_grade = str(pathlib.Path(args.rt_grade).resolve())
     args.work.mkdir(parents=True, exist_ok=True)
     shims = {}
     try:
@@ -78,6 +114,8 @@ def main():
         return bubblewraps.SKIPPED
     try:
         broken, later = shims["broken"][0], shims["breaks-renders"][0]
+        # First: a fallback graded as root (below) closes the kit's folder to other users.
+        check_ordinary_user(args)
 
         out = args.work / "broken-namespaces"
         check_fault_reports("a broken bubblewrap under --isolation namespaces", grade(args, broken, out, "--isolation", "namespaces"), out)
