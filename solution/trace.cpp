@@ -94,7 +94,10 @@ struct Screen {
 
 Screen screenOf(const Scene& scene)
 {
-    const real d = real(1) / std::tan(scene.camera.halfAngle);
+    // tan in double, rounded once to real: the C libraries' float tan differ in the last bit (the
+    // tan of 30 degrees in glibc 2.36 and 2.41), and d moves every ray. In double, every system
+    // renders the same pixels.
+    const real d = real(1) / real(std::tan(double(scene.camera.halfAngle)));
     const real dy = real(2) / real(scene.height - 1);
     const real dx = real(2) / real(scene.width - 1);
     return {d, dx, dy};
