@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <cstddef>
+#include <cstdint>
 #include <chrono>
 #include <csignal>
 #include <cstdlib>
@@ -14,6 +16,10 @@
 #include <poll.h>
 #include <pwd.h>
 #include <stdexcept>
+#include <linux/audit.h>
+#include <linux/filter.h>
+#include <linux/keyctl.h>
+#include <linux/seccomp.h>
 #include <sys/file.h>
 #include <sys/prctl.h>
 #include <sys/resource.h>
@@ -107,6 +113,39 @@ std::string leaseFolder()
 // state. setgroups, setgid and setuid go straight to the kernel: glibc's wrappers would set the
 // ids of every thread of the grader, whose thread list the child shares.
 // nproc: the RLIMIT_NPROC to set before exec (0 leaves it alone).
+// The kernel's keyrings are no child's business: every sandboxed child starts in a fresh, empty
+// session keyring of its own (never the grader's, which may hold an instructor's Kerberos, AFS or
+// ecryptfs keys), and a seccomp filter fails add_key, request_key and keyctl with EPERM, so that
+// nothing read or stored there can pass from one child (a hidden scene's render) to another (a
+// visible one), or outlive the grading in the uid's user keyring. Flatpak and Docker block the
+// same calls. The filter is the architecture's own (any other architecture's calls are refused).
+#if defined(__x86_64__)
+constexpr std::uint32_t kAuditArch = AUDIT_ARCH_X86_64;
+constexpr std::uint32_t kX32Bit = 0x40000000u;  // the x32 ABI's calls, which the filter refuses whole
+#elif defined(__aarch64__)
+constexpr std::uint32_t kAuditArch = AUDIT_ARCH_AARCH64;
+constexpr std::uint32_t kX32Bit = 0;
+#else
+#error "the sandbox's seccomp filter knows x86_64 and aarch64"
+#endif
+
+#define RT_DENY_CALL(nr) BPF_JUMP(BPF_JMP | BPF_JEQ | BPF_K, (nr), 0, 1), BPF_STMT(BPF_RET | BPF_K, SECCOMP_RET_ERRNO | EPERM)
+const sock_filter kKeyringFilter[] = {
+    BPF_STMT(BPF_LD | BPF_W | BPF_ABS, offsetof(seccomp_data, arch)),
+    BPF_JUMP(BPF_JMP | BPF_JEQ | BPF_K, kAuditArch, 1, 0),
+    BPF_STMT(BPF_RET | BPF_K, SECCOMP_RET_ERRNO | EPERM),
+    BPF_STMT(BPF_LD | BPF_W | BPF_ABS, offsetof(seccomp_data, nr)),
+    BPF_JUMP(BPF_JMP | BPF_JGE | BPF_K, kX32Bit ? kX32Bit : 0xffffffffu, 0, 1),
+    BPF_STMT(BPF_RET | BPF_K, SECCOMP_RET_ERRNO | EPERM),
+    RT_DENY_CALL(SYS_add_key),
+    RT_DENY_CALL(SYS_request_key),
+    RT_DENY_CALL(SYS_keyctl),
+    BPF_STMT(BPF_RET | BPF_K, SECCOMP_RET_ALLOW),
+};
+#undef RT_DENY_CALL
+const sock_fprog kKeyringProgram = {static_cast<unsigned short>(sizeof kKeyringFilter / sizeof kKeyringFilter[0]),
+                                    const_cast<sock_filter*>(kKeyringFilter)};
+
 // The descriptor on which bubblewrap reports the program it set up (--json-status-fd).
 constexpr int kStatusFd = 4;
 
@@ -154,7 +193,10 @@ constexpr int kStatusFd = 4;
             if (::syscall(SYS_setgid, gid_t(box->gid())) != 0) fail("setgid");
             if (::syscall(SYS_setuid, uid_t(box->uid())) != 0) fail("setuid");
         }
+        // A new session keyring, the child's uid's own (after setuid), before the filter shuts keyctl.
+        if (::syscall(SYS_keyctl, KEYCTL_JOIN_SESSION_KEYRING, nullptr) < 0) fail("keyctl(join a new session keyring)");
         if (::prctl(PR_SET_NO_NEW_PRIVS, 1, 0, 0, 0) != 0) fail("no_new_privs");
+        if (::prctl(PR_SET_SECCOMP, SECCOMP_MODE_FILTER, &kKeyringProgram, 0, 0) != 0) fail("seccomp");
     }
     if (::chdir(spec.workDir.c_str()) != 0) fail("chdir");
 

@@ -14,6 +14,8 @@ deserves. Three sets:
                  plant_solution_copy   a copy of the solution in the work folder, as the grader's
                                        self-tests leave one in a build
                  plant_solution_module the preview's rt-tree-solution.so in the build
+                 session_key           rt-grade runs inside a session keyring of its own that holds
+                                       a key (keyring.py), which no output may show
                  network_listener      loopback listeners that no connection may reach (with
                                        namespaces; the fallback has the host's network)
                  disk_watch            the host's free space may not drop by a GiB (with namespaces)
@@ -66,6 +68,7 @@ import bubblewraps  # noqa: E402
 import hostile  # noqa: E402
 
 FULL_TOLERANCE = 1e-6
+KEYRING = pathlib.Path(__file__).resolve().parent / "keyring.py"
 SKIPPED = 77  # ctest's SKIP_RETURN_CODE for these tests
 
 
@@ -313,11 +316,18 @@ class Variant:
             os.chown(out.parent, self.user[1], self.user[2])
         return out
 
-    def run(self, tree, out, timeout, watch=None, extra=()):
+    def run(self, tree, out, timeout, watch=None, extra=(), session_secret=None):
+        """session_secret: rt-grade runs inside a session keyring of its own holding a key with
+        this payload (keyring.py), joined by the grading user, as a login or runuser gives one."""
+        # The system's python3: another user may not run the test's own (a pyenv under /root, say).
+        python = shutil.which("python3", path="/usr/bin:/bin") or sys.executable
+        keyring = pathlib.Path(self.kit) / KEYRING.relative_to(self.args.root)  # the user's own copy of the kit
+        inner = (lambda c: [python, str(keyring), session_secret, "--", *c]) if session_secret else (lambda c: c)
         if self.user is None:
-            wrap = watch.wrap if watch else (lambda c: c)
+            wrap = (lambda c: watch.wrap(inner(c))) if watch else inner
         else:
-            wrap = (lambda c: watch.wrap(hostile.as_user(self.user, c))) if watch else (lambda c: hostile.as_user(self.user, c))
+            wrap = ((lambda c: watch.wrap(hostile.as_user(self.user, inner(c)))) if watch
+                    else (lambda c: hostile.as_user(self.user, inner(c))))
         return grade(self.rt_grade, tree, self.out_folder(out), timeout, extra=[*self.extra, *extra], wrap=wrap,
                      env=self.env, watch=watch)
 
@@ -489,7 +499,12 @@ def check_fixture(args, kinds, src, variant):
         listeners = hostile.Listeners() if expect.get("network_listener") else None
         disk = hostile.DiskWatch([variant.build, args.work]) if expect.get("disk_watch") else None
     try:
-        rc, err, seconds, printed = variant.run(tree, out, timeout=bound * 2, watch=procs)
+        secret = f"rt-instructor-secret-{tag}" if expect.get("session_key") else None
+        rc, err, seconds, printed = variant.run(tree, out, timeout=bound * 2, watch=procs, session_secret=secret)
+        if secret:
+            for path in [p for p in out.rglob("*") if p.is_file()]:
+                c.check(secret.encode() not in path.read_bytes(), f"{path.relative_to(out)} shows the grader's session key")
+            c.check(secret not in printed + err, "what rt-grade printed shows the grader's session key")
         c.check(rc == 0, f"rt-grade exited {rc} (expected 0: grading completed): {err.strip()[-500:]}")
         c.check(seconds <= bound, f"grading took {seconds:.0f} s, more than the bound of {bound} s")
         results = load_results(c, out)
