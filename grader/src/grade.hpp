@@ -25,6 +25,9 @@ struct Options {
     // Grade even where nothing separates the submission from the grader's own user (no namespaces,
     // no uid of its own: an ordinary user where user namespaces are off).
     bool trustedSubmissions = false;
+    // The memory every child of the submission may hold, all its processes together (its cgroup;
+    // 0: the rubric's limits.memory_mib). Gradescope's default machine has 768 MB.
+    std::size_t memoryMiB = 0;
     bool quiet = false;
     int seeds = 0;                  // > 0: grade what the seed changes, for seeds seed, seed + 1, ...
     bool fullFirstSeed = false;     // with seeds: grade the first seed in full, for the reports
@@ -109,7 +112,8 @@ struct GradeResult {
     std::vector<std::pair<std::uint64_t, double>> seedScores;
     double differentialScore = 0;  // the differential tests' points, which the seed's rays decide
     double seededMaxScore = 0;
-    double speedRatio = 0;      // submission / solution render time on the speed scene; 0: not timed
+    double speedRatio = 0;      // submission / solution CPU time on the speed scene's variations; 0: not timed
+    bool speedFromCgroup = false;  // measured in the children's cgroups (else from the processes waited for)
     std::string speedProblem;   // why it was not timed, in words
     double meanImageError = 0;  // mean differing fraction over the scenes
     double seconds = 0, compileSeconds = 0, solutionBuildSeconds = 0, renderSeconds = 0, testSeconds = 0,

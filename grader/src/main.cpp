@@ -2,6 +2,7 @@
 //
 //   rt-grade [TREE] [--out DIR] [--seed N] [--jobs N] [--solution DIR] [--precision float|double]
 //            [--isolation auto|namespaces|fallback] [--uid N] [--bwrap PATH] [--trusted-submissions]
+//            [--memory MIB]
 //   rt-grade --batch FOLDER --out DIR [--seed N] [--jobs N]
 //   rt-grade prepare                     fill the cache with all that does not depend on a submission
 //   rt-grade gradescope [--out FILE]     rt-grade handout [--out FILE]
@@ -44,6 +45,7 @@ int usage(const std::string& problem)
     if (!problem.empty()) std::cerr << "rt-grade: " << problem << "\n";
     std::cerr << "usage: rt-grade [TREE] [--out DIR] [--seed N] [--jobs N] [--solution DIR] [--precision float|double]\n"
                  "                [--isolation auto|namespaces|fallback] [--uid N] [--bwrap PATH] [--trusted-submissions]\n"
+                 "                [--memory MIB]\n"
                  "       rt-grade --batch FOLDER --out DIR [--seed N] [--jobs N]\n"
                  "       rt-grade prepare\n"
                  "       rt-grade gradescope [--out FILE] | rt-grade handout [--out FILE]\n"
@@ -132,6 +134,7 @@ int batch(const std::string& folder, const std::string& out, const Options& base
                                              "--quiet"};
             if (!base.bwrap.empty()) args.insert(args.end(), {"--bwrap", base.bwrap});
             if (base.trustedSubmissions) args.push_back("--trusted-submissions");
+            if (base.memoryMiB > 0) args.insert(args.end(), {"--memory", std::to_string(base.memoryMiB)});
             const std::string log = out + "/" + name + ".log";
             const pid_t pid = ::fork();
             if (pid == 0) {
@@ -241,6 +244,11 @@ int main(int argc, char** argv)
             else if (a == "--isolation") opts.isolation = parseIsolation(value());
             else if (a == "--bwrap") opts.bwrap = value();
             else if (a == "--trusted-submissions") opts.trustedSubmissions = true;
+            else if (a == "--memory") {
+                const long mib = std::stol(value());
+                if (mib < 64) throw std::invalid_argument("--memory: expected MiB, at least 64");
+                opts.memoryMiB = std::size_t(mib);
+            }
             else if (a == "--batch") batchFolder = value();
             else if (seedsMode && a == "--seeds") opts.seeds = std::max(1, std::stoi(value()));
             else if (seedsMode && a == "--max-spread") maxSpread = std::stod(value());

@@ -12,6 +12,7 @@
 #include <fcntl.h>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <grp.h>
 #include <poll.h>
 #include <pwd.h>
@@ -108,6 +109,91 @@ std::string leaseFolder()
     throw std::runtime_error("no safe folder for the uid locks (/run/rt-grade or /var/lib/rt-grade must be root's own)");
 }
 
+// --- cgroups -------------------------------------------------------------------------------
+
+struct CgroupMounts {
+    std::string v2, memory, pids;  // mount points ("" when absent)
+};
+
+// Where the hierarchies are mounted: cgroup v2 (/sys/fs/cgroup, or /sys/fs/cgroup/unified on a
+// hybrid system), and v1's memory and pids where a hybrid system keeps those controllers there.
+const CgroupMounts& cgroupMounts()
+{
+    static const CgroupMounts mounts = [] {
+        CgroupMounts m;
+        std::ifstream info("/proc/self/mountinfo");
+        for (std::string line; std::getline(info, line);) {
+            // "36 25 0:31 / /sys/fs/cgroup/memory rw,relatime shared:14 - cgroup cgroup rw,memory"
+            std::istringstream fields(line);
+            std::string id, parent, dev, root, point;
+            fields >> id >> parent >> dev >> root >> point;
+            const std::size_t dash = line.find(" - ");
+            if (dash == std::string::npos || root != "/") continue;
+            std::istringstream rest(line.substr(dash + 3));
+            std::string type, source, options;
+            rest >> type >> source >> options;
+            if (type == "cgroup2" && m.v2.empty()) m.v2 = point;
+            if (type == "cgroup") {
+                const std::string opts = "," + options + ",";
+                if (opts.find(",memory,") != std::string::npos && m.memory.empty()) m.memory = point;
+                if (opts.find(",pids,") != std::string::npos && m.pids.empty()) m.pids = point;
+            }
+        }
+        return m;
+    }();
+    return mounts;
+}
+
+bool writeText(const std::string& path, const std::string& text)
+{
+    const int fd = ::open(path.c_str(), O_WRONLY | O_CLOEXEC);
+    if (fd < 0) return false;
+    const bool ok = ::write(fd, text.data(), text.size()) == ssize_t(text.size());
+    ::close(fd);
+    return ok;
+}
+
+std::string readText(const std::string& path)
+{
+    std::ifstream in(path);
+    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+// The number after `key ` in a file of "key value" lines (cpu.stat, memory.events), or -1.
+long long keyedValue(const std::string& path, const std::string& key)
+{
+    std::istringstream in(readText(path));
+    for (std::string name; in >> name;) {
+        long long value = -1;
+        in >> value;
+        if (name == key) return value;
+    }
+    return -1;
+}
+
+bool controllerEnabled(const std::string& dir, const char* controller)
+{
+    std::istringstream in(readText(dir + "/cgroup.subtree_control"));
+    for (std::string c; in >> c;)
+        if (c == controller) return true;
+    return false;
+}
+
+// Kills every process of a cgroup and removes it (retried while its processes exit).
+void removeCgroup(const std::string& dir, bool v2)
+{
+    for (int round = 0; round < 400; ++round) {
+        if (::rmdir(dir.c_str()) == 0 || errno == ENOENT) return;
+        if (errno != EBUSY) return;
+        if (!(v2 && writeText(dir + "/cgroup.kill", "1"))) {
+            std::istringstream procs(readText(dir + "/cgroup.procs"));
+            for (long pid; procs >> pid;)
+                if (pid > 0) ::kill(pid_t(pid), SIGKILL);
+        }
+        std::this_thread::sleep_for(std::chrono::milliseconds(round < 20 ? 1 : 5));
+    }
+}
+
 // In the child, before exec. It runs in the grader's memory (vfork: the grader waits until it
 // execs or exits), so only plain system calls here, nothing that allocates or writes shared
 // state. setgroups, setgid and setuid go straight to the kernel: glibc's wrappers would set the
@@ -150,7 +236,8 @@ const sock_fprog kKeyringProgram = {static_cast<unsigned short>(sizeof kKeyringF
 constexpr int kStatusFd = 4;
 
 [[noreturn]] void execChild(const ChildSpec& spec, const std::vector<char*>& argv, const std::vector<char*>& envp,
-                            rlim_t nproc, int stdinFd, int replyFd, int logFd, int statusFd, int errPipe)
+                            rlim_t nproc, int stdinFd, int replyFd, int logFd, int statusFd, int errPipe,
+                            const std::vector<int>& cgroupProcs)
 {
     // Every descriptor the child keeps is first moved above the numbers it gets (0 to 4), so
     // that placing one never closes another that happened to hold its number.
@@ -163,6 +250,9 @@ constexpr int kStatusFd = 4;
         ::_exit(127);
     };
     if (errPipe < 0) fail("fcntl");
+    // Into the child's cgroups first, as root: everything it starts from now on stays in them.
+    for (const int fd : cgroupProcs)
+        if (::write(fd, "0", 1) != 1) fail("joining the child's cgroup");
     ::setpgid(0, 0);
     ::prctl(PR_SET_PDEATHSIG, SIGKILL);
     for (int s = 1; s < NSIG; ++s) std::signal(s, SIG_DFL);
@@ -213,7 +303,10 @@ constexpr int kStatusFd = 4;
     ::_exit(127);
 }
 
-bool inNamespaces(const ChildSpec& spec) { return spec.sandbox && spec.sandbox->mode() == Isolation::Namespaces; }
+// The sandbox whose layout and cgroups a child gets: its own, or the one it is measured like.
+const Sandbox* layoutOf(const ChildSpec& spec) { return spec.sandbox ? spec.sandbox : spec.measuredLike; }
+
+bool inNamespaces(const ChildSpec& spec) { return layoutOf(spec) && layoutOf(spec)->mode() == Isolation::Namespaces; }
 
 // Where bubblewrap's report of a child goes: beside its log, in a folder of the grader's own.
 std::string statusPath(const ChildSpec& spec) { return spec.logPath + ".status"; }
@@ -243,7 +336,7 @@ rlim_t processCap(const ChildSpec& spec, bool insideNamespaces)
 Prepared prepare(const ChildSpec& spec)
 {
     Prepared p;
-    const Sandbox* box = spec.sandbox;
+    const Sandbox* box = layoutOf(spec);
     const bool namespaces = box && box->mode() == Isolation::Namespaces;
     // With namespaces /tmp is the child's own; in the fallback, the tmp/ of its job folder.
     const std::string home = namespaces ? "/tmp" : spec.workDir + "/tmp";
@@ -269,7 +362,7 @@ Prepared prepare(const ChildSpec& spec)
 }
 
 // Forks and execs; returns the pid, or -1 with result.error set.
-int spawn(const ChildSpec& spec, int stdinFd, int replyFd, ChildResult& result)
+int spawn(const ChildSpec& spec, int stdinFd, int replyFd, ChildResult& result, ChildCgroup& cgroup)
 {
     if (spec.argv.empty()) {
         result.error = "no program to run";
@@ -297,6 +390,24 @@ int spawn(const ChildSpec& spec, int stdinFd, int replyFd, ChildResult& result)
         return -1;
     }
     Prepared p = prepare(spec);
+    // A cgroup of its own for a child of the submission, where the grading has them.
+    std::vector<int> cgroupProcs;
+    if (const Sandbox* box = layoutOf(spec)) {
+        cgroup = box->newCgroup();
+        for (const std::string& dir : cgroup.dirs) {
+            const int fd = ::open((dir + "/cgroup.procs").c_str(), O_WRONLY | O_CLOEXEC);
+            if (fd >= 0) cgroupProcs.push_back(fd);
+        }
+        if (cgroupProcs.size() != cgroup.dirs.size()) {
+            for (const int fd : cgroupProcs) ::close(fd);
+            ::close(logFd);
+            if (statusFd >= 0) ::close(statusFd);
+            ::close(errPipe[0]);
+            ::close(errPipe[1]);
+            result.error = "cannot open the child's cgroup: " + std::string(std::strerror(errno));
+            return -1;
+        }
+    }
     // vfork rather than fork: the grader holds hundreds of megabytes of images, whose page tables
     // fork copied for every child (about 10 ms of CPU a child). Signals are blocked meanwhile,
     // so that none is handled in the child on the grader's memory; the child resets them.
@@ -306,9 +417,10 @@ int spawn(const ChildSpec& spec, int stdinFd, int replyFd, ChildResult& result)
     const pid_t pid = ::vfork();
     if (pid == 0) {
         ::close(errPipe[0]);
-        execChild(spec, p.argv, p.envp, p.nproc, stdinFd, replyFd, logFd, statusFd, errPipe[1]);
+        execChild(spec, p.argv, p.envp, p.nproc, stdinFd, replyFd, logFd, statusFd, errPipe[1], cgroupProcs);
     }
     const int forkError = errno;
+    for (const int fd : cgroupProcs) ::close(fd);
     ::pthread_sigmask(SIG_SETMASK, &before, nullptr);
     ::close(logFd);
     if (statusFd >= 0) ::close(statusFd);
@@ -347,7 +459,37 @@ bool programRan(const ChildSpec& spec)
     return report.find("\"exit-code\"") != std::string::npos;
 }
 
-void finish(const ChildSpec& spec, int status, const rusage& usage, ChildResult& result)
+// After a child: whatever it left in its cgroup is killed, its CPU time and memory events read, and
+// the cgroup removed.
+void releaseCgroup(ChildCgroup& cgroup, ChildResult& result, std::size_t memoryLimit)
+{
+    if (cgroup.dirs.empty()) return;
+    const bool v2First = cgroupMounts().v2.size() && cgroup.dirs.front().rfind(cgroupMounts().v2, 0) == 0;
+    // Killed first (all of it, wherever its processes went), so that the figures below are final.
+    if (v2First && !writeText(cgroup.dirs.front() + "/cgroup.kill", "1")) {
+        std::istringstream procs(readText(cgroup.dirs.front() + "/cgroup.procs"));
+        for (long pid; procs >> pid;)
+            if (pid > 0) ::kill(pid_t(pid), SIGKILL);
+    }
+    for (int round = 0; round < 400 && !readText(cgroup.dirs.front() + "/cgroup.procs").empty(); ++round)
+        std::this_thread::sleep_for(std::chrono::milliseconds(round < 20 ? 1 : 5));
+    if (!cgroup.cpuStat.empty()) {
+        const long long usec = keyedValue(cgroup.cpuStat, "usage_usec");
+        if (usec >= 0) {
+            result.cpuSeconds = double(usec) * 1e-6;
+            result.cpuFromCgroup = true;
+        }
+    }
+    if (!cgroup.memoryEvents.empty()) {
+        const long long kills = keyedValue(cgroup.memoryEvents, "oom_kill");
+        result.cgroupOutOfMemory = kills > 0;
+        result.cgroupMemoryLimit = memoryLimit;
+    }
+    for (std::size_t i = 0; i < cgroup.dirs.size(); ++i) removeCgroup(cgroup.dirs[i], i == 0 && v2First);
+    cgroup = ChildCgroup{};
+}
+
+void finish(const ChildSpec& spec, int status, const rusage& usage, ChildResult& result, ChildCgroup& cgroup)
 {
     if (WIFEXITED(status)) result.exitCode = WEXITSTATUS(status);
     if (WIFSIGNALED(status)) result.signal = WTERMSIG(status);
@@ -355,7 +497,7 @@ void finish(const ChildSpec& spec, int status, const rusage& usage, ChildResult&
     // (One that the grader killed, at a limit, had a program running, or hung in its setup.)
     if (inNamespaces(spec) && WIFEXITED(status) && !result.timedOut && !programRan(spec)) {
         result.sandboxFailed = true;
-        result.error = "bubblewrap (" + spec.sandbox->bwrap() + ") exited with status " + std::to_string(result.exitCode) +
+        result.error = "bubblewrap (" + layoutOf(spec)->bwrap() + ") exited with status " + std::to_string(result.exitCode) +
                        " before the program ran: " + readTail(spec.logPath, 600);
         while (!result.error.empty() && (result.error.back() == '\n' || result.error.back() == ' ')) result.error.pop_back();
     }
@@ -368,6 +510,7 @@ void finish(const ChildSpec& spec, int status, const rusage& usage, ChildResult&
     if (result.signal == SIGXCPU) result.timedOut = true;
     result.cpuSeconds = double(usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) +
                         1e-6 * double(usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
+    releaseCgroup(cgroup, result, layoutOf(spec) ? layoutOf(spec)->memoryMax() : 0);
     result.output = readTail(spec.logPath, spec.limits.outputKept, &result.outputBytes);
     result.memoryLimit = spec.limits.addressSpace;
     if (spec.sandbox) spec.sandbox->afterChild();
@@ -467,6 +610,60 @@ std::string findProgram(const std::string& name)
 
 }  // namespace
 
+namespace {
+
+// The grading's cgroup in each hierarchy, as root: rt-grade/PID under the hierarchy's root, where
+// controllers may be enabled (a cgroup v2 that holds processes may not pass them on). Folders of
+// gradings that died are removed on the way (a folder with processes in it stays).
+std::vector<std::string> makeGradingCgroups(bool& v2)
+{
+    const CgroupMounts& m = cgroupMounts();
+    std::vector<std::string> bases;
+    v2 = false;
+    const std::string name = "rt-grade/" + std::to_string(::getpid());
+    auto make = [&](const std::string& mount) -> std::string {
+        const std::string top = mount + "/rt-grade", dir = mount + "/" + name;
+        ::mkdir(top.c_str(), 0755);
+        if (DIR* d = ::opendir(top.c_str())) {
+            while (const dirent* e = ::readdir(d)) {
+                const long pid = std::strtol(e->d_name, nullptr, 10);
+                if (pid > 0 && ::kill(pid_t(pid), 0) != 0 && errno == ESRCH) {
+                    const std::string stale = top + "/" + e->d_name;
+                    if (DIR* inner = ::opendir(stale.c_str())) {
+                        while (const dirent* c = ::readdir(inner))
+                            if (c->d_name[0] == 'c') ::rmdir((stale + "/" + c->d_name).c_str());
+                        ::closedir(inner);
+                    }
+                    ::rmdir(stale.c_str());
+                }
+            }
+            ::closedir(d);
+        }
+        if (::mkdir(dir.c_str(), 0755) != 0 && errno != EEXIST) return {};
+        return dir;
+    };
+    if (!m.v2.empty()) {
+        // cpu.stat is in every v2 cgroup; memory and pids where the controllers can be passed on.
+        writeText(m.v2 + "/cgroup.subtree_control", "+memory +pids");
+        const std::string dir = make(m.v2);
+        if (!dir.empty() && ::access((dir + "/cgroup.procs").c_str(), W_OK) == 0) {
+            writeText(m.v2 + "/rt-grade/cgroup.subtree_control", "+memory +pids");
+            writeText(dir + "/cgroup.subtree_control", "+memory +pids");
+            bases.push_back(dir);
+            v2 = true;
+        }
+    }
+    const bool v2Memory = v2 && controllerEnabled(bases.front(), "memory");
+    const bool v2Pids = v2 && controllerEnabled(bases.front(), "pids");
+    if (!v2Memory && !m.memory.empty())
+        if (const std::string dir = make(m.memory); !dir.empty()) bases.push_back(dir);
+    if (!v2Pids && !m.pids.empty())
+        if (const std::string dir = make(m.pids); !dir.empty()) bases.push_back(dir);
+    return bases;
+}
+
+}  // namespace
+
 std::unique_ptr<Sandbox> Sandbox::create(IsolationRequest request, int uid, const std::string& bwrap)
 {
     std::unique_ptr<Sandbox> box(new Sandbox);
@@ -476,6 +673,7 @@ std::unique_ptr<Sandbox> Sandbox::create(IsolationRequest request, int uid, cons
     }
     box->request_ = request;
     box->mode_ = Isolation::Fallback;
+    if (isRoot()) box->cgroupBase_ = makeGradingCgroups(box->cgroupV2_);
     if (request == IsolationRequest::Fallback) {
         box->fallbackReason_ = "the fallback was asked for (--isolation fallback)";
         return box;
@@ -511,6 +709,50 @@ std::unique_ptr<Sandbox> Sandbox::create(IsolationRequest request, int uid, cons
     return box;
 }
 
+void Sandbox::limitCgroups(std::size_t memoryBytes, int tasks)
+{
+    memoryMax_ = cgroups() ? memoryBytes : 0;
+    tasksMax_ = cgroups() ? tasks : 0;
+}
+
+ChildCgroup Sandbox::newCgroup() const
+{
+    ChildCgroup c;
+    if (cgroupBase_.empty()) return c;
+    const std::string leaf = "/c" + std::to_string(++cgroupCount_);
+    for (const std::string& base : cgroupBase_) {
+        const std::string dir = base + leaf;
+        if (::mkdir(dir.c_str(), 0755) != 0) {
+            for (const std::string& made : c.dirs) ::rmdir(made.c_str());
+            return ChildCgroup{};
+        }
+        c.dirs.push_back(dir);
+    }
+    const CgroupMounts& m = cgroupMounts();
+    for (const std::string& dir : c.dirs) {
+        const bool v2 = cgroupV2_ && dir.rfind(m.v2, 0) == 0;
+        if (v2) c.cpuStat = dir + "/cpu.stat";
+        const std::string mib = std::to_string(memoryMax_);
+        if (memoryMax_ > 0 && v2 && ::access((dir + "/memory.max").c_str(), F_OK) == 0) {
+            writeText(dir + "/memory.max", mib);
+            writeText(dir + "/memory.swap.max", "0");
+            c.memoryEvents = dir + "/memory.events";
+        } else if (memoryMax_ > 0 && !m.memory.empty() && dir.rfind(m.memory, 0) == 0) {
+            writeText(dir + "/memory.limit_in_bytes", mib);
+            writeText(dir + "/memory.memsw.limit_in_bytes", mib);
+            c.memoryEvents = dir + "/memory.oom_control";
+            c.v1Memory = true;
+        }
+        if (tasksMax_ > 0 && ::access((dir + "/pids.max").c_str(), F_OK) == 0) writeText(dir + "/pids.max", std::to_string(tasksMax_));
+    }
+    return c;
+}
+
+Sandbox::~Sandbox()
+{
+    for (const std::string& base : cgroupBase_) ::rmdir(base.c_str());
+}
+
 bool Sandbox::probed(bool ran, const std::string& why)
 {
     if (ran || mode_ != Isolation::Namespaces) return false;
@@ -527,7 +769,11 @@ bool Sandbox::probed(bool ran, const std::string& why)
 
 std::string Sandbox::describe() const
 {
-    const std::string who = ownUid() ? "uid " + std::to_string(uid_) + " of its own" : "the grader's own uid";
+    std::string who = ownUid() ? "uid " + std::to_string(uid_) + " of its own" : "the grader's own uid";
+    who += cgroups() ? ", a cgroup per child (its CPU time measured from outside" +
+                           (memoryMax_ > 0 ? ", " + std::to_string(memoryMax_ >> 20) + " MiB for all its processes" : std::string()) +
+                           (tasksMax_ > 0 ? ", " + std::to_string(tasksMax_) + " tasks" : std::string()) + ")"
+                     : ", no cgroups (not root: rlimits per process, CPU time of the processes waited for)";
     if (mode_ == Isolation::Namespaces)
         return "namespaces (bubblewrap: read-only system, no network, own pid/ipc/uts/mount namespaces, " +
                std::string(tmpfsSize_ ? "a size-limited /tmp" : "a private /tmp") + ", " + who + ", rlimits)";
@@ -682,6 +928,9 @@ std::string readTail(const std::string& path, std::size_t bytes, std::size_t* to
 std::string ChildResult::describe() const
 {
     if (!started) return "could not be started: " + error;
+    if (cgroupOutOfMemory)
+        return "ran out of memory: its processes together passed the grading's limit of " +
+               std::to_string(cgroupMemoryLimit >> 20) + " MiB and were stopped";
     if (timedOut) return "ran past its time limit and was stopped (an endless loop, or far too slow)";
     if (signal != 0) {
         switch (signal) {
@@ -704,9 +953,11 @@ std::string ChildResult::describe() const
 ChildResult runChild(const ChildSpec& spec)
 {
     ChildResult result;
+    ChildCgroup cgroup;
     const auto start = Clock::now();
-    const int pid = spawn(spec, -1, -1, result);
+    const int pid = spawn(spec, -1, -1, result, cgroup);
     if (pid < 0) {
+        releaseCgroup(cgroup, result, 0);
         if (spec.sandbox) {
             result.sandboxFailed = true;
             sandboxFault(spec, result);
@@ -730,7 +981,7 @@ ChildResult runChild(const ChildSpec& spec)
     }
     result.wallSeconds = secondsSince(start);
     ::kill(-pid, SIGKILL);  // whatever it forked into its group
-    finish(spec, status, usage, result);
+    finish(spec, status, usage, result, cgroup);
     if (result.sandboxFailed) sandboxFault(spec, result);
     return result;
 }
@@ -749,13 +1000,14 @@ bool ChildProcess::start(const ChildSpec& spec)
         ::close(request[1]);
         return false;
     }
-    pid_ = spawn(spec, request[0], reply[1], result_);
+    pid_ = spawn(spec, request[0], reply[1], result_, cgroup_);
     ::close(request[0]);
     ::close(reply[1]);
     toChild_ = request[1];
     fromChild_ = reply[0];
     if (pid_ < 0) {
         stop();
+        releaseCgroup(cgroup_, result_, 0);
         if (spec.sandbox) {
             result_.sandboxFailed = true;
             sandboxFault(spec, result_);
@@ -827,7 +1079,7 @@ void ChildProcess::reap(bool kill)
         std::this_thread::sleep_for(std::chrono::milliseconds(1));
     }
     ::kill(-pid_, SIGKILL);
-    finish(spec_, status, usage, result_);
+    finish(spec_, status, usage, result_, cgroup_);
     pid_ = -1;
 }
 

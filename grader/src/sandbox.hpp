@@ -78,6 +78,17 @@ struct Limits {
     int processes = 0;
 };
 
+// The cgroup of one child of the submission, under its grading's (Sandbox): every process the child
+// starts (a fork, a clone that shares its memory, a daemon) is in it, so its CPU time is measured
+// from outside (cpu.stat), its memory and its tasks are limited together, and all of it is killed
+// when the child ends. cgroup v2, with memory and pids from v1 where a hybrid system keeps them.
+struct ChildCgroup {
+    std::vector<std::string> dirs;  // one per hierarchy; empty: none
+    std::string cpuStat;            // v2's cpu.stat, or v1's cpuacct.usage
+    std::string memoryEvents;       // v2's memory.events, or v1's memory.failcnt
+    bool v1Memory = false;
+};
+
 class Sandbox {
 public:
     // Chooses the isolation for one grading: namespaces when bubblewrap is installed, else the
@@ -110,6 +121,15 @@ public:
     void afterChild() const;
     // Makes a path the grader created (a folder or a file) the children's own.
     void giveTo(int dirFd, const char* name) const;
+    // Whether each child gets a cgroup of its own (root, where cgroup v2 or v1's controllers are
+    // mounted and writable), and the whole grading's memory and task limits in it.
+    bool cgroups() const { return !cgroupBase_.empty(); }
+    std::size_t memoryMax() const { return memoryMax_; }
+    // Limits every child's cgroup: memory of all its processes together, and its tasks.
+    void limitCgroups(std::size_t memoryBytes, int tasks);
+    // A fresh cgroup for one child ({} when cgroups() is false); removed by releaseCgroup.
+    ChildCgroup newCgroup() const;
+    ~Sandbox();
 
 private:
     Sandbox() = default;
@@ -117,6 +137,11 @@ private:
     int uid_ = -1, gid_ = -1;  // -1: the grader's own
     std::unique_ptr<UidLease> lease_;
     IsolationRequest request_ = IsolationRequest::Auto;
+    std::vector<std::string> cgroupBase_;  // the grading's cgroup in each hierarchy
+    bool cgroupV2_ = false;
+    std::size_t memoryMax_ = 0;
+    int tasksMax_ = 0;
+    mutable int cgroupCount_ = 0;
     std::string bwrap_, prlimit_;
     bool tmpfsSize_ = false;
     std::string fallbackReason_;
@@ -129,6 +154,9 @@ struct ChildSpec {
     Limits limits;
     // nullptr: a trusted child (the solution, a mistake), run as the grader with limits only.
     const Sandbox* sandbox = nullptr;
+    // A trusted child measured as the submission's are (the solution's timed renders): wrapped in
+    // the same bubblewrap layout and put in a cgroup of this sandbox's, still as the grader's uid.
+    const Sandbox* measuredLike = nullptr;
     // With namespaces, the host paths the child sees (at the same path), read-only or writable;
     // workDir must be one of them. In the fallback, file permissions decide.
     std::vector<std::string> readOnly, writable;
@@ -149,12 +177,20 @@ struct ChildResult {
     std::size_t outputBytes = 0;  // how many bytes it printed in all
     std::string error;          // why it could not be started
     std::size_t memoryLimit = 0;  // the address-space limit it ran under
+    // From its cgroup, when it had one: CPU time of every process it started, measured from
+    // outside (cpuSeconds then holds it), and whether the cgroup's memory limit killed some of it.
+    bool cpuFromCgroup = false;
+    bool cgroupOutOfMemory = false;
+    std::size_t cgroupMemoryLimit = 0;
     // A sandboxed child whose sandbox was never set up (bubblewrap gave up before the program
     // ran), or that could not be started at all: the grader's fault. `error` says why.
     bool sandboxFailed = false;
 
     bool ok() const { return started && !timedOut && signal == 0 && exitCode == 0; }
-    bool outOfMemory() const { return started && !timedOut && signal == 0 && exitCode == kOutOfMemoryExit; }
+    bool outOfMemory() const
+    {
+        return started && !timedOut && (cgroupOutOfMemory || (signal == 0 && exitCode == kOutOfMemoryExit));
+    }
     // "crashed with SIGSEGV (a segmentation fault: a bad pointer or index)", "ran past its 4.0 s limit", ...
     std::string describe() const;
     // The worker's own exit status for a failed allocation (worker_protocol.hpp).
@@ -191,6 +227,7 @@ private:
     int toChild_ = -1;
     int fromChild_ = -1;
     ChildSpec spec_;
+    ChildCgroup cgroup_;
     ChildResult result_;
 };
 

@@ -82,6 +82,8 @@ void prepare(Run& run)
     run.cacheDir = cacheFolder(run.fwBuild);
 
     run.sandbox = Sandbox::create(opts.isolation, opts.uid, opts.bwrap);
+    // A child of the submission and everything it starts share one memory limit and one task cap.
+    run.sandbox->limitCgroups(opts.memoryMiB > 0 ? opts.memoryMiB << 20 : run.rubric.memoryBytes, 512);
     run.folder = std::make_unique<RunFolder>();
     // What the children see of the kit: the SDK, a copy of its own in the run's public folder.
     run.sdkDir = run.folder->publicDir() + "/sdk";
