@@ -66,8 +66,9 @@ double imageError(const GradeResult& r)
 std::string speedLine(const GradeResult& r)
 {
     if (!(r.speedRatio > 0)) return r.speedProblem.empty() ? "not timed" : "not timed: " + r.speedProblem;
-    return "your render call takes " + format("%.2f", r.speedRatio) +
-           " times the solution's CPU time on the speed scene (timed inside the process, the fastest of several runs)";
+    return "your renders take " + format("%.2f", r.speedRatio) +
+           " times the solution's CPU time on fresh variations of the speed scene (measured from outside, " +
+           (r.speedFromCgroup ? "every process of the render counted in its cgroup" : "the processes waited for: no cgroups here") + ")";
 }
 
 std::string html(const std::string& text)

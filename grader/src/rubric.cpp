@@ -205,7 +205,6 @@ Rubric loadRubric(const std::string& path)
     rubric.speedPoints = speed.number("points", 0, 1000);
     rubric.speedMaxRatio = speed.number("max_ratio", 0.01, 1000);
     rubric.speedScene = speed.text("scene");
-    rubric.speedMinSeconds = speed.number("min_seconds", 0.01, 60);
     rubric.speedSamples = speed.integer("samples", 1, 50);
     speed.finish();
 

@@ -39,9 +39,8 @@ struct Rubric {
     Band differential;          // by the share of the clear-cut rays that disagree
 
     double speedPoints = 0, speedMaxRatio = 0;
-    std::string speedScene;     // a scene of grader/speed/ (or scenes/), timed in the worker
-    double speedMinSeconds = 0; // each timed sample repeats the render until it takes this long
-    int speedSamples = 0;       // the fastest sample counts
+    std::string speedScene;     // a scene of grader/speed/, whose fresh variations are timed
+    int speedSamples = 0;       // how many variations are timed
 
     double minAgreement = 0;
     double compileSeconds = 0, renderFactor = 0, renderMinSeconds = 0, querySeconds = 0;

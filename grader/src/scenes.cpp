@@ -209,39 +209,34 @@ PrecisionScore precisionScore(const Comparison& imageVsTruth, const Comparison& 
     return p;
 }
 
-SceneJob prepareSpeedScene(const std::string& repoRoot, const std::string& dir, const std::string& name)
+std::vector<SceneJob> prepareSpeedVariations(const std::string& repoRoot, const std::string& dir, const std::string& name,
+                                             std::uint64_t seed, int count, int size)
 {
     const fs::path file = fs::path(repoRoot) / "grader" / "speed" / (name + ".json");
     if (!fs::exists(file))
         throw std::runtime_error(file.string() + ": the speed scene named by the rubric's speed.scene does not exist");
-    json scene = readScene(file);
-    relocateMeshes(scene, file, dir);
+    const json base = readScene(file);
+    std::mt19937_64 rng(seed ^ 0x5beedull);
+    std::uniform_real_distribution<double> unit(0, 1);
     fs::create_directories(dir);
-    SceneJob job = writeJob(scene, name, SceneKind::Public, dir, "speed_" + name + ".json");
-    job.group = "speed";
-    return job;
-}
-
-SpeedTiming readSpeedTiming(const std::string& path)
-{
-    SpeedTiming t;
-    std::string text;
-    try {
-        text = readFile(path);
-    } catch (const std::exception&) {
-        t.problem = "wrote no timing";
-        return t;
+    std::vector<SceneJob> jobs;
+    for (int k = 0; k < count; ++k) {
+        json scene = base;
+        relocateMeshes(scene, file, dir);
+        for (const char* list : {"spheres", "triangles"}) {
+            if (!scene.contains(list)) continue;
+            json kept = json::array();
+            for (const json& item : scene[list])
+                if (unit(rng) < 0.75) kept.push_back(item);
+            if (kept.empty() && !scene[list].empty()) kept.push_back(scene[list][0]);
+            scene[list] = kept;
+        }
+        scene = varied(scene, rng, size);
+        SceneJob job = writeJob(scene, name, SceneKind::Variation, dir, "speed_" + name + "_" + std::to_string(k) + ".json");
+        job.group = "speed";
+        jobs.push_back(job);
     }
-    char* end = nullptr;
-    t.seconds = std::strtod(text.c_str(), &end);
-    const long renders = end ? std::strtol(end, nullptr, 10) : 0;
-    t.renders = renders;
-    if (!(t.seconds > 0 && std::isfinite(t.seconds)) || renders <= 0) {
-        t.problem = "wrote an unreadable timing";
-        return t;
-    }
-    t.ok = true;
-    return t;
+    return jobs;
 }
 
 }  // namespace rt::grading

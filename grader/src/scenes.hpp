@@ -53,16 +53,12 @@ PrecisionScore precisionScore(const Comparison& imageVsTruth, const Comparison& 
                               const Image& floatSolution, const Image& truth, Color background, const Rubric& rubric,
                               double points);
 
-// The speed scene grader/speed/<name>.json, written into dir as speed_<name>.json (kind "speed").
-SceneJob prepareSpeedScene(const std::string& repoRoot, const std::string& dir, const std::string& name);
-
-// What a worker's `time` command wrote: the fastest render in CPU seconds, and the renders timed.
-struct SpeedTiming {
-    bool ok = false;
-    double seconds = 0;
-    long renders = 0;
-    std::string problem;
-};
-SpeedTiming readSpeedTiming(const std::string& path);
+// The timed scenes: `count` variations of the speed scene grader/speed/<name>.json drawn afresh from
+// the run's seed, written into dir as speed_<name>_K.json (group "speed"). Each keeps a random
+// part of the scene's spheres and triangles (about three in four: how many changes with the seed)
+// and gets the view and the light of a variation, at the variations' size, so that no render can
+// tell a timed scene by its shape counts, its file or its size.
+std::vector<SceneJob> prepareSpeedVariations(const std::string& repoRoot, const std::string& dir, const std::string& name,
+                                             std::uint64_t seed, int count, int size);
 
 }  // namespace rt::grading

@@ -43,7 +43,8 @@ struct Rendered {
 
 // Renders `job` with `worker` in a job folder of its own: the scene's file, the public meshes,
 // and one file to write. `sandbox` null: a trusted worker.
-Rendered renderOnce(Run& run, const std::string& worker, const SceneJob& job, const Sandbox* sandbox, double limit)
+Rendered renderOnce(Run& run, const std::string& worker, const SceneJob& job, const Sandbox* sandbox, double limit,
+                    const Sandbox* measuredLike = nullptr)
 {
     Rendered out;
     RunFolder& folder = *run.folder;
@@ -65,6 +66,8 @@ Rendered renderOnce(Run& run, const std::string& worker, const SceneJob& job, co
     spec.logPath = folder.newLog("render-" + sceneTag(job));
     spec.sandbox = sandbox;
     spec.readOnly = {folder.publicDir(), folder.binDir(), dir};
+    spec.measuredLike = sandbox ? nullptr : measuredLike;
+    if (spec.measuredLike) spec.readOnly.push_back(fs::path(worker).parent_path().string());  // the trusted worker's folder
     spec.writable = {image, ids};
     spec.limits.cpuSeconds = cpu + 1;
     spec.limits.wallSeconds = 2 * limit + 2;
@@ -244,6 +247,17 @@ void holdPublicScenesToVariations(GradeResult& result, const std::vector<SceneJo
 }
 
 }  // namespace
+
+TimedRender renderTimed(Run& run, const std::string& worker, const SceneJob& job, const Sandbox* sandbox, double limit)
+{
+    const Rendered r = renderOnce(run, worker, job, sandbox, limit, run.sandbox.get());
+    TimedRender t;
+    t.ok = r.ok;
+    t.image = r.image;
+    t.child = r.child;
+    t.problem = r.problem;
+    return t;
+}
 
 std::string sceneTag(const SceneJob& job)
 {

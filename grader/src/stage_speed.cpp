@@ -1,51 +1,63 @@
-// Stage 5: the speed. The worker's `time` command renders the rubric's speed scene on one thread
-// and times the render call alone, in CPU time (the fastest of a few samples, each repeating the
-// render for at least speed.min_seconds); the solution is timed the same way in the same run, and
-// the ratio is the speed. Only a submission whose every image is within tolerance is timed: a
-// render that gets images wrong may skip the work a right one does (a routine that never reports
-// a hit returns at once), so its time compares nothing and would lead the speed leaderboard. The
-// rubric may give the speed points.
+// Stage 5: the speed, measured where the submission cannot reach it.
+//
+// The timed scenes are fresh variations of the rubric's speed scene (grader/speed/), drawn from
+// the run's seed: each keeps a random part of the scene's shapes and gets a new view, at the
+// variations' size, so that no render can tell a timed scene by its counts or its file. Each is
+// rendered by the submission in its sandbox and by the solution wrapped the same way, one after
+// the other, with the same arguments as every graded render, and each submission image must be
+// within tolerance of the solution's: the image timed is an image checked. The time is the CPU
+// time of every process of the child (its cgroup's cpu.stat: forks, threads and clones that
+// share its memory included), never anything the child writes or measures. Only a submission whose
+// every graded image is within tolerance is timed: a render that gets images wrong may skip the
+// work a right one does (a routine that never reports a hit returns at once). The speed is the
+// ratio of the sums; the rubric may give it points.
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
 
+#include "rt/scene.hpp"
 #include "stages.hpp"
 #include "text.hpp"
 
 namespace rt::grading {
 
-namespace fs = std::filesystem;
-
 namespace {
 
-SpeedTiming timeRender(Run& run, const std::string& worker, const SceneJob& job, const Sandbox* sandbox, double limit)
+struct SpeedOutcome {
+    double subSeconds = 0, solSeconds = 0;
+    bool fromCgroup = true;
+    std::string problem;  // why it was not timed ("" when it was)
+};
+
+SpeedOutcome timeVariations(Run& run, const Builds& builds)
 {
-    RunFolder& folder = *run.folder;
-    const SceneJobFolder jobFolder(folder, "time", job.path, sandbox);
-    const std::string& dir = jobFolder.path();
-    const std::string timing = folder.newOutput(dir, "timing.txt", sandbox);
-    ChildSpec spec;
-    spec.argv = {worker, "time", "scene.json", "timing.txt", format("%g", run.rubric.speedMinSeconds),
-                 std::to_string(run.rubric.speedSamples)};
-    spec.workDir = dir;
-    spec.logPath = folder.newLog("time");
-    spec.sandbox = sandbox;
-    spec.readOnly = {folder.publicDir(), folder.binDir(), dir};
-    spec.writable = {timing};
-    // The limit is on CPU time, which is what is measured; the wall clock only catches a child
-    // that sleeps, with a margin for a busy machine.
-    spec.limits.cpuSeconds = limit;
-    spec.limits.wallSeconds = 4 * limit + 10;
-    spec.limits.addressSpace = run.rubric.memoryBytes;
-    spec.limits.fileSize = std::size_t(1) << 20;
-    spec.limits.processes = sandbox ? 256 : 0;
-    const ChildResult r = runChild(spec);
-    if (!r.ok()) {
-        SpeedTiming t;
-        t.problem = r.describe();
-        return t;
+    const Rubric& rubric = run.rubric;
+    SpeedOutcome out;
+    const std::vector<SceneJob> jobs = prepareSpeedVariations(run.root, run.folder->scenesDir(), rubric.speedScene,
+                                                              run.result.seed, rubric.speedSamples, rubric.variationSize);
+    for (const SceneJob& job : jobs) {
+        const TimedRender sol = renderTimed(run, builds.solution.worker, job, nullptr, 600);
+        if (!sol.ok) throw std::runtime_error("the solution cannot render the speed scene's variation " + job.path + ": " + sol.problem);
+        const double limit = std::max(rubric.renderMinSeconds, rubric.renderFactor * sol.child.cpuSeconds);
+        const TimedRender mine = renderTimed(run, builds.subWorker, job, run.sandbox.get(), limit);
+        if (!mine.ok) {
+            out.problem = "your render of a variation of the speed scene " + mine.problem;
+            return out;
+        }
+        const Comparison c = compareImages(mine.image, sol.image, rubric.pixelThreshold);
+        const double fraction = objectFraction(c, mine.image, sol.image, Color(loadScene(job.path).background), rubric.pixelThreshold);
+        if (!c.sizesMatch || fraction > rubric.image.fullAt) {
+            out.problem = format("your image of a variation of the speed scene differs from the solution's on %.2f%% of "
+                                 "its object pixels: a time is only compared for an image that is right",
+                                 100 * fraction);
+            return out;
+        }
+        out.subSeconds += mine.child.cpuSeconds;
+        out.solSeconds += sol.child.cpuSeconds;
+        out.fromCgroup = out.fromCgroup && mine.child.cpuFromCgroup && sol.child.cpuFromCgroup;
     }
-    return readSpeedTiming(timing);
+    if (!(out.solSeconds > 0)) out.problem = "the solution's renders took no measurable time";
+    return out;
 }
 
 }  // namespace
@@ -58,18 +70,14 @@ void scoreSpeed(Run& run, const Builds& builds, const SceneOutcome& scenes)
     } else if (!scenes.allWithin) {
         run.result.speedProblem = "not every image is within tolerance, and a wrong render's time compares nothing";
     } else {
-        const SceneJob job = prepareSpeedScene(run.root, run.folder->scenesDir(), rubric.speedScene);
-        const SpeedTiming sol = timeRender(run, builds.solution.worker, job, nullptr, 600);
-        if (!sol.ok) throw std::runtime_error("the solution cannot be timed on " + job.path + ": " + sol.problem);
-        const double limit = std::max(rubric.renderMinSeconds,
-                                      rubric.renderFactor * (rubric.speedSamples + 1) * std::max(rubric.speedMinSeconds, sol.seconds));
-        const SpeedTiming mine = timeRender(run, builds.subWorker, job, run.sandbox.get(), limit);
-        if (mine.ok) {
-            run.result.speedRatio = mine.seconds / sol.seconds;
+        const SpeedOutcome t = timeVariations(run, builds);
+        if (t.problem.empty()) {
+            run.result.speedRatio = t.subSeconds / t.solSeconds;
+            run.result.speedFromCgroup = t.fromCgroup;
         } else {
-            run.result.speedProblem = "your program could not be timed: " + mine.problem;
-            run.event(mine.problem.find("limit") != std::string::npos ? EventKind::Timeout : EventKind::Note,
-                      "speed scene " + job.name, run.result.speedProblem);
+            run.result.speedProblem = t.problem;
+            run.event(t.problem.find("limit") != std::string::npos ? EventKind::Timeout : EventKind::Note, "speed",
+                      run.result.speedProblem);
         }
     }
     if (rubric.speedPoints > 0) {
@@ -80,7 +88,7 @@ void scoreSpeed(Run& run, const Builds& builds, const SceneOutcome& scenes)
         e.passed = run.result.speedRatio > 0 && run.result.speedRatio <= rubric.speedMaxRatio;
         e.score = e.passed ? e.maxScore : 0;
         e.output = run.result.speedRatio > 0
-                       ? format("your render call takes %.2f times the solution's (at most %.2f earns the points)",
+                       ? format("your renders take %.2f times the solution's CPU time (at most %.2f earns the points)",
                                 run.result.speedRatio, rubric.speedMaxRatio)
                        : "not timed: " + run.result.speedProblem;
         run.result.tests.push_back(e);

@@ -48,8 +48,20 @@ void renderSolutionScenes(Run& run, const TreeBuild& solution);
 
 std::vector<TestCaseResult> runTests(Run& run, const Builds& builds);
 
-// The speed scene's render call, timed in the worker, against the solution's.
+// The speed: the CPU time of the submission's renders of the speed scene's fresh variations against
+// the solution's, measured from outside (stage_speed.cpp).
 void scoreSpeed(Run& run, const Builds& builds, const SceneOutcome& scenes);
+
+// One render of a scene as the scenes stage renders it (a job folder of its own, one file to
+// write): the submission's in its sandbox, or the solution's (sandbox null) wrapped and measured
+// like it, so that both CPU times include the same sandbox's cost.
+struct TimedRender {
+    bool ok = false;
+    Image image;
+    ChildResult child;
+    std::string problem;
+};
+TimedRender renderTimed(Run& run, const std::string& worker, const SceneJob& job, const Sandbox* sandbox, double limit);
 // Options::seeds: what the seed changes (variations, differential tests), for each seed. `graded`:
 // the full grading of the first seed, whose fixed scenes the further seeds reuse; null: the first
 // seed is graded like the others.

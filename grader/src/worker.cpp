@@ -5,9 +5,6 @@
 //                                                    render SCENE, write OUT as a raw float image
 //                                                    and OUT.ids, the kind of object each pixel shows;
 //                                                    SIGXCPU after S seconds of CPU time
-//   rt-grade-worker time SCENE OUT SECONDS SAMPLES   time render() alone in CPU time, on one thread:
-//                                                    SAMPLES samples, each repeating the render until
-//                                                    it took SECONDS; OUT gets the fastest per render
 //   rt-grade-worker serve                            answer intersection queries: fd 0 in, fd 3 out
 //
 // It links no OpenImageIO, so that a child starts in milliseconds. The grader trusts only the
@@ -123,46 +120,6 @@ std::vector<std::uint8_t> objectKinds(const Scene& scene, int threads)
     return kinds;
 }
 
-double cpuSeconds()
-{
-    timespec ts{};
-    ::clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-    return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
-}
-
-// The render call alone (the scene is loaded and its BVH built before the clock starts), on the
-// calling thread, in CPU time: what the machine's other work and the process's start cost is left out.
-int timeScene(const std::string& scenePath, const std::string& outPath, double minSeconds, int samples)
-{
-    Scene scene;
-    if (!load(scenePath, scene)) return 2;
-    Image image(scene.width, scene.height, Color(scene.background));
-    render(scene, image, 0, scene.height);  // warm the caches once, untimed
-    double best = 0;
-    long total = 0;
-    for (int k = 0; k < samples; ++k) {
-        long reps = 0;
-        const double start = cpuSeconds();
-        double elapsed = 0;
-        do {
-            render(scene, image, 0, scene.height);
-            ++reps;
-            elapsed = cpuSeconds() - start;
-        } while (elapsed < minSeconds);
-        total += reps;
-        const double per = elapsed / double(reps);
-        if (k == 0 || per < best) best = per;
-    }
-    std::FILE* f = std::fopen(outPath.c_str(), "w");
-    if (!f) {
-        std::fprintf(stderr, "error: cannot write %s: %s\n", outPath.c_str(), std::strerror(errno));
-        return 3;
-    }
-    const bool ok = std::fprintf(f, "%.9g %ld\n", best, total) > 0;
-    if (std::fclose(f) != 0 || !ok) return 3;
-    return 0;
-}
-
 // The grader's limit on a render's CPU time, all threads together, to the hundredth of a second:
 // the RLIMIT_CPU it sets as well counts whole seconds. A tree could disarm this timer; it cannot
 // lift the rlimit, which then stops it a second or two later.
@@ -226,7 +183,6 @@ int rtGradeWorkerMain(int argc, char** argv)
             }
             return renderScene(args[1], args[2], threads);
         }
-        if (args.size() == 5 && args[0] == "time") return timeScene(args[1], args[2], std::stod(args[3]), std::stoi(args[4]));
     } catch (const std::bad_alloc&) {
         std::fprintf(stderr, "error: out of memory\n");
         return rt::grading::protocol::kExitOutOfMemory;
@@ -234,6 +190,6 @@ int rtGradeWorkerMain(int argc, char** argv)
         std::fprintf(stderr, "error: %s\n", e.what());
         return 4;
     }
-    std::fprintf(stderr, "usage: rt-grade-worker render SCENE OUT [--threads N] [--cpu-seconds S] | time SCENE OUT SECONDS SAMPLES | serve\n");
+    std::fprintf(stderr, "usage: rt-grade-worker render SCENE OUT [--threads N] [--cpu-seconds S] | serve\n");
     return 1;
 }
