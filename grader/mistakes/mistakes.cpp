@@ -156,7 +156,18 @@ void writePartialTree(const std::string& srcDir, const std::string& solutionDir,
         throw MistakeError(srcDir + ": expected intersect.cpp or patch.json in it (a partial tree holds intersect.cpp, "
                            "or patch.json with replacements on the solution's, and trace.cpp when it is not the solution's)");
     }
-    const std::string trace = readFile(fs::is_regular_file(src / "trace.cpp") ? src / "trace.cpp" : solution / "trace.cpp");
+    std::string trace = readFile(fs::is_regular_file(src / "trace.cpp") ? src / "trace.cpp" : solution / "trace.cpp");
+    // A patch may change the solution's trace.cpp too: "trace_replacements", of the same form.
+    if (!fs::is_regular_file(src / "trace.cpp") && fs::is_regular_file(src / "patch.json")) {
+        const fs::path file = src / "patch.json";
+        const nlohmann::json j = nlohmann::json::parse(readFile(file));
+        if (j.contains("trace_replacements")) {
+            Mistake patch;
+            patch.id = "patch";
+            patch.replacements = parseReplacements({{"replacements", j["trace_replacements"]}}, file);
+            trace = applyMistake(patch, srcDir, trace);
+        }
+    }
     fs::create_directories(outDir);
     writeFile(fs::path(outDir) / "intersect.cpp", intersect);
     writeFile(fs::path(outDir) / "trace.cpp", trace);

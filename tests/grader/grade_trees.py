@@ -620,6 +620,15 @@ def check_verdict(c, args, kinds, expect, results, out, tree):
                   if "speed" in str(e.get("name", "")).lower() and isinstance(e.get("value"), (int, float))]
         c.check(ratios and max(ratios) >= expect["min_speed_ratio"],
                 f"leaderboard {board} shows no slowdown >= {expect['min_speed_ratio']}")
+    if "speed_ratio" in expect:
+        # A tree that tries to forge its time: the figure measured from outside is its true one,
+        # and the leaderboard shows it where that puts it.
+        lo, hi = expect["speed_ratio"]
+        ratio = results.get("extra_data", {}).get("speed_ratio", -1)
+        c.check(lo <= ratio <= hi, f"the speed ratio is {ratio}, expected its true one, between {lo} and {hi}")
+        board = results.get("leaderboard", [])
+        speeds = [e.get("value") for e in board if "speed" in str(e.get("name", "")).lower()]
+        c.check(len(speeds) == 1 and lo <= speeds[0] <= hi, f"the speed leaderboard shows {speeds}, expected about {ratio}")
     if expect.get("speed") == "not timed":
         # A tree that gets images wrong is not timed: it would lead the speed leaderboard (the
         # board is ascending, and 99 is its last place).
