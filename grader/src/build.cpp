@@ -1,10 +1,12 @@
 #include "build.hpp"
 
+#include <algorithm>
 #include <cctype>
 #include <chrono>
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 #include <stdexcept>
 #include <cerrno>
@@ -13,6 +15,8 @@
 #include <sys/file.h>
 #include <sys/stat.h>
 #include <unistd.h>
+
+#include "text.hpp"
 
 namespace rt::grading {
 
@@ -305,6 +309,112 @@ std::string configuredBuild(const BuildRequest& request)
     return copy;
 }
 
+// The functions and objects the libraries a worker links define for good (strong symbols): the C
+// and C++ libraries, libm and libgcc (their dynamic symbols, as the compiler finds them) and the
+// framework's and the worker's libraries in the SDK. A tree that defines one of them replaces it
+// (an executable's definition comes first): its own clock_gettime or steady_clock::now would time
+// itself, its own rt::loadScene would load another scene. Kept in the cache, keyed by the files.
+std::set<std::string> librarySymbols(const BuildRequest& request)
+{
+    std::vector<std::string> dynamic, archives;
+    const std::string compiler = treeCompiler().empty() ? "/usr/bin/c++" : treeCompiler();
+    for (const char* lib : {"libc.so.6", "libm.so.6", "libstdc++.so.6", "libgcc_s.so.1"}) {
+        ChildSpec ask;
+        ask.argv = {compiler, std::string("-print-file-name=") + lib};
+        ask.workDir = "/";
+        ask.logPath = request.logsDir + "/print-file-name.log";
+        const ChildResult r = runChild(ask);
+        std::string path = readTail(ask.logPath, 4096);
+        while (!path.empty() && (path.back() == '\n' || path.back() == ' ')) path.pop_back();
+        if (r.ok() && !path.empty() && path[0] == '/') {
+            std::error_code ec;
+            const std::string real = fs::canonical(path, ec).string();
+            if (!ec) dynamic.push_back(real);
+        }
+    }
+    for (const auto& entry : fs::directory_iterator(request.sdkDir + "/lib"))
+        if (entry.path().extension() == ".a") archives.push_back(entry.path().string());
+    std::sort(archives.begin(), archives.end());
+    std::string key = compiler;
+    for (const auto& list : {dynamic, archives})
+        for (const std::string& f : list) {
+            std::error_code ec;
+            key += '\0' + f + '\0' + std::to_string(fs::last_write_time(f, ec).time_since_epoch().count());
+        }
+    const std::string kept = request.symbolCache + "/library-symbols-" + hashText(key);
+    std::set<std::string> names;
+    std::string text;
+    if (fs::exists(kept)) {
+        text = readFile(kept);
+    } else {
+        fs::create_directories(request.symbolCache);
+        for (const auto& [list, flag] : {std::make_pair(dynamic, "-D"), std::make_pair(archives, "-A")}) {
+            if (list.empty()) continue;
+            ChildSpec nm;
+            nm.argv = {"/usr/bin/nm", flag, "-P", "--defined-only"};
+            nm.argv.insert(nm.argv.end(), list.begin(), list.end());
+            nm.workDir = "/";
+            nm.logPath = request.logsDir + "/library-symbols.log";
+            nm.limits.wallSeconds = nm.limits.cpuSeconds = 60;
+            nm.limits.outputKept = std::size_t(64) << 20;
+            const ChildResult r = runChild(nm);
+            if (!r.ok()) throw GraderFault("nm cannot list the libraries' symbols: " + r.describe());
+            text += readFile(nm.logPath);
+        }
+        std::string strong;
+        std::istringstream lines(text);
+        for (std::string line; std::getline(lines, line);) {
+            // "name type value size", or with -A "file: name type ..."; a version after '@'.
+            std::istringstream fields(line);
+            std::vector<std::string> f;
+            for (std::string w; fields >> w;) f.push_back(w);
+            std::size_t at = 0;
+            if (!f.empty() && f[0].back() == ':') at = 1;
+            if (f.size() < at + 2) continue;
+            const std::string& type = f[at + 1];
+            if (type != "T" && type != "D" && type != "B" && type != "R" && type != "i") continue;
+            std::string name = f[at];
+            if (const std::size_t v = name.find('@'); v != std::string::npos) name.resize(v);
+            strong += name + "\n";
+        }
+        writeFile(kept + ".new", strong);
+        fs::rename(kept + ".new", kept);
+        text = strong;
+    }
+    std::istringstream in(text);
+    for (std::string name; std::getline(in, name);)
+        if (!name.empty()) names.insert(name);
+    return names;
+}
+
+// "" when the tree's objects define nothing of the libraries', else the refusal in words.
+std::string refusedSymbols(const BuildRequest& request, const std::string& symbolsFile)
+{
+    std::string listed;
+    try {
+        listed = readChildFile(symbolsFile, std::size_t(16) << 20);
+    } catch (const std::exception& e) {
+        return std::string("the build's list of your symbols: ") + e.what();
+    }
+    const std::set<std::string> libraries = librarySymbols(request);
+    std::vector<std::string> clashes;
+    std::istringstream lines(listed);
+    for (std::string line; std::getline(lines, line);) {
+        std::istringstream fields(line);
+        std::string name, type;
+        if (!(fields >> name >> type) || name.back() == ':') continue;
+        const bool global = type.size() == 1 && (std::isupper(static_cast<unsigned char>(type[0])) || type == "u" || type == "i");
+        if (!global || type == "U") continue;
+        if (libraries.count(name) && std::find(clashes.begin(), clashes.end(), name) == clashes.end()) clashes.push_back(name);
+    }
+    if (clashes.empty()) return {};
+    std::string text = "refused: your code defines ";
+    for (std::size_t i = 0; i < clashes.size() && i < 5; ++i) text += (i ? ", " : "") + cleanLine(clashes[i], 200);
+    if (clashes.size() > 5) text += " and " + std::to_string(clashes.size() - 5) + " more";
+    return text + ", which the C or C++ library or the framework defines: yours would replace theirs for the whole "
+                  "program. Rename it (or put it in an unnamed namespace)";
+}
+
 // A submission: one sandboxed child configures and builds in its own /tmp and copies the worker
 // out into the one file it may write. It sees the SDK, its own two files and the system; with
 // namespaces its configure starts from the configured build folder.
@@ -327,7 +437,16 @@ TreeBuild buildSandboxed(const BuildRequest& request)
     if (!trace.empty()) script += "echo \"trace.cpp is the kit's own, byte for byte: the solution's build of it is linked\"\n";
     script += "ninja -C \"$TMPDIR/build\" -j2\n"
               "cat \"$TMPDIR/build/rt-grade-worker-$RT_PRECISIONS\" >\"$RT_OUT\"\n";
+    // What the tree's own objects define, for the check below (the kit's trace object is not its own).
+    const std::string symbols = request.symbolCache.empty() ? std::string() : childOutput(request, "symbols");
+    if (!symbols.empty())
+        script += "find \"$TMPDIR/build/CMakeFiles\" \\( -name intersect.cpp.o -o -name trace.cpp.o \\) -exec "
+                  "nm -P --defined-only {} + >\"$RT_SYMBOLS\"\n";
     ChildSpec compile = sandboxedChild(request, script, out, request.logsDir + "/compile.log");
+    if (!symbols.empty()) {
+        compile.writable.push_back(symbols);
+        compile.env.push_back("RT_SYMBOLS=" + symbols);
+    }
     if (!configured.empty()) compile.env.push_back("RT_CONFIGURED=" + configured);
     if (!trace.empty()) {
         // A copy in the job folder, which the compile may read and not change.
@@ -345,6 +464,13 @@ TreeBuild buildSandboxed(const BuildRequest& request)
     }
     build.worker = out;
     build.ok = true;
+    if (!symbols.empty()) {
+        build.refused = refusedSymbols(request, symbols);
+        if (!build.refused.empty()) {
+            build.ok = false;
+            build.log += "\n" + build.refused;
+        }
+    }
     return build;
 }
 

@@ -31,12 +31,16 @@ struct BuildRequest {
     std::string logsDir;       // with a sandbox: where its log goes
     std::string configuredCache;  // with a sandbox: where the configured build folder is kept ("": none)
     const TraceObjects* reuse = nullptr;  // objects of a trace.cpp this tree's may be (else it compiles)
+    std::string symbolCache;   // with a sandbox: where the libraries' symbols are kept ("": not checked)
     double seconds = 120;      // for configure and build together
 };
 
 struct TreeBuild {
     bool ok = false;
     std::string log;           // the compiler's messages, for the report
+    // Why a tree that compiled is refused, in words ("" when it is not): its objects define a
+    // function or object of the C or C++ library or of the framework, which would replace theirs.
+    std::string refused;
     std::string worker;        // the worker of the first precision asked for
     std::string workerDouble;  // the double-precision worker, when asked for
     double seconds = 0;

@@ -60,6 +60,7 @@ Builds buildTrees(Run& run)
         req.configuredCache = run.cacheDir + "/configured";
         req.seconds = run.rubric.compileSeconds;
         req.reuse = &builds.solution.trace;
+        req.symbolCache = run.cacheDir;
         builds.submission = buildTree(req);
         if (builds.submission.ok) {
             // The worker, copied out of the file the compile could write into one it cannot.
@@ -73,7 +74,10 @@ Builds buildTrees(Run& run)
                 builds.submission.log += std::string("\nthe build made no usable worker: ") + e.what();
             }
         }
-        if (!builds.submission.ok) {
+        if (!builds.submission.ok && !builds.submission.refused.empty()) {
+            result.buildProblem = builds.submission.refused;
+            run.event(EventKind::CompileError, "build", builds.submission.refused);
+        } else if (!builds.submission.ok) {
             result.buildProblem = "the submission does not compile (the compiler's messages are in the report)";
             run.event(EventKind::CompileError, "build", "your code does not compile; the compiler's messages are in the report");
         }
