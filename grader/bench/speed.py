@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """How steady the grader's speed ratio is: grades the same tree N times (default 5) with rt-grade
-and prints each run's ratio (the submission's render call against the solution's, CPU time inside
-the worker, on the rubric's speed scene), their mean and their spread as +-% of the mean, with the
+and prints each run's ratio (the CPU time of the submission's renders of the speed scene's fresh
+variations against the solution's, measured in their cgroups), their mean and their spread as +-% of the mean, with the
 load average before and after. Run it on an idle machine: the target is +-5%.
 
   python3 grader/bench/speed.py --rt-grade build/rt-grade [--runs 5] [TREE...]
