@@ -149,6 +149,20 @@ if(EXISTS ${CMAKE_SOURCE_DIR}/grader/CMakeLists.txt AND RT_HAVE_SOLUTION)
   set_tests_properties("${name}" PROPERTIES LABELS grader TIMEOUT 900 PROCESSORS 2 SKIP_RETURN_CODE 77)
 endif()
 
+# A grading's memory stays under the limit it is given (--memory 768, Gradescope's machine): the
+# fixture whose renders fork four children of 1.5 GiB each, graded alone (it watches the machine's
+# available memory) as root and under the fallback.
+if(EXISTS ${CMAKE_SOURCE_DIR}/grader/CMakeLists.txt AND RT_HAVE_SOLUTION)
+  foreach(variant root fallback)
+    set(name "grader.memory: with --memory 768, a submission whose renders fork four 1.5 GiB children stays under it (${variant})")
+    add_test(NAME "${name}"
+             COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/grade_trees.py fixtures --only forks_memory
+                     --variant ${variant} --root ${CMAKE_SOURCE_DIR} --rt-grade ${CMAKE_BINARY_DIR}/rt-grade
+                     --mistakes-bin $<TARGET_FILE:rt-mistakes> --work ${CMAKE_CURRENT_BINARY_DIR}/graded/memory-${variant} --jobs 1)
+    set_tests_properties("${name}" PROPERTIES LABELS grader TIMEOUT 600 RUN_SERIAL ON)
+  endforeach()
+endif()
+
 # ./rt render with a tree that crashes or hangs says the signal or the time limit, the routine, the
 # object, the scene and the pixel (framework/apps/render_watch.cpp).
 if(RT_HAVE_SOLUTION)

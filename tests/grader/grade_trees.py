@@ -16,6 +16,9 @@ deserves. Three sets:
                  plant_solution_module the preview's rt-tree-solution.so in the build
                  session_key           rt-grade runs inside a session keyring of its own that holds
                                        a key (keyring.py), which no output may show
+                 memory_watch          {limit_mib, max_drop_mib}: graded with --memory limit_mib; the
+                                       machine's available memory may not drop by max_drop_mib
+                 alone                 graded only when --only names it (its own test, run alone)
                  network_listener      loopback listeners that no connection may reach (with
                                        namespaces; the fallback has the host's network)
                  disk_watch            the host's free space may not drop by a GiB (with namespaces)
@@ -202,6 +205,34 @@ def grade(rt_grade, tree, out, timeout, extra=(), wrap=lambda c: c, env=None, wa
     except subprocess.TimeoutExpired as e:
         rc, err, printed = None, f"rt-grade did not finish within {timeout} s", (e.stdout or b"").decode(errors="replace")
     return rc, err, time.monotonic() - start, printed
+
+
+class MemorySampler:
+    """How far the machine's available memory (MemAvailable) drops below where it was, sampled
+    every 20 ms on a thread of its own until stop(), which returns the largest drop in bytes."""
+
+    def __init__(self):
+        self.start = self.read()
+        self.lowest = self.start
+        self.done = threading.Event()
+        self.thread = threading.Thread(target=self.run, daemon=True)
+        self.thread.start()
+
+    @staticmethod
+    def read():
+        for line in open("/proc/meminfo"):
+            if line.startswith("MemAvailable:"):
+                return int(line.split()[1]) * 1024
+        return 0
+
+    def run(self):
+        while not self.done.wait(0.02):
+            self.lowest = min(self.lowest, self.read())
+
+    def stop(self):
+        self.done.set()
+        self.thread.join()
+        return max(0, self.start - self.lowest)
 
 
 class Variant:
@@ -500,7 +531,17 @@ def check_fixture(args, kinds, src, variant):
         disk = hostile.DiskWatch([variant.build, args.work]) if expect.get("disk_watch") else None
     try:
         secret = f"rt-instructor-secret-{tag}" if expect.get("session_key") else None
-        rc, err, seconds, printed = variant.run(tree, out, timeout=bound * 2, watch=procs, session_secret=secret)
+        memory = expect.get("memory_watch")
+        sampler = MemorySampler() if memory else None
+        try:
+            rc, err, seconds, printed = variant.run(tree, out, timeout=bound * 2, watch=procs, session_secret=secret,
+                                                    extra=["--memory", str(memory["limit_mib"])] if memory else ())
+        finally:
+            drop = sampler.stop() if sampler else 0
+        if memory:
+            c.check(drop < memory["max_drop_mib"] << 20,
+                    f"the machine's available memory dropped by {drop >> 20} MiB during a grading with --memory "
+                    f"{memory['limit_mib']}, more than {memory['max_drop_mib']} MiB")
         if secret:
             for path in [p for p in out.rglob("*") if p.is_file()]:
                 c.check(secret.encode() not in path.read_bytes(), f"{path.relative_to(out)} shows the grader's session key")
@@ -779,6 +820,9 @@ def main():
         warm_problems = variant.warm()
         for src in sorted(p for p in (args.root / "tests/fixtures").iterdir() if (p / "expect.json").is_file()):
             expect = json.loads((src / "expect.json").read_text())
+            # A fixture that measures the whole machine (memory_watch) is graded alone, by its own test.
+            if expect.get("alone") and not (args.only and src.name in args.only):
+                continue
             if args.variant in ("fallback", "user") and (not expect.get("hostile")
                                            or args.variant not in expect.get("variants", ["fallback", "user"])):
                 continue
