@@ -204,7 +204,10 @@ if id -u student >/dev/null 2>&1; then uid=(--uid "$(id -u student)"); fi
 # Gradescope stops the whole run at its limit (10 minutes by default): stop a little before it,
 # so that a results.json is always written. rt-grade runs in a process group of its own, and the
 # whole group goes when it is done or out of time: nothing it started outlives the run.
+# Gradescope's machine has 768 MB in all: a child of the submission and everything it starts may
+# hold 512 MiB together (where the container lets rt-grade make cgroups), the rest is the grader's.
 setsid "$BUILD/rt-grade" "$WORK/submission" --out "$WORK/out" --jobs "$(nproc)" "${uid[@]}" \
+  --memory "${RT_GRADE_MEMORY_MIB:-512}" \
   >"$WORK/rt-grade.log" 2>&1 </dev/null &
 grader=$!
 setsid sh -c 'sleep "$1"; touch "$2"; kill -TERM -- -"$3"; sleep 10; kill -KILL -- -"$3"' sh \
