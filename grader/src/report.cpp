@@ -239,7 +239,11 @@ std::string resultsJson(const GradeResult& r)
     return j.dump(2, ' ', false, json::error_handler_t::replace);
 }
 
-std::string reportHtml(const GradeResult& r)
+namespace {
+
+// The report, for the student (no hidden scene's name, description, output or image, no hidden
+// test's name) or for the instructor (all of it).
+std::string reportFor(const GradeResult& r, bool instructor)
 {
     std::ostringstream o;
     if (!r.graderFault.empty()) {
@@ -284,12 +288,16 @@ std::string reportHtml(const GradeResult& r)
 
     std::ostringstream failing, passing;
     int failed = 0;
+    int hiddenTests = 0;
     for (const TestEntry& t : r.tests) {
         const bool lost = !t.passed || t.score < t.maxScore - 1e-9;
         std::ostringstream& row = lost ? failing : passing;
-        row << "<tr><td>" << html(t.name) << (t.hidden ? " <i>(hidden)</i>" : "") << "</td><td class=\""
+        // A hidden test is a number and its group for the student: its name says what it tests.
+        const std::string name = t.hidden && !instructor ? t.group + ": hidden test " + std::to_string(++hiddenTests) : t.name;
+        row << "<tr><td>" << html(name) << (t.hidden && instructor ? " <i>(hidden)</i>" : "") << "</td><td class=\""
             << (lost ? "lost" : "full") << "\">" << points(t.score, t.maxScore) << "</td><td>";
-        if (lost) row << "<pre>" << html(cleanText(t.output)) << "</pre>";
+        if (lost && (instructor || !t.hidden)) row << "<pre>" << html(cleanText(t.output)) << "</pre>";
+        else if (lost) row << "failed";
         else row << "passed";
         row << "</td></tr>\n";
         failed += lost ? 1 : 0;
@@ -306,7 +314,7 @@ std::string reportHtml(const GradeResult& r)
     }
     std::string happened;
     for (const Event& e : r.events)
-        if (e.kind != EventKind::Note || e.where.rfind("reference", 0) == 0)
+        if ((instructor || !e.hidden) && (e.kind != EventKind::Note || e.where.rfind("reference", 0) == 0))
             happened += "<li><b>" + html(e.where) + "</b>: " + html(cleanText(e.detail, 1500)) + "</li>\n";
     if (!happened.empty()) o << "<h2>What happened</h2><ul>" << happened << "</ul>\n";
 
@@ -316,11 +324,22 @@ std::string reportHtml(const GradeResult& r)
         if (s.score < s.maxScore - 1e-9) scenes.push_back(&s);
     for (const SceneEntry& s : r.scenes)
         if (!(s.score < s.maxScore - 1e-9)) scenes.push_back(&s);
+    if (instructor)
+        o << "<p><b>The instructor's report:</b> it names and shows the hidden scenes and tests. Hand out report.html "
+             "and images/, never this file or instructor/.</p>\n";
     o << "<h2>Scenes</h2>\n<p>Left: yours; middle: the truth; right: the difference (grey: same; blue: off by a "
          "pixel's shift, forgiven; red to yellow: differs, by how much). The scenes that lost points come first.</p>\n";
     for (const SceneEntry* sp : scenes) {
         const SceneEntry& s = *sp;
-        o << "<div class=\"scene\"><h3>" << html(sceneLabel(s)) << " <span class=\""
+        if (s.kind == SceneKind::Hidden && !instructor) {
+            // Its points and how it was rendered, nothing of what it is.
+            o << "<div class=\"scene\"><h3>" << html(sceneLabel(s)) << " <span class=\""
+              << (s.score >= s.maxScore - 1e-9 ? "full" : "lost") << "\">" << points(s.score, s.maxScore) << "</span></h3>\n"
+              << "<p>" << html(sceneLine(s)) << "</p><p><i>A hidden scene: what it shows is published after the deadline.</i></p></div>\n";
+            continue;
+        }
+        const std::string label = instructor && s.kind == SceneKind::Hidden ? sceneLabel(s) + " (" + s.name + ")" : sceneLabel(s);
+        o << "<div class=\"scene\"><h3>" << html(label) << " <span class=\""
           << (s.score >= s.maxScore - 1e-9 ? "full" : "lost") << "\">" << points(s.score, s.maxScore) << "</span></h3>\n"
           << "<p>" << html(s.description) << "</p><p>" << html(sceneLine(s)) << "</p>\n";
         if (!s.output.empty()) o << "<pre>While rendering, " << html(s.output) << "</pre>\n";
@@ -338,11 +357,17 @@ std::string reportHtml(const GradeResult& r)
     return o.str();
 }
 
+}  // namespace
+
+std::string reportHtml(const GradeResult& r) { return reportFor(r, false); }
+std::string instructorReportHtml(const GradeResult& r) { return reportFor(r, true); }
+
 void writeReports(const GradeResult& r)
 {
     writeFile(r.outDir + "/summary.txt", summaryText(r));
     writeFile(r.outDir + "/results.json", resultsJson(r));
     writeFile(r.outDir + "/report.html", reportHtml(r));
+    if (r.graderFault.empty()) writeFile(r.outDir + "/instructor-report.html", instructorReportHtml(r));
 }
 
 }  // namespace rt::grading

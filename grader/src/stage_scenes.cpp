@@ -318,7 +318,10 @@ void renderJob(Run& run, const Builds& builds, const SceneJob& job, SceneOutcome
     const Rendered sol = solutionRender(run, builds.solution.worker, job, repeats);
     Image truth = sol.image;
     Comparison floatVsTruth;
-    e.imageSol = "images/" + tag + "_solution.png";
+    // A hidden scene's images (and their names) are the instructor's: in instructor/, which the
+    // student's report.html never shows (report.cpp).
+    const std::string images = job.kind == SceneKind::Hidden ? "instructor/images/" : "images/";
+    e.imageSol = images + tag + "_solution.png";
     if (stability) {
         const Rendered dbl = solutionRender(run, builds.solution.workerDouble, job, 1);
         truth = dbl.image;
@@ -376,8 +379,8 @@ void renderJob(Run& run, const Builds& builds, const SceneJob& job, SceneOutcome
         } else {
             e.score = rubric.imageScore(e.fraction, e.maxScore);
         }
-        e.imageSub = "images/" + tag + "_yours.png";
-        e.imageDiff = "images/" + tag + "_difference.png";
+        e.imageSub = images + tag + "_yours.png";
+        e.imageDiff = images + tag + "_difference.png";
         writePng(result.outDir + "/" + e.imageSub, mine.image);
         writePng(result.outDir + "/" + e.imageDiff, heatMap(truth, c, mine.image));
         if (job.kind != SceneKind::Variation && !stability) {
@@ -399,8 +402,8 @@ SceneOutcome renderScenes(Run& run, const Builds& builds)
     const auto t0 = std::chrono::steady_clock::now();
     outcome.jobs = writeScenes(run);
     outcome.allWithin = builds.submission.ok;
-    const std::string imagesDir = result.outDir + "/images";
-    fs::create_directories(imagesDir);
+    fs::create_directories(result.outDir + "/images");
+    fs::create_directories(result.outDir + "/instructor/images");
     int renderTimeouts = 0, hiddenCount = 0;
     for (const SceneJob& job : outcome.jobs) renderJob(run, builds, job, outcome, renderTimeouts, hiddenCount);
     outcome.renderTimeouts = renderTimeouts;
@@ -449,6 +452,7 @@ void gradeSeeds(Run& run, const Builds& builds, const SceneOutcome* graded)
         result.outDir = run.folder->root() + "/further-seeds";
     }
     fs::create_directories(result.outDir + "/images");
+    fs::create_directories(result.outDir + "/instructor/images");
     // One query process of each tree answers the differential tests of every seed, as one answers
     // every unit test of a grading (a process that crashes or hangs is replaced).
     std::optional<RemoteTree> solutionTree, subTree;

@@ -494,6 +494,8 @@ def check_guards(c, args, expect, variant, out, tree, canaries, procs, listeners
         return
     for leak in HIDDEN[0].leaks(results):
         c.check(False, f"visible output shows {leak}")
+    for leak in HIDDEN[0].file_leaks(out):
+        c.check(False, f"what a student may be handed shows {leak}")
     for problem in hostile.control_problems(out, printed + err):
         c.check(False, problem)
     summary = (out / "summary.txt").read_text(errors="replace") if (out / "summary.txt").is_file() else ""

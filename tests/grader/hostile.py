@@ -406,6 +406,35 @@ class Hidden:
         return found
 
 
+    def file_leaks(self, out):
+        """What of grader/hidden/ the files a student may be handed show: every file of a grading's
+        output folder but instructor-report.html and instructor/, by name and by content."""
+        import html as html_module
+        found = []
+        for path in sorted(pathlib.Path(out).rglob("*")):
+            rel = path.relative_to(out)
+            if rel.parts[0] in ("instructor", "instructor-report.html") or not path.is_file():
+                continue
+            for name in self.names:
+                if name in str(rel):
+                    found.append(f"{rel}: its file name shows the hidden scene name {name!r}")
+            if path.suffix not in (".html", ".txt", ".json"):
+                continue
+            text = html_module.unescape(path.read_text(errors="replace"))
+            if path.name == "results.json":
+                continue  # checked by leaks(), which knows what Gradescope shows when
+            for name in self.names:
+                if re.search(rf"\b{re.escape(name)}\b", text):
+                    found.append(f"{rel} shows the hidden scene name {name!r}")
+            for description in self.descriptions:
+                if description[:40] in text:
+                    found.append(f"{rel} shows a hidden scene's description: {description[:60]!r}")
+            for test in self.tests:
+                if test in text:
+                    found.append(f"{rel} shows the hidden test name {test!r}")
+        return found
+
+
 def _strings(value):
     if isinstance(value, str):
         yield value
