@@ -53,7 +53,7 @@ void removeAbandoned(const std::string& parent)
 
 }  // namespace
 
-RunFolder::RunFolder()
+RunFolder::RunFolder(int gid)
 {
     const char* tmp = std::getenv("TMPDIR");
     std::string parent = tmp && *tmp ? tmp : "/tmp";
@@ -69,6 +69,13 @@ RunFolder::RunFolder()
     if (lock_ < 0 || ::flock(lock_, LOCK_EX) != 0) throw std::runtime_error("cannot lock " + root_);
     makeDir(publicDir(), 0755);
     makeDir(binDir(), 0755);
+    if (gid >= 0) {
+        // A neighbour of a batch (another uid) must not run this grading's worker or read its
+        // sources: the folders are root's and this grading's group's alone.
+        for (const std::string& dir : {publicDir(), binDir()})
+            if (::chown(dir.c_str(), 0, gid_t(gid)) != 0 || ::chmod(dir.c_str(), 0750) != 0)
+                throw std::runtime_error("cannot give " + dir + " to the grading's group: " + std::strerror(errno));
+    }
     makeDir(trustedDir(), 0700);
     makeDir(logsDir(), 0700);
     makeDir(root_ + "/jobs", 0711);

@@ -5,8 +5,9 @@
 // The run's folder is made with mkdtemp and is root's (the grader's) own: nothing in it is
 // writable by the submission but the output files made for it, one per child, and in the
 // fallback the tmp/ folder of its job. Its layout:
-//   public/   (0755) what every child may read: the SDK, the meshes, the submission's sources
-//   bin/      (0755) the submission's worker
+//   public/   (0755, or 0750 and the grading's own group) what its children may read: the SDK,
+//             the meshes, the submission's sources
+//   bin/      (0755, or 0750 and the grading's own group) the submission's worker
 //   trusted/  (0700) the solution's sources and workers, the scene files, the hidden scenes
 //   logs/     (0700) every child's output
 //   jobs/     (0711) one folder per child, made with mkdtemp, removed after it
@@ -22,8 +23,9 @@ namespace rt::grading {
 class RunFolder {
 public:
     // Throws std::runtime_error when it cannot be made. Removes the folders of gradings that
-    // died before removing theirs.
-    RunFolder();
+    // died before removing theirs. `gid` >= 0 (a uid of the grading's own): public/ and bin/ are
+    // that group's alone (0750), so that no other grading's children read or run them.
+    explicit RunFolder(int gid = -1);
     ~RunFolder();  // removes it all
     RunFolder(const RunFolder&) = delete;
     RunFolder& operator=(const RunFolder&) = delete;

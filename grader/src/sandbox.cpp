@@ -22,6 +22,10 @@
 #include <linux/keyctl.h>
 #include <linux/seccomp.h>
 #include <sys/file.h>
+#include <sys/ipc.h>
+#include <sys/msg.h>
+#include <sys/sem.h>
+#include <sys/shm.h>
 #include <sys/prctl.h>
 #include <sys/resource.h>
 #include <sys/stat.h>
@@ -884,9 +888,37 @@ void Sandbox::afterChild() const
 {
     if (mode_ != Isolation::Fallback || !ownUid()) return;
     killProcessesOf(uid_);
+    // Its System V message queues, semaphores and shared memory: what one child stored there (a
+    // hidden scene) would wait for the next. Namespaces give each child an IPC namespace of its own.
+    for (const char* table : {"/proc/sysvipc/msg", "/proc/sysvipc/sem", "/proc/sysvipc/shm"}) {
+        std::ifstream in(table);
+        std::string header;
+        std::getline(in, header);
+        std::istringstream names(header);
+        std::vector<std::string> columns;
+        for (std::string c; names >> c;) columns.push_back(c);
+        const auto column = [&](const char* name) {
+            return std::size_t(std::find(columns.begin(), columns.end(), name) - columns.begin());
+        };
+        const std::size_t idAt = column(std::strcmp(table, "/proc/sysvipc/sem") == 0 ? "semid"
+                                        : std::strcmp(table, "/proc/sysvipc/shm") == 0 ? "shmid" : "msqid");
+        const std::size_t uidAt = column("uid"), cuidAt = column("cuid");
+        for (std::string line; std::getline(in, line);) {
+            std::istringstream fields(line);
+            std::vector<long> v;
+            for (long x; fields >> x;) v.push_back(x);
+            if (idAt >= v.size() || uidAt >= v.size() || cuidAt >= v.size()) continue;
+            if (v[uidAt] != uid_ && v[cuidAt] != uid_) continue;
+            const int id = int(v[idAt]);
+            if (std::strcmp(table, "/proc/sysvipc/msg") == 0) ::msgctl(id, IPC_RMID, nullptr);
+            else if (std::strcmp(table, "/proc/sysvipc/sem") == 0) ::semctl(id, 0, IPC_RMID);
+            else ::shmctl(id, IPC_RMID, nullptr);
+        }
+    }
     // What it left in the host's shared folders goes too: with its processes gone, nothing of
-    // that uid can swap an entry for a link while it is removed.
-    for (const char* dir : {"/tmp", "/var/tmp", "/dev/shm", "/run/lock"}) {
+    // that uid can swap an entry for a link while it is removed. (/tmp/.X11-unix and /dev/mqueue:
+    // a socket or a POSIX queue holds data for the next child as a file does.)
+    for (const char* dir : {"/tmp", "/var/tmp", "/dev/shm", "/run/lock", "/tmp/.X11-unix", "/tmp/.ICE-unix", "/dev/mqueue"}) {
         DIR* d = ::opendir(dir);
         if (!d) continue;
         while (const dirent* entry = ::readdir(d)) {

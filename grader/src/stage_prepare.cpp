@@ -84,7 +84,7 @@ void prepare(Run& run)
     run.sandbox = Sandbox::create(opts.isolation, opts.uid, opts.bwrap);
     // A child of the submission and everything it starts share one memory limit and one task cap.
     run.sandbox->limitCgroups(opts.memoryMiB > 0 ? opts.memoryMiB << 20 : run.rubric.memoryBytes, 512);
-    run.folder = std::make_unique<RunFolder>();
+    run.folder = std::make_unique<RunFolder>(run.sandbox->ownUid() ? run.sandbox->gid() : -1);
     // What the children see of the kit: the SDK, a copy of its own in the run's public folder.
     run.sdkDir = run.folder->publicDir() + "/sdk";
     copyTree(run.fwBuild + "/sdk", run.sdkDir);
