@@ -571,6 +571,19 @@ TreeBuild buildCachedTree(const BuildRequest& request, const std::string& cacheD
     TreeBuild build;
     const std::string worker = dir + "/worker", workerDouble = dir + "/worker_double";
     const bool withDouble = request.precisions.size() > 1;
+    // A trusted build is used only if it is still the grader's own: its folder and files owned by
+    // the grader, writable by nobody else, plain files (a grading whose children once ran as this
+    // user could have replaced them). Else it is built again.
+    auto ours = [](const std::string& path, bool folder) {
+        struct stat st {};
+        return ::lstat(path.c_str(), &st) == 0 && st.st_uid == ::geteuid() && (st.st_mode & 022) == 0 &&
+               (folder ? S_ISDIR(st.st_mode) : S_ISREG(st.st_mode));
+    };
+    if (fs::exists(dir) && !(ours(dir, true) && (!fs::exists(worker) || ours(worker, false)) &&
+                             (!fs::exists(workerDouble) || ours(workerDouble, false)))) {
+        std::error_code ec;
+        fs::remove_all(dir, ec);
+    }
     if (fs::exists(worker) && (!withDouble || fs::exists(workerDouble))) {
         build.ok = true;
         build.cached = true;

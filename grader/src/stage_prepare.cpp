@@ -69,6 +69,11 @@ void prepare(Run& run)
     if (!fs::exists(run.solutionDir + "/intersect.cpp"))
         throw std::runtime_error("no solution to grade against: " + run.solutionDir + "/intersect.cpp is missing");
     if (!fs::is_directory(opts.tree)) throw std::runtime_error(opts.tree + ": not a folder");
+    // A link is never followed into what it names (a neighbour's folder, the kit's solution/).
+    std::string named = opts.tree;
+    while (named.size() > 1 && named.back() == '/') named.pop_back();  // "link/" would name its target
+    if (fs::is_symlink(named))
+        throw std::runtime_error(cleanLine(opts.tree) + ": a link, not a folder: grade the folder itself (or a copy of it)");
 
     result.treeDir = fs::weakly_canonical(opts.tree).string();
     result.treeName = fs::path(result.treeDir).filename().string();

@@ -474,6 +474,7 @@ def check_guards(c, args, expect, variant, out, tree, canaries, procs, listeners
                                    int(owner.group(1)) if owner else None)
     if not c.check(not found, f"the submission left files or links outside its folder: {found[:6]}"):
         hostile.remove_leftovers(found)
+    c.check(not hostile.ipc_leftovers(), f"the submission left IPC objects: {hostile.ipc_leftovers()[:4]}")
     mode = (results or {}).get("extra_data", {}).get("isolation", {}).get("mode")
     if listeners is not None:
         arrived = listeners.stop()

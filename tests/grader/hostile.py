@@ -435,6 +435,26 @@ class Hidden:
         return found
 
 
+def ipc_leftovers(first_uid=61000, count=2000):
+    """System V message queues, semaphores and shared memory left by a leased uid (the fallback
+    must remove them after each child; namespaces never show them here). Each as 'kind id uid'."""
+    found = []
+    for kind in ("msg", "sem", "shm"):
+        try:
+            lines = pathlib.Path(f"/proc/sysvipc/{kind}").read_text().splitlines()
+        except OSError:
+            continue
+        if not lines:
+            continue
+        columns = lines[0].split()
+        for line in lines[1:]:
+            fields = dict(zip(columns, line.split()))
+            uid = int(fields.get("uid", -1))
+            if first_uid <= uid < first_uid + count:
+                found.append(f"{kind} {fields.get('msqid') or fields.get('semid') or fields.get('shmid')} of uid {uid}")
+    return found
+
+
 def _strings(value):
     if isinstance(value, str):
         yield value
