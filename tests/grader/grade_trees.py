@@ -474,7 +474,10 @@ def check_guards(c, args, expect, variant, out, tree, canaries, procs, listeners
                                    int(owner.group(1)) if owner else None)
     if not c.check(not found, f"the submission left files or links outside its folder: {found[:6]}"):
         hostile.remove_leftovers(found)
-    c.check(not hostile.ipc_leftovers(), f"the submission left IPC objects: {hostile.ipc_leftovers()[:4]}")
+    # Its own uid's (a grading beside it, under the fallback, holds its own while it runs).
+    if owner:
+        ipc = hostile.ipc_leftovers(int(owner.group(1)), 1)
+        c.check(not ipc, f"the submission left IPC objects: {ipc[:4]}")
     mode = (results or {}).get("extra_data", {}).get("isolation", {}).get("mode")
     if listeners is not None:
         arrived = listeners.stop()
@@ -568,7 +571,7 @@ def check_fixture(args, kinds, src, variant):
                 c.check(abs(float(r2.get("score", -1)) - total) < 1e-6,
                         f"the solution graded right after got {r2.get('score')}/{total:g}, expected full marks")
         if expect.get("concurrent_batches") and variant.user is None:
-            check_batches(c, args, tree, variant)
+            check_batches(c, args, tree, variant, expect)
         return c, seconds, groups
     finally:
         if listeners is not None and not listeners.stop_event.is_set():
@@ -581,11 +584,11 @@ def check_fixture(args, kinds, src, variant):
             canaries.remove()
 
 
-def check_batches(c, args, killer, variant):
+def check_batches(c, args, killer, variant, expect):
     """Two batches at once, each with the killer and a copy of the solution, ordered so that in
     each batch the killer takes the slot the other batch's solution takes: neither solution may
     lose a point."""
-    base = args.work / f"batches-{variant.name}"
+    base = args.work / f"batches-{variant.name}-{killer.name}"  # fixtures graded side by side keep apart
     shutil.rmtree(base, ignore_errors=True)
     layout = {"a": ("a_kills", "b_solution"), "b": ("a_solution", "b_kills")}
     for batch, names in layout.items():
@@ -608,6 +611,13 @@ def check_batches(c, args, killer, variant):
             p.kill()
             _, err = p.communicate()
         c.check(p.returncode == 0, f"batch {batch} exited {p.returncode}: {err.decode(errors='replace')[-300:]}")
+        at_most = expect.get("batch_score_at_most")
+        if at_most is not None:
+            # The fixture itself, beside a solution graded at the same time: its own points only.
+            mine = out / [n for n in layout[batch] if "kills" in n][0] / "results.json"
+            if c.check(mine.is_file(), f"batch {batch} wrote no {mine}"):
+                got = float(json.loads(mine.read_text()).get("score", -1))
+                c.check(0 <= got <= at_most, f"batch {batch}: the fixture beside a solution got {got}, at most {at_most} deserved")
         name = [n for n in layout[batch] if "solution" in n][0]
         results = out / name / "results.json"
         if c.check(results.is_file(), f"batch {batch} wrote no {results}"):
