@@ -50,9 +50,14 @@ set_property(TARGET rt::framework_double APPEND PROPERTY INTERFACE_COMPILE_DEFIN
   if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
     file(GLOB headers CONFIGURE_DEPENDS ${RT_FRAMEWORK_SOURCE_DIR}/include/rt/*.hpp)
     file(WRITE ${sdk}/pch/student.hpp "#include \"rt/student.hpp\"\n")
+    # Its depfile lists every header it read, the system's too: an update of the C or C++
+    # library's headers (a security update of libc6-dev) makes it again, and the grader refuses a
+    # header older than one of them (a stale one fails every compile, which is never the student's).
     add_custom_command(OUTPUT ${sdk}/pch/student.hpp.gch
       COMMAND ${CMAKE_CXX_COMPILER} -x c++-header -O3 -DNDEBUG -std=c++17
               -isystem ${RT_FRAMEWORK_SOURCE_DIR}/include ${sdk}/pch/student.hpp -o ${sdk}/pch/student.hpp.gch
+              -MD -MF ${sdk}/pch/student.hpp.gch.d
+      DEPFILE ${sdk}/pch/student.hpp.gch.d
       DEPENDS ${headers}
       COMMENT "Precompiling rt/student.hpp for the trees' builds"
       VERBATIM)

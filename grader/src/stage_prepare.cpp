@@ -1,5 +1,6 @@
 // Stage 1: everything a grading needs before it builds anything.
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <random>
 #include <stdexcept>
@@ -34,6 +35,32 @@ std::string cacheFolder(const std::string& fwBuild)
     return dir;
 }
 
+// A precompiled header older than a header it read (the system's C or C++ library updated since the
+// kit was built) fails every compile that uses it: the grader's fault, said before any is blamed.
+// Its depfile (cmake/RtSdk.cmake) lists what it read.
+void checkPrecompiledHeader(const std::string& pch)
+{
+    std::error_code ec;
+    const auto made = fs::last_write_time(pch, ec);
+    if (ec) return;  // not made here (another compiler): the trees parse the header
+    std::ifstream deps(pch + ".d");
+    std::string word;
+    while (deps >> word) {
+        if (word == "\\" || word.back() == ':') continue;
+        const auto changed = fs::last_write_time(word, ec);
+        if (ec) {
+            ec.clear();
+            if (!fs::exists(word)) throw GraderFault("the SDK's precompiled header " + pch + " was made from " + word +
+                                                     ", which is gone: rebuild the kit (./rt setup, or cmake --build)");
+            continue;
+        }
+        if (changed > made)
+            throw GraderFault("the SDK's precompiled header " + pch + " is older than " + word +
+                              " (the system's headers changed since the kit was built): rebuild the kit "
+                              "(./rt setup, or cmake --build on its build folder)");
+    }
+}
+
 // Whether namespaces work here is known from a child of a compile's exact shape, run before the
 // first real one: bubblewrap's versions differ in what mount layouts they accept, and a probe of
 // another shape passed where every job then failed. Sandbox::probed() decides what follows.
@@ -65,6 +92,7 @@ void prepare(Run& run)
 
     if (!fs::exists(run.fwBuild + "/sdk/rt-sdk-config.cmake"))
         throw std::runtime_error("the framework SDK " + run.fwBuild + "/sdk is not built (run ./rt setup)");
+    checkPrecompiledHeader(run.fwBuild + "/sdk/pch/student.hpp.gch");
     run.solutionDir = opts.solution.empty() ? run.root + "/solution" : opts.solution;
     if (!fs::exists(run.solutionDir + "/intersect.cpp"))
         throw std::runtime_error("no solution to grade against: " + run.solutionDir + "/intersect.cpp is missing");
