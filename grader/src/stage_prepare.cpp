@@ -1,4 +1,5 @@
 // Stage 1: everything a grading needs before it builds anything.
+#include <cerrno>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -47,11 +48,17 @@ void checkPrecompiledHeader(const std::string& pch)
     std::string word;
     while (deps >> word) {
         if (word == "\\" || word.back() == ':') continue;
+        struct stat st {};
+        if (::stat(word.c_str(), &st) != 0) {
+            // Gone is stale; what this user may not look at (a copy of a build made elsewhere) is not judged.
+            if (errno == ENOENT)
+                throw GraderFault("the SDK's precompiled header " + pch + " was made from " + word +
+                                  ", which is gone: rebuild the kit (./rt setup, or cmake --build)");
+            continue;
+        }
         const auto changed = fs::last_write_time(word, ec);
         if (ec) {
             ec.clear();
-            if (!fs::exists(word)) throw GraderFault("the SDK's precompiled header " + pch + " was made from " + word +
-                                                     ", which is gone: rebuild the kit (./rt setup, or cmake --build)");
             continue;
         }
         if (changed > made)
