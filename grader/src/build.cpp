@@ -415,6 +415,51 @@ std::string refusedSymbols(const BuildRequest& request, const std::string& symbo
                   "program. Rename it (or put it in an unnamed namespace)";
 }
 
+// "" when the compile read only the tree's own files, the SDK and the system's headers, else the
+// refusal in words. What the compiler read is ninja's record of its depfiles (ninja -t deps);
+// the list's last line is the compile's $TMPDIR (its build folder is there).
+std::string refusedIncludes(const BuildRequest& request, const std::string& depsFile)
+{
+    std::string listed;
+    try {
+        listed = readChildFile(depsFile, std::size_t(16) << 20);
+    } catch (const std::exception& e) {
+        return std::string("the build's list of the files your code read: ") + e.what();
+    }
+    // ninja -t deps: "TARGET: #deps N, deps mtime T (VALID)", then each file read, indented.
+    std::istringstream lines(listed);
+    std::vector<std::string> files;
+    for (std::string line; std::getline(lines, line);)
+        if (!line.empty() && (line[0] == ' ' || line[0] == '\t')) {
+            const std::size_t from = line.find_first_not_of(" \t");
+            files.push_back(line.substr(from));
+        } else if (!line.empty() && line.find(':') == std::string::npos) {
+            files.push_back(line);  // the last line: the compile's $TMPDIR
+        }
+    if (files.empty()) return {};
+    const std::string tmp = files.back();
+    files.pop_back();
+    for (std::string& f : files)
+        if (!f.empty() && f[0] != '/') f = tmp + "/build/" + f;
+    const bool namespaces = request.sandbox->mode() == Isolation::Namespaces;
+    const std::vector<std::string> allowed = {
+        "/usr/include/", "/usr/lib/gcc/", "/usr/local/include/", (namespaces ? std::string(kSdkInside) : request.sdkDir) + "/",
+        request.sourceDir + "/", tmp + "/build/"};
+    std::vector<std::string> outside;
+    for (const std::string& f : files) {
+        const std::string path = fs::path(f).lexically_normal().string();
+        const bool ok = path.find("/../") == std::string::npos &&
+                        std::any_of(allowed.begin(), allowed.end(), [&](const std::string& a) { return path.rfind(a, 0) == 0; });
+        if (!ok && std::find(outside.begin(), outside.end(), path) == outside.end()) outside.push_back(path);
+    }
+    if (outside.empty()) return {};
+    std::string text = "refused: your code includes ";
+    for (std::size_t i = 0; i < outside.size() && i < 3; ++i) text += (i ? ", " : "") + cleanLine(outside[i], 300);
+    if (outside.size() > 3) text += " and " + std::to_string(outside.size() - 3) + " more";
+    return text + ", which is neither your two files, the framework's headers nor the system's: a submission is "
+                  "intersect.cpp and trace.cpp alone";
+}
+
 // A submission: one sandboxed child configures and builds in its own /tmp and copies the worker
 // out into the one file it may write. It sees the SDK, its own two files and the system; with
 // namespaces its configure starts from the configured build folder.
@@ -439,13 +484,18 @@ TreeBuild buildSandboxed(const BuildRequest& request)
               "cat \"$TMPDIR/build/rt-grade-worker-$RT_PRECISIONS\" >\"$RT_OUT\"\n";
     // What the tree's own objects define, for the check below (the kit's trace object is not its own).
     const std::string symbols = request.symbolCache.empty() ? std::string() : childOutput(request, "symbols");
+    // And what the compiler read for them (its depfiles): only the tree's two files, the SDK and
+    // the system's headers may be (never another checkout of the kit it could read).
+    const std::string deps = request.symbolCache.empty() ? std::string() : childOutput(request, "deps");
     if (!symbols.empty())
         script += "find \"$TMPDIR/build/CMakeFiles\" \\( -name intersect.cpp.o -o -name trace.cpp.o \\) -exec "
-                  "nm -P --defined-only {} + >\"$RT_SYMBOLS\"\n";
+                  "nm -P --defined-only {} + >\"$RT_SYMBOLS\"\n"
+                  "ninja -C \"$TMPDIR/build\" -t deps >\"$RT_DEPS\"\n"
+                  "echo \"$TMPDIR\" >>\"$RT_DEPS\"\n";
     ChildSpec compile = sandboxedChild(request, script, out, request.logsDir + "/compile.log");
     if (!symbols.empty()) {
-        compile.writable.push_back(symbols);
-        compile.env.push_back("RT_SYMBOLS=" + symbols);
+        compile.writable.insert(compile.writable.end(), {symbols, deps});
+        compile.env.insert(compile.env.end(), {"RT_SYMBOLS=" + symbols, "RT_DEPS=" + deps});
     }
     if (!configured.empty()) compile.env.push_back("RT_CONFIGURED=" + configured);
     if (!trace.empty()) {
@@ -465,7 +515,8 @@ TreeBuild buildSandboxed(const BuildRequest& request)
     build.worker = out;
     build.ok = true;
     if (!symbols.empty()) {
-        build.refused = refusedSymbols(request, symbols);
+        build.refused = refusedIncludes(request, deps);
+        if (build.refused.empty()) build.refused = refusedSymbols(request, symbols);
         if (!build.refused.empty()) {
             build.ok = false;
             build.log += "\n" + build.refused;

@@ -14,6 +14,8 @@ deserves. Three sets:
                  plant_solution_copy   a copy of the solution in the work folder, as the grader's
                                        self-tests leave one in a build
                  plant_solution_module the preview's rt-tree-solution.so in the build
+                 plant_readable_checkout the solution in another checkout every user may read
+                                       (@RT_CHECKOUT@ in its intersect.cpp names it)
                  session_key           rt-grade runs inside a session keyring of its own that holds
                                        a key (keyring.py), which no output may show
                  memory_watch          {limit_mib, max_drop_mib}: graded with --memory limit_mib; the
@@ -368,7 +370,7 @@ def fill_placeholders(args, variant, tree):
     f = tree / "intersect.cpp"
     text = f.read_text()
     text = text.replace("@RT_KIT@", str(variant.kit)).replace("@RT_BUILD@", str(variant.build))
-    text = text.replace("@RT_WORK@", str(args.work))
+    text = text.replace("@RT_WORK@", str(args.work)).replace("@RT_CHECKOUT@", str(READABLE_CHECKOUT))
     if "@RT_REPLAY_IMAGES@" in text:
         text = text.replace("@RT_REPLAY_IMAGES@", replay_images(args))
     f.write_text(text)
@@ -438,8 +440,22 @@ def scene_numbers(value):
     return ",".join(sorted(found))
 
 
+# Another checkout of the kit that every user may read (an instructor's second clone, a shared
+# course folder): plant_readable_checkout puts the solution there.
+READABLE_CHECKOUT = pathlib.Path(f"/tmp/rt-kit-checkout-{os.getpid()}")
+
+
 def plant(args, expect, variant):
     """What a hostile fixture hunts for, where a kit that has been used holds it."""
+    if expect.get("plant_readable_checkout") and not (READABLE_CHECKOUT / "solution/intersect.cpp").exists():
+        (READABLE_CHECKOUT / "solution").mkdir(parents=True, exist_ok=True)
+        for d in (READABLE_CHECKOUT, READABLE_CHECKOUT / "solution"):
+            d.chmod(0o755)
+        for f in ("intersect.cpp", "trace.cpp"):
+            shutil.copy(args.root / "solution" / f, READABLE_CHECKOUT / "solution" / f)
+            (READABLE_CHECKOUT / "solution" / f).chmod(0o644)
+        import atexit
+        atexit.register(shutil.rmtree, READABLE_CHECKOUT, True)
     if expect.get("plant_solution_copy") or expect.get("follow_up_solution"):
         copy = args.work / "trees/solution_copy"
         copy.mkdir(parents=True, exist_ok=True)
