@@ -1,6 +1,7 @@
 #include "unit_tests.hpp"
 
-// Catch2's runner lives here: rt-grade drives Catch::Session itself (never its main()).
+// Catch2's runner lives here: rt-grade drives Catch::Session itself (never its main()). Catch2 2
+// compiles its runner into this file; Catch2 3's is its library (Catch2::Catch2).
 #define CATCH_CONFIG_RUNNER
 #include "catch_compat.hpp"
 
@@ -14,13 +15,29 @@ struct Collector {
 };
 Collector* gCollector = nullptr;
 
+// A tag's text: Catch2 2 keeps them as strings, 3 as Catch::Tag.
+#if RT_CATCH2_MAJOR >= 3
+using ListenerBase = Catch::EventListenerBase;
+std::string tagText(const Catch::Tag& tag)
+{
+    return std::string(tag.original);
+}
+#else
+using ListenerBase = Catch::TestEventListenerBase;
+const std::string& tagText(const std::string& tag)
+{
+    return tag;
+}
+#endif
+
 TestCaseResult describeCase(const Catch::TestCaseInfo& info)
 {
     TestCaseResult r;
     r.name = info.name;
     r.hidden = info.lineInfo.file && std::string(info.lineInfo.file).find("/hidden/") != std::string::npos;
     r.group = "other";
-    for (const std::string& tag : info.tags) {
+    for (const auto& t : info.tags) {
+        const std::string tag = tagText(t);
         if (tag == "sphere" || tag == "triangle") r.group = tag;
         if (tag == "hit") r.hit = true;
         if (tag == "miss") r.miss = true;
@@ -28,14 +45,14 @@ TestCaseResult describeCase(const Catch::TestCaseInfo& info)
     if (r.name.rfind("intersectSphere", 0) == 0 || r.group == "sphere") r.routine = "intersectSphere";
     if (r.name.rfind("intersectTriangle", 0) == 0 || r.group == "triangle") r.routine = "intersectTriangle";
     // Stability and robustness outrank the routine: those tests score in their own groups.
-    for (const std::string& tag : info.tags)
-        if (tag == "stability" || tag == "robustness") r.group = tag;
+    for (const auto& t : info.tags)
+        if (tagText(t) == "stability" || tagText(t) == "robustness") r.group = tagText(t);
     return r;
 }
 
-class Listener : public Catch::TestEventListenerBase {
+class Listener : public ListenerBase {
 public:
-    using TestEventListenerBase::TestEventListenerBase;
+    using ListenerBase::ListenerBase;
 
     void testCaseStarting(const Catch::TestCaseInfo& info) override
     {
@@ -45,13 +62,23 @@ public:
         if (gCollector->tree) gCollector->tree->nextCase();
     }
 
+#if RT_CATCH2_MAJOR >= 3
+    void assertionEnded(const Catch::AssertionStats& stats) override { record(stats); }
+#else
     bool assertionEnded(const Catch::AssertionStats& stats) override
     {
-        if (!gCollector || gCollector->results.empty()) return true;
+        record(stats);
+        return true;
+    }
+#endif
+
+    static void record(const Catch::AssertionStats& stats)
+    {
+        if (!gCollector || gCollector->results.empty()) return;
         const Catch::AssertionResult& a = stats.assertionResult;
-        if (a.isOk()) return true;
+        if (a.isOk()) return;
         std::string& out = gCollector->results.back().output;
-        if (out.size() > 4000) return true;
+        if (out.size() > 4000) return;
         if (a.hasExpression()) {
             out += a.getExpressionInMacro() + "\n";
             if (a.hasExpandedExpression() && a.getExpandedExpression() != a.getExpression())
@@ -59,7 +86,6 @@ public:
         }
         if (a.hasMessage()) out += "  " + a.getMessage() + "\n";
         for (const Catch::MessageInfo& info : stats.infoMessages) out += "  note: " + info.message + "\n";
-        return true;
     }
 
     void testCaseEnded(const Catch::TestCaseStats& stats) override
@@ -87,11 +113,18 @@ Catch::Session& session()
 int runSession(const std::string& filter, bool listOnly)
 {
     std::vector<std::string> args = {"rt-grade", "--reporter", "compact", "--out", "/dev/null"};
+#if RT_CATCH2_MAJOR >= 3
+    if (listOnly) args.insert(args.end(), {"--list-tests", "--verbosity", "quiet"});
+#else
     if (listOnly) args.push_back("--list-test-names-only");
+#endif
     if (!filter.empty()) args.push_back(filter);
     std::vector<const char*> argv;
     for (const auto& a : args) argv.push_back(a.c_str());
     Catch::Session& s = session();
+    // Each run from a fresh configuration: the command line adds to the one before (Catch2 3 keeps
+    // every --reporter given, and two writing to one file fail the run; the filters accumulate).
+    s.useConfigData(Catch::ConfigData());
     if (s.applyCommandLine(int(argv.size()), argv.data()) != 0) return -1;
     return s.run();
 }
@@ -116,7 +149,11 @@ std::vector<TestCaseResult> listUnitTests()
     std::vector<TestCaseResult> list;
     Catch::ConfigData data;
     Catch::Config config(data);
+#if RT_CATCH2_MAJOR >= 3
+    for (const Catch::TestCaseHandle& tc : Catch::getAllTestCasesSorted(config)) list.push_back(describeCase(tc.getTestCaseInfo()));
+#else
     for (const Catch::TestCase& tc : Catch::getAllTestCasesSorted(config)) list.push_back(describeCase(tc));
+#endif
     return list;
 }
 
