@@ -73,6 +73,7 @@ struct SceneEntry {
     std::string output;         // what the submission printed while rendering it, quoted
     std::string referenceNote;  // reference_images/ against the solution rendered now
     std::string imageSub, imageSol, imageDiff;  // PNGs beside report.html
+    std::string thumbSub, thumbSol, thumbDiff;  // the same, 128 pixels wide, for Gradescope's page (not hidden scenes)
     std::string truthName = "the solution";
 };
 

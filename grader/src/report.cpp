@@ -160,6 +160,100 @@ std::string summaryText(const GradeResult& r)
     return out.str();
 }
 
+namespace {
+
+std::string base64(const std::string& bytes)
+{
+    static const char* const digits = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    std::string out;
+    out.reserve((bytes.size() + 2) / 3 * 4);
+    for (std::size_t i = 0; i < bytes.size(); i += 3) {
+        const unsigned a = static_cast<unsigned char>(bytes[i]);
+        const unsigned b = i + 1 < bytes.size() ? static_cast<unsigned char>(bytes[i + 1]) : 0;
+        const unsigned c = i + 2 < bytes.size() ? static_cast<unsigned char>(bytes[i + 2]) : 0;
+        const unsigned n = (a << 16) | (b << 8) | c;
+        out += digits[(n >> 18) & 63];
+        out += digits[(n >> 12) & 63];
+        out += i + 1 < bytes.size() ? digits[(n >> 6) & 63] : '=';
+        out += i + 2 < bytes.size() ? digits[n & 63] : '=';
+    }
+    return out;
+}
+
+// An image of the output folder, embedded (Gradescope shows a page's images from data, never a path).
+std::string embedded(const GradeResult& r, const std::string& file, const char* alt)
+{
+    if (file.empty()) return "";
+    std::string png;
+    try {
+        png = readFile(r.outDir + "/" + file);
+    } catch (const std::exception&) {
+        return "";
+    }
+    return std::string("<figure style=\"display:inline-block;margin:0 6px 0 0\"><img alt=\"") + alt +
+           "\" style=\"width:128px;image-rendering:pixelated\" src=\"data:image/png;base64," + base64(png) +
+           "\"><figcaption style=\"font-size:85%\">" + alt + "</figcaption></figure>";
+}
+
+// What Gradescope shows the student (results.json's output, as HTML), in the order they read it:
+// the score by group, the diagnosis with its explanation, the failing tests with what was
+// expected, what happened, then the scenes that lost points with their images. Nothing hidden and
+// no path: the images are in the page.
+std::string gradescopeHtml(const GradeResult& r)
+{
+    std::ostringstream o;
+    o << "<h2>" << points(r.score, r.maxScore) << "</h2>\n<table><tr><th>group</th><th>points</th><th></th></tr>\n";
+    for (const GroupTotal& g : r.groups)
+        o << "<tr><td>" << html(g.name) << "</td><td>" << points(g.score, g.maxScore) << "</td><td>" << html(g.title)
+          << "</td></tr>\n";
+    o << "</table>\n";
+    if (!r.buildOk)
+        o << "<h3>Your code was not built</h3><p>" << html(r.buildProblem) << "</p><pre>"
+          << html(cleanText(r.buildLog, 4000)) << "</pre>\n";
+    if (!r.diagnosis.empty()) {
+        o << "<h3>What the lost points look like</h3>\n";
+        for (const DiagnosisEntry& d : r.diagnosis)
+            o << "<p><b>" << html(diagnosisLine(d)) << "</b><br>" << html(d.explanation) << "</p>\n";
+    }
+    std::string failing;
+    int shown = 0, hiddenFailed = 0;
+    for (const TestEntry& t : r.tests) {
+        if (t.passed || t.gated) continue;
+        if (t.hidden) {
+            ++hiddenFailed;
+            continue;
+        }
+        if (++shown > 12) continue;
+        failing += "<li><b>" + html(t.name) + "</b><pre>" + html(cleanText(t.output, 1500)) + "</pre></li>\n";
+    }
+    if (!failing.empty() || hiddenFailed > 0) {
+        o << "<h3>Failing tests</h3><ul>" << failing << "</ul>\n";
+        if (shown > 12) o << "<p>and " << shown - 12 << " more, listed below.</p>\n";
+        if (hiddenFailed > 0) o << "<p>" << hiddenFailed << " hidden test" << (hiddenFailed > 1 ? "s" : "") << " failed too.</p>\n";
+    }
+    std::string happened;
+    for (const Event& e : r.events)
+        if (!e.hidden && e.kind != EventKind::Note && e.kind != EventKind::Output)
+            happened += "<li><b>" + html(e.where) + "</b>: " + html(cleanText(e.detail, 600)) + "</li>\n";
+    if (!happened.empty()) o << "<h3>What happened</h3><ul>" << happened << "</ul>\n";
+    o << "<h3>Scenes that lost points</h3>\n";
+    int pictured = 0;
+    for (const SceneEntry& s : r.scenes) {
+        if (!(s.score < s.maxScore - 1e-9)) continue;
+        o << "<p><b>" << html(sceneLabel(s)) << "</b> " << points(s.score, s.maxScore) << ": " << html(sceneLine(s)) << "</p>\n";
+        if (s.kind != SceneKind::Hidden && pictured < 6 && !s.thumbSub.empty()) {
+            ++pictured;
+            o << "<div>" << embedded(r, s.thumbSub, "yours") << embedded(r, s.thumbSol, "the truth")
+              << embedded(r, s.thumbDiff, "difference") << "</div>\n";
+        }
+    }
+    if (pictured == 0) o << "<p>None.</p>\n";
+    o << "<p>Speed: " << html(speedLine(r)) << ". Seed " << r.seed << ".</p>\n";
+    return o.str();
+}
+
+}  // namespace
+
 std::string resultsJson(const GradeResult& r)
 {
     json j;
@@ -173,8 +267,8 @@ std::string resultsJson(const GradeResult& r)
     }
     j["score"] = std::round(r.score * 1000) / 1000;
     j["execution_time"] = std::round(r.seconds * 10) / 10;
-    j["output"] = cleanText(summaryText(r), 20000);
-    j["output_format"] = "text";
+    j["output"] = gradescopeHtml(r);
+    j["output_format"] = "html";
     j["visibility"] = "visible";
     j["stdout_visibility"] = "hidden";
     json tests = json::array();

@@ -148,6 +148,25 @@ Rendered solutionRender(Run& run, const std::string& worker, const SceneJob& job
     return r;
 }
 
+// A copy `width` pixels wide (and as tall as its shape makes it), each pixel the mean of the block
+// of the original it covers: the thumbnails Gradescope's page embeds.
+Image shrunk(const Image& image, int width)
+{
+    const int factor = std::max(1, image.width() / width);
+    Image out(std::max(1, image.width() / factor), std::max(1, image.height() / factor));
+    for (int y = 0; y < out.height(); ++y)
+        for (int x = 0; x < out.width(); ++x) {
+            Color sum(0);
+            for (int dy = 0; dy < factor; ++dy)
+                for (int dx = 0; dx < factor; ++dx) {
+                    const Color c = image.pixel(x * factor + dx, y * factor + dy);
+                    for (int k = 0; k < 3; ++k) sum[k] += std::isfinite(c[k]) ? c[k] : (k == 1 ? 0.0f : 1.0f);
+                }
+            out.setPixel(x, y, sum / float(factor * factor));
+        }
+    return out;
+}
+
 void writePng(const std::string& path, const Image& image)
 {
     Image clamped = image;
@@ -382,7 +401,16 @@ void renderJob(Run& run, const Builds& builds, const SceneJob& job, SceneOutcome
         e.imageSub = images + tag + "_yours.png";
         e.imageDiff = images + tag + "_difference.png";
         writePng(result.outDir + "/" + e.imageSub, mine.image);
-        writePng(result.outDir + "/" + e.imageDiff, heatMap(truth, c, mine.image));
+        const Image heat = heatMap(truth, c, mine.image);
+        writePng(result.outDir + "/" + e.imageDiff, heat);
+        if (job.kind != SceneKind::Hidden) {
+            e.thumbSub = "images/thumbs/" + tag + "_yours.png";
+            e.thumbSol = "images/thumbs/" + tag + "_solution.png";
+            e.thumbDiff = "images/thumbs/" + tag + "_difference.png";
+            writePng(result.outDir + "/" + e.thumbSub, shrunk(mine.image, 128));
+            writePng(result.outDir + "/" + e.thumbSol, shrunk(truth, 128));
+            writePng(result.outDir + "/" + e.thumbDiff, shrunk(heat, 128));
+        }
         if (job.kind != SceneKind::Variation && !stability) {
             outcome.subImages[tag] = mine.image;
             outcome.solImages[tag] = sol.image;
@@ -402,7 +430,7 @@ SceneOutcome renderScenes(Run& run, const Builds& builds)
     const auto t0 = std::chrono::steady_clock::now();
     outcome.jobs = writeScenes(run);
     outcome.allWithin = builds.submission.ok;
-    fs::create_directories(result.outDir + "/images");
+    fs::create_directories(result.outDir + "/images/thumbs");
     fs::create_directories(result.outDir + "/instructor/images");
     int renderTimeouts = 0, hiddenCount = 0;
     for (const SceneJob& job : outcome.jobs) renderJob(run, builds, job, outcome, renderTimeouts, hiddenCount);
@@ -451,7 +479,7 @@ void gradeSeeds(Run& run, const Builds& builds, const SceneOutcome* graded)
         result.seedScores.push_back({first, seededPoints(result.scenes, result.differentialScore)});
         result.outDir = run.folder->root() + "/further-seeds";
     }
-    fs::create_directories(result.outDir + "/images");
+    fs::create_directories(result.outDir + "/images/thumbs");
     fs::create_directories(result.outDir + "/instructor/images");
     // One query process of each tree answers the differential tests of every seed, as one answers
     // every unit test of a grading (a process that crashes or hangs is replaced).
