@@ -88,7 +88,7 @@ std::map<std::string, bool> cachedTestOutcomes(const DiagnosisInput& in, const s
         std::string line;
         while (std::getline(file, line))
             if (line.size() > 2) passed[line.substr(2)] = line[0] == '1';
-        return passed;
+        if (!passed.empty()) return passed;  // an empty one (kept by an older grader) is run again
     }
     ChildSpec spec;
     const std::string workDir = in.trustedDir + "/mistake-server-" + id;
@@ -101,12 +101,17 @@ std::map<std::string, bool> cachedTestOutcomes(const DiagnosisInput& in, const s
     spec.limits.addressSpace = in.memoryBytes;
     RemoteTree tree("the tree '" + id + "'", spec, in.querySeconds);
     std::ostringstream out;
-    for (const TestCaseResult& t : runUnitTests(tree)) {
+    const std::vector<TestCaseResult> ran = runUnitTests(tree);
+    for (const TestCaseResult& t : ran) {
         passed[t.name] = t.passed;
         out << (t.passed ? '1' : '0') << ' ' << t.name << '\n';
     }
+    // Kept only when every test case ran: a run that failed (no cases, or fewer than the
+    // submission's) would be reused by every later grading as the tree's outcomes.
+    if (ran.empty() || ran.size() < in.subTests->size()) return passed;
     fs::create_directories(in.cacheDir + "/mistake-tests");
-    writeFile(cached, out.str());
+    writeFile(cached + ".new", out.str());
+    fs::rename(cached + ".new", cached);
     return passed;
 }
 
