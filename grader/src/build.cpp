@@ -426,16 +426,26 @@ std::string refusedIncludes(const BuildRequest& request, const std::string& deps
     } catch (const std::exception& e) {
         return std::string("the build's list of the files your code read: ") + e.what();
     }
-    // ninja -t deps: "TARGET: #deps N, deps mtime T (VALID)", then each file read, indented.
+    // ninja -t deps: "TARGET: #deps N, deps mtime T (VALID)", then each file read, indented. Only
+    // the tree's two objects count (a newer CMake records the link's inputs too: the system's
+    // start files, the SDK's libraries, the kit's trace object).
     std::istringstream lines(listed);
     std::vector<std::string> files;
-    for (std::string line; std::getline(lines, line);)
-        if (!line.empty() && (line[0] == ' ' || line[0] == '\t')) {
-            const std::size_t from = line.find_first_not_of(" \t");
-            files.push_back(line.substr(from));
-        } else if (!line.empty() && line.find(':') == std::string::npos) {
+    bool ours = false;
+    auto endsWith = [](const std::string& text, const std::string& tail) {
+        return text.size() >= tail.size() && text.compare(text.size() - tail.size(), tail.size(), tail) == 0;
+    };
+    for (std::string line; std::getline(lines, line);) {
+        if (line.empty()) continue;
+        if (line[0] == ' ' || line[0] == '\t') {
+            if (ours) files.push_back(line.substr(line.find_first_not_of(" \t")));
+        } else if (const std::size_t colon = line.find(": #deps"); colon != std::string::npos) {
+            const std::string target = line.substr(0, colon);
+            ours = endsWith(target, "/intersect.cpp.o") || endsWith(target, "/trace.cpp.o");
+        } else if (line.find(':') == std::string::npos) {
             files.push_back(line);  // the last line: the compile's $TMPDIR
         }
+    }
     if (files.empty()) return {};
     const std::string tmp = files.back();
     files.pop_back();
