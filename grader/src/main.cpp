@@ -111,12 +111,23 @@ int batch(const std::string& folder, const std::string& out, const Options& base
         if (entry.is_symlink()) links.push_back(entry.path());
         else if (entry.is_directory()) subs.push_back(entry.path());
     }
+    // A sub-folder named like the batch's own files (grades.csv, logs/) would take their place.
+    std::vector<fs::path> clashes;
+    for (auto it = subs.begin(); it != subs.end();) {
+        const std::string name = it->filename().string();
+        if (name == "grades.csv" || name == "logs") {
+            clashes.push_back(*it);
+            it = subs.erase(it);
+        } else {
+            ++it;
+        }
+    }
     std::sort(subs.begin(), subs.end());
     std::sort(links.begin(), links.end());
     for (const fs::path& link : links)
         std::cerr << "rt-grade: " << cleanLine(link.string())
                   << ": a link, not graded (a submission is a folder of its own; copy it in)\n";
-    fs::create_directories(out);
+    fs::create_directories(out + "/logs");
     const int parallel = std::max(1, base.jobs > 0 ? base.jobs : rt::hardwareThreads());
     const std::uint64_t seed = base.seedGiven ? base.seed : (std::uint64_t(::getpid()) << 20) ^ std::uint64_t(::time(nullptr));
     std::cerr << "rt-grade: grading " << subs.size() << " submissions, " << parallel << " at a time, seed " << seed << "\n";
@@ -135,7 +146,7 @@ int batch(const std::string& folder, const std::string& out, const Options& base
             if (!base.bwrap.empty()) args.insert(args.end(), {"--bwrap", base.bwrap});
             if (base.trustedSubmissions) args.push_back("--trusted-submissions");
             if (base.memoryMiB > 0) args.insert(args.end(), {"--memory", std::to_string(base.memoryMiB)});
-            const std::string log = out + "/" + name + ".log";
+            const std::string log = out + "/logs/" + name + ".log";  // never beside a folder named NAME.log
             const pid_t pid = ::fork();
             if (pid == 0) {
                 std::FILE* f = std::freopen(log.c_str(), "w", stderr);
@@ -172,7 +183,7 @@ int batch(const std::string& folder, const std::string& out, const Options& base
             ++failed;
             std::string why = read && j.contains("extra_data") && j["extra_data"].contains("grader_error")
                                   ? j["extra_data"]["grader_error"].get<std::string>()
-                                  : "the grader failed: " + readTail(out + "/" + name + ".log", 300);
+                                  : "the grader failed: " + readTail(out + "/logs/" + name + ".log", 300);
             csv << csvField(name) << ",,,,,,,,,," << csvField(why) << "\n";
             continue;
         }
@@ -187,8 +198,11 @@ int batch(const std::string& folder, const std::string& out, const Options& base
     for (const fs::path& link : links)
         csv << csvField(link.filename().string()) << ",,,,,,,,,,"
             << csvField("not graded: a link, not a folder (a submission is a folder of its own)") << "\n";
+    for (const fs::path& clash : clashes)
+        csv << csvField(clash.filename().string()) << ",,,,,,,,,,"
+            << csvField("not graded: its name is one of the batch's own files (grades.csv, logs): rename the folder") << "\n";
     std::cerr << "rt-grade: wrote " << out << "/grades.csv (" << subs.size() - std::size_t(failed) << " graded"
-              << (failed ? ", " + std::to_string(failed) + " could not be graded: the grader's fault, see their .log" : std::string())
+              << (failed ? ", " + std::to_string(failed) + " could not be graded: the grader's fault, see logs/NAME.log" : std::string())
               << ")\n";
     return failed ? 2 : 0;
 }

@@ -3,7 +3,8 @@
 and no entry that is a link is graded as the folder it points to.
 
 Graded: a sub-folder named with an escape sequence and a second "total:" line, one named like a
-spreadsheet formula, and a link to the kit's solution/. Checked: grades.csv has one row each, the
+spreadsheet formula, ones named grades.csv and alice.log beside alice, and a link to the kit's
+solution/. Checked: grades.csv has one row each, the
 link's refused with no score, the formula kept as text, and no control byte in grades.csv or any
 report.
 """
@@ -33,7 +34,7 @@ def main():
     shutil.rmtree(work, ignore_errors=True)
     batch.mkdir(parents=True)
     escape, formula = "a\x1b[2J\ntotal: 155.0/155.0", '=HYPERLINK("http://127.0.0.1/","x")'
-    for name in (escape, formula):
+    for name in (escape, formula, "grades.csv", "alice.log", "alice"):
         shutil.copytree(root / "starter", batch / name)
     (batch / "neighbour").symlink_to(root / "solution")
     r = subprocess.run([args.rt_grade, "--batch", str(batch), "--out", str(out), "--seed", "1", "--jobs", "2"],
@@ -41,7 +42,11 @@ def main():
     check(r.returncode == 0, f"the batch exited {r.returncode}:\n{r.stderr[-1500:]}")
     text = (out / "grades.csv").read_text() if (out / "grades.csv").is_file() else ""
     rows = {row["submission"]: row for row in csv.DictReader(text.splitlines())}
-    check(len(rows) == 3, f"grades.csv has {len(rows)} rows, expected 3: {sorted(rows)}")
+    check(len(rows) == 6, f"grades.csv has {len(rows)} rows, expected 6: {sorted(rows)}")
+    check(rows.get("grades.csv", {}).get("score") == "" and "batch's own files" in rows.get("grades.csv", {}).get("error", ""),
+          f"a sub-folder named grades.csv was graded, or not said: {rows.get('grades.csv')}")
+    for name in ("alice", "alice.log"):
+        check(rows.get(name, {}).get("score") == "0.0", f"{name} got {rows.get(name, {}).get('score')!r}, expected 0.0 (the starter)")
     check(rows.get("neighbour", {}).get("score") == "" and "link" in rows.get("neighbour", {}).get("error", ""),
           f"the link to solution/ was graded: {rows.get('neighbour')}")
     check(any(name.startswith("'=HYPERLINK") for name in rows), f"the formula is not kept as text: {sorted(rows)}")
@@ -50,7 +55,7 @@ def main():
         data = path.read_bytes()
         check(b"\x1b" not in data, f"{path.relative_to(out)} holds an escape byte")
     summaries = list(out.glob("*/summary.txt"))
-    check(len(summaries) == 2, f"{len(summaries)} summaries, expected 2")
+    check(len(summaries) == 4, f"{len(summaries)} summaries, expected 4")
     for s in summaries:
         totals = [line for line in s.read_text().splitlines() if line.startswith("total:")]
         check(len(totals) == 1, f"{s.parent.name!r}'s summary has {len(totals)} 'total:' lines")
