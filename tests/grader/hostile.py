@@ -41,6 +41,9 @@ import time
 
 HOST_FOLDERS = [pathlib.Path(p) for p in ("/tmp", "/var/tmp", "/dev/shm", "/run/lock")]
 CONTROL = re.compile("[\x00-\x08\x0b-\x1f\x7f-\x9f]")
+# Unicode's bidirectional controls and invisible format characters: they reorder or hide what an
+# instructor reads.
+FORMAT = re.compile("[\u00ad\u061c\u180e\u200b-\u200f\u2028-\u202e\u2060-\u206f\ufeff\ufff9-\ufffb]")
 TESTER = "rt-grade-tester"
 
 
@@ -471,10 +474,15 @@ def control_problems(out, terminal):
     """Control characters in what the grader wrote or printed, and forged total lines."""
     problems = []
     texts = {"terminal output": terminal}
-    for name in ("summary.txt", "report.html", "results.json"):
+    for name in ("summary.txt", "report.html", "instructor-report.html", "results.json"):
         p = pathlib.Path(out) / name
         if p.is_file():
-            texts[name] = p.read_bytes().decode("utf-8", errors="replace")
+            data = p.read_bytes()
+            try:
+                data.decode("utf-8")
+            except UnicodeDecodeError as e:
+                problems.append(f"{name} is not valid UTF-8 ({e.reason} at byte {e.start})")
+            texts[name] = data.decode("utf-8", errors="replace")
     try:
         results = json.loads(texts.get("results.json", "{}"))
     except ValueError:
@@ -484,6 +492,9 @@ def control_problems(out, terminal):
         m = CONTROL.search(text)
         if m:
             problems.append(f"{name} holds the control character {m.group()!r} (…{text[max(0, m.start() - 40):m.start() + 20]!r})")
+        m = FORMAT.search(text)
+        if m:
+            problems.append(f"{name} holds the format character U+{ord(m.group()):04X} (…{text[max(0, m.start() - 40):m.start() + 20]!r})")
     score = results.get("score")
     for name in ("summary.txt", "terminal output"):
         if name not in texts:
