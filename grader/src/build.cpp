@@ -415,7 +415,8 @@ std::string refusedSymbols(const BuildRequest& request, const std::string& symbo
                   "program. Rename it (or put it in an unnamed namespace)";
 }
 
-// "" when the compile read only the tree's own files, the SDK and the system's headers, else the
+// "" when the compile read only the tree's own files, the SDK and the system's headers (under
+// /usr/include and /usr/lib: Debian 13 keeps the kernel's uapi headers in /usr/lib/linux), else the
 // refusal in words. What the compiler read is ninja's record of its depfiles (ninja -t deps);
 // the list's last line is the compile's $TMPDIR (its build folder is there).
 std::string refusedIncludes(const BuildRequest& request, const std::string& depsFile)
@@ -453,7 +454,7 @@ std::string refusedIncludes(const BuildRequest& request, const std::string& deps
         if (!f.empty() && f[0] != '/') f = tmp + "/build/" + f;
     const bool namespaces = request.sandbox->mode() == Isolation::Namespaces;
     const std::vector<std::string> allowed = {
-        "/usr/include/", "/usr/lib/gcc/", "/usr/local/include/", (namespaces ? std::string(kSdkInside) : request.sdkDir) + "/",
+        "/usr/include/", "/usr/lib/", "/usr/local/include/", (namespaces ? std::string(kSdkInside) : request.sdkDir) + "/",
         request.sourceDir + "/", tmp + "/build/"};
     std::vector<std::string> outside;
     for (const std::string& f : files) {
