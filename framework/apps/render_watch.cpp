@@ -12,6 +12,7 @@
 #include <unistd.h>
 
 #include "rt/student.hpp"
+#include "scene_objects.hpp"
 
 namespace rt::render_watch {
 
@@ -181,22 +182,6 @@ void record(int routine, const Ray& ray, int object, int mesh)
     s->routine.store(routine, std::memory_order_release);
 }
 
-// The index of the item whose member is shape, or -1 (pointer arithmetic: this runs on every call).
-template <typename Item, typename Shape>
-int indexIn(const std::vector<Item>& items, const Shape* shape, const Shape& (*member)(const Item&))
-{
-    if (items.empty()) return -1;
-    const char* first = reinterpret_cast<const char*>(&member(items.front()));
-    const char* p = reinterpret_cast<const char*>(shape);
-    if (p < first) return -1;
-    const std::size_t offset = std::size_t(p - first);
-    if (offset % sizeof(Item) != 0 || offset / sizeof(Item) >= items.size()) return -1;
-    return int(offset / sizeof(Item));
-}
-
-const Sphere& sphereOf(const SceneSphere& s) { return s.shape; }
-const Triangle& triangleOf(const SceneTriangle& t) { return t.shape; }
-const Triangle& itself(const Triangle& t) { return t; }
 
 // Back in render() once the routine returns.
 struct InRender {
@@ -254,7 +239,7 @@ extern "C" std::optional<rt::real> RT_WRAPPED(__real_, RT_TRIANGLE_SYMBOL)(const
 extern "C" std::optional<rt::real> RT_WRAPPED(__wrap_, RT_SPHERE_SYMBOL)(const rt::Ray& ray, const rt::Sphere& sphere)
 {
     using namespace rt::render_watch;
-    if (mine) record(kSphere, ray, watched ? indexIn(watched->spheres, &sphere, sphereOf) : -1, -1);
+    if (mine) record(kSphere, ray, watched ? rt::apps::sphereIndex(*watched, sphere) : -1, -1);
     const InRender back;
     return RT_WRAPPED(__real_, RT_SPHERE_SYMBOL)(ray, sphere);
 }
@@ -263,10 +248,8 @@ extern "C" std::optional<rt::real> RT_WRAPPED(__wrap_, RT_TRIANGLE_SYMBOL)(const
 {
     using namespace rt::render_watch;
     if (mine) {
-        int object = watched ? indexIn(watched->triangles, &triangle, triangleOf) : -1, mesh = -1;
-        if (object < 0 && watched)
-            for (std::size_t m = 0; m < watched->meshes.size() && object < 0; ++m)
-                if ((object = indexIn(watched->meshes[m].triangles, &triangle, itself)) >= 0) mesh = int(m);
+        int mesh = -1;
+        const int object = watched ? rt::apps::triangleIndex(*watched, triangle, mesh) : -1;
         record(kTriangle, ray, object, mesh);
     }
     const InRender back;

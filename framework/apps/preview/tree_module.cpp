@@ -8,6 +8,7 @@
 
 #include "rt/scene.hpp"
 #include "rt/student.hpp"
+#include "../scene_objects.hpp"
 #include "scene_info.hpp"
 #include "tree_module.h"
 
@@ -42,23 +43,6 @@ private:
     int previous_;
 };
 
-// The index of the item whose member is shape, or -1: pointer arithmetic, as this runs on
-// every intersection call.
-template <typename Item, typename Shape>
-int indexIn(const std::vector<Item>& items, const Shape* shape, const Shape& (*member)(const Item&))
-{
-    if (items.empty()) return -1;
-    const char* first = reinterpret_cast<const char*>(&member(items.front()));
-    const char* p = reinterpret_cast<const char*>(shape);
-    if (p < first) return -1;
-    const std::size_t offset = std::size_t(p - first);
-    if (offset % sizeof(Item) != 0 || offset / sizeof(Item) >= items.size()) return -1;
-    return int(offset / sizeof(Item));
-}
-
-const rt::Sphere& sphereOf(const rt::SceneSphere& s) { return s.shape; }
-const rt::Triangle& triangleOf(const rt::SceneTriangle& t) { return t.shape; }
-const rt::Triangle& itself(const rt::Triangle& t) { return t; }
 
 void recordRay(const rt::Ray& ray)
 {
@@ -203,7 +187,7 @@ extern "C" std::optional<rt::real> RT_WRAPPED(__wrap_, RT_SPHERE_SYMBOL)(const r
 {
     if (site) {
         recordRay(ray);
-        site->object = siteScene ? indexIn(siteScene->spheres, &sphere, sphereOf) : -1;
+        site->object = siteScene ? rt::apps::sphereIndex(*siteScene, sphere) : -1;
         site->mesh = -1;
     }
     const Calling calling(RT_ROUTINE_INTERSECT_SPHERE);
@@ -214,11 +198,8 @@ extern "C" std::optional<rt::real> RT_WRAPPED(__wrap_, RT_TRIANGLE_SYMBOL)(const
 {
     if (site) {
         recordRay(ray);
-        int object = siteScene ? indexIn(siteScene->triangles, &triangle, triangleOf) : -1, mesh = -1;
-        if (object < 0 && siteScene)
-            for (std::size_t m = 0; m < siteScene->meshes.size() && object < 0; ++m)
-                if ((object = indexIn(siteScene->meshes[m].triangles, &triangle, itself)) >= 0) mesh = int(m);
-        site->object = object;
+        int mesh = -1;
+        site->object = siteScene ? rt::apps::triangleIndex(*siteScene, triangle, mesh) : -1;
         site->mesh = mesh;
     }
     const Calling calling(RT_ROUTINE_INTERSECT_TRIANGLE);
