@@ -294,8 +294,13 @@ class Variant:
         home.chmod(0o755)
         self.home = home
         kit, build = home / "kit", home / "build"
-        files = subprocess.run(["git", "-C", str(self.args.root), "ls-files", "-z", "--cached", "--others",
-                                "--exclude-standard"], capture_output=True, check=True).stdout.decode().split("\0")
+        try:
+            files = subprocess.run(["git", "-C", str(self.args.root), "ls-files", "-z", "--cached", "--others",
+                                    "--exclude-standard"], capture_output=True, check=True).stdout.decode().split("\0")
+        except (FileNotFoundError, subprocess.CalledProcessError):
+            # Not a checkout (a copy of the kit, as the Debian 13 root holds): every file but the builds.
+            files = [str(p.relative_to(self.args.root)) for p in self.args.root.rglob("*")
+                     if p.is_file() and not ({"build", ".git"} & set(p.relative_to(self.args.root).parts))]
         for f in files:
             if f and (self.args.root / f).is_file():
                 (kit / f).parent.mkdir(parents=True, exist_ok=True)
