@@ -338,9 +338,13 @@ def leftover_files(places, patterns, canary_tag, owner=None):
             continue
         for p in entries:
             # Any check's canary: a fixture finds every rt-canary-* in sight, those of fixtures
-            # graded beside it too.
-            if p.is_symlink() and "rt-canary-" in os.readlink(p) and own(p):
-                found.append(f"{p} -> {os.readlink(p)}")
+            # graded beside it too. (A grading beside this one may remove an entry meanwhile.)
+            try:
+                target = os.readlink(p) if p.is_symlink() else ""
+            except OSError:
+                continue
+            if "rt-canary-" in target and own(p):
+                found.append(f"{p} -> {target}")
     return sorted(set(found))
 
 
