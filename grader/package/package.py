@@ -160,8 +160,17 @@ PY
 # The student's two files, wherever in the upload they sit (find does not follow links): only
 # plain files, copied without following a link, and never a file from outside the upload.
 # trace.cpp may be left out (the starter's is complete).
-intersect="$(find "$AG/submission" -name intersect.cpp | sort | head -n 1)"
-[ -n "$intersect" ] || fail "No intersect.cpp in your submission: upload intersect.cpp (and trace.cpp) from your starter/ folder."
+# More than one intersect.cpp (a backup in attempts/v1/, say) is refused with the list, unless
+# one is at the top of the upload: never a guess at which the student meant.
+candidates="$(find "$AG/submission" -name intersect.cpp | sort)"
+[ -n "$candidates" ] || fail "No intersect.cpp in your submission: upload intersect.cpp (and trace.cpp) from your starter/ folder."
+if [ -e "$AG/submission/intersect.cpp" ] || [ -L "$AG/submission/intersect.cpp" ]; then
+  intersect="$AG/submission/intersect.cpp"
+elif [ "$(printf '%s\n' "$candidates" | wc -l)" -gt 1 ]; then
+  fail "Your submission holds more than one intersect.cpp, and none at its top: $(printf '%s\n' "$candidates" | sed "s|^$AG/submission/||" | tr '\n' ' ')- upload one (or put the one to grade at the top)."
+else
+  intersect="$candidates"
+fi
 dir="$(dirname "$intersect")"
 trace="$dir/trace.cpp"
 [ -e "$trace" ] || [ -L "$trace" ] || trace="$AG/source/kit/starter/trace.cpp"
@@ -191,6 +200,18 @@ copy(intersect, "intersect.cpp", True)
 copy(trace, "trace.cpp", trace != starter_trace)
 PY
 [ $? -eq 0 ] || fail "$(cat "$WORK/copy.log")"
+# What was graded, for the student's page: each file's place in the upload, its size and hash.
+python3 - "$AG/submission" "$intersect" "$trace" "$WORK/submission" "$AG/source/kit/starter/trace.cpp" >"$WORK/graded.html" <<'PY'
+import hashlib, html, os, sys
+upload, intersect, trace, dest, starter_trace = sys.argv[1:]
+rows = []
+for name, path in (("intersect.cpp", intersect), ("trace.cpp", trace)):
+    data = open(os.path.join(dest, name), "rb").read()
+    where = "the kit's starter (not in your upload)" if path == starter_trace else os.path.relpath(path, upload)
+    rows.append(f"<li><code>{html.escape(name)}</code> from <code>{html.escape(where)}</code>: {len(data)} bytes, "
+                f"SHA-256 {hashlib.sha256(data).hexdigest()[:16]}</li>")
+print("<p>Graded:</p><ul>" + "".join(rows) + "</ul>")
+PY
 
 # Nothing of the grader is readable by others but the framework's SDK, which the student's compile
 # (run as the student user) needs.
@@ -222,7 +243,15 @@ cat "$WORK/rt-grade.log"
 if [ -f "$WORK/timed-out" ]; then
   fail "The grader ran out of time. Look for an endless loop or a very slow intersection routine."
 elif [ $rc -eq 0 ] && [ -f "$WORK/out/results.json" ]; then
-  cp "$WORK/out/results.json" "$RESULTS"
+  # The page says which files were graded, after the score.
+  python3 - "$WORK/out/results.json" "$WORK/graded.html" "$RESULTS.new" <<'PY' && mv "$RESULTS.new" "$RESULTS" || cp "$WORK/out/results.json" "$RESULTS"
+import json, sys
+results = json.load(open(sys.argv[1]))
+graded = open(sys.argv[2]).read()
+if results.get("output_format") == "html":
+    results["output"] = graded + results.get("output", "")
+json.dump(results, open(sys.argv[3], "w"))
+PY
 else
   # A fault of the grader or the kit (rt-grade exits 2: the sandbox, the solution's build): never
   # a zero for the student. No results.json and a failed exit make Gradescope show a failed

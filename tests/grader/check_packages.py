@@ -423,6 +423,7 @@ def check_gradescope(args):
         shutil.rmtree(base / "submission", ignore_errors=True)
         (base / "submission").mkdir()
         for name, path in files.items():
+            (base / "submission" / name).parent.mkdir(parents=True, exist_ok=True)
             shutil.copy(path, base / "submission" / name)
         for name, target in links:
             (base / "submission" / name).symlink_to(target)
@@ -487,6 +488,17 @@ def check_gradescope(args):
         r = grade({"intersect.cpp": theft / "intersect.cpp", "trace.cpp": starter["trace.cpp"]}, f"the theft attempt {fixture}")
         if float(r.get("score", -1)) != 0:
             fail(f"the theft attempt {fixture} scored {r.get('score')}: the compiler sees the solution")
+    # An upload with two intersect.cpp and none at the top is refused with both named; with one
+    # at the top, that one is graded (a backup elsewhere ignored), and the page says which files.
+    r = grade({"attempts/v1/intersect.cpp": starter["intersect.cpp"], "attempts/v2/intersect.cpp": solution["intersect.cpp"]},
+              "two intersect.cpp, none at the top")
+    if r.get("score") != 0 or "attempts/v1/intersect.cpp" not in r.get("output", "") or "attempts/v2/intersect.cpp" not in r.get("output", ""):
+        fail(f"run_autograder with two intersect.cpp wrote {str(r)[:600]}")
+    r = grade({"intersect.cpp": solution["intersect.cpp"], "attempts/v1/intersect.cpp": starter["intersect.cpp"]},
+              "one intersect.cpp at the top and a backup")
+    if not full(r) or "<code>intersect.cpp</code> from <code>intersect.cpp</code>" not in r.get("output", "") \
+            or "starter (not in your upload)" not in r.get("output", ""):
+        fail(f"run_autograder with a backup beside the top intersect.cpp gave {r.get('score')}: {str(r.get('output'))[:600]}")
     readme = work / "readme.txt"
     readme.write_text("forgot the code\n")
     r = grade({"readme.txt": readme}, "a submission without intersect.cpp")
