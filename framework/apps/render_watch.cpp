@@ -228,13 +228,6 @@ void leaveRows()
 
 // The tree's calls of its intersection routines, from its render() in trace.cpp, come here first
 // (--wrap in cmake/RtTree.cmake): recorded, then passed to the tree's own.
-#define RT_SPHERE_SYMBOL _ZN2rt15intersectSphereERKNS_3RayERKNS_6SphereE
-#define RT_TRIANGLE_SYMBOL _ZN2rt17intersectTriangleERKNS_3RayERKNS_8TriangleE
-#define RT_GLUE(a, b) a##b
-#define RT_WRAPPED(prefix, symbol) RT_GLUE(prefix, symbol)
-
-extern "C" std::optional<rt::real> RT_WRAPPED(__real_, RT_SPHERE_SYMBOL)(const rt::Ray&, const rt::Sphere&);
-extern "C" std::optional<rt::real> RT_WRAPPED(__real_, RT_TRIANGLE_SYMBOL)(const rt::Ray&, const rt::Triangle&);
 
 extern "C" std::optional<rt::real> RT_WRAPPED(__wrap_, RT_SPHERE_SYMBOL)(const rt::Ray& ray, const rt::Sphere& sphere)
 {

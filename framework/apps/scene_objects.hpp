@@ -2,9 +2,11 @@
 // Which sphere or triangle of a scene an intersection routine was handed: the preview's and the
 // render command's crash and hang reports name it. Pointer arithmetic, as it runs on every call.
 #include <cstddef>
+#include <optional>
 #include <vector>
 
 #include "rt/scene.hpp"
+#include "rt/student.hpp"
 
 namespace rt::apps {
 
@@ -39,3 +41,15 @@ inline int triangleIndex(const Scene& scene, const Triangle& triangle, int& mesh
 }
 
 }  // namespace rt::apps
+
+// The two routines by their linker names, as cmake/RtTree.cmake's --wrap names them: a program
+// linked with it reaches RT_WRAPPED(__wrap_, ...) for every call of the tree's own routine, which
+// is RT_WRAPPED(__real_, ...). The render command (render_watch.cpp) and the preview's tree module
+// (tree_module.cpp) each define the wrappers.
+#define RT_SPHERE_SYMBOL _ZN2rt15intersectSphereERKNS_3RayERKNS_6SphereE
+#define RT_TRIANGLE_SYMBOL _ZN2rt17intersectTriangleERKNS_3RayERKNS_8TriangleE
+#define RT_GLUE(a, b) a##b
+#define RT_WRAPPED(prefix, symbol) RT_GLUE(prefix, symbol)
+
+extern "C" std::optional<rt::real> RT_WRAPPED(__real_, RT_SPHERE_SYMBOL)(const rt::Ray&, const rt::Sphere&);
+extern "C" std::optional<rt::real> RT_WRAPPED(__real_, RT_TRIANGLE_SYMBOL)(const rt::Ray&, const rt::Triangle&);

@@ -175,13 +175,6 @@ const RtTreeModuleApi kApi = {
 // The tree's calls of its own intersection routines, from closestHit in trace.cpp, come here
 // first: the module is linked with --wrap of the two (cmake/RtTree.cmake), so each call is
 // recorded, with its ray and object, before the tree's routine runs.
-#define RT_SPHERE_SYMBOL _ZN2rt15intersectSphereERKNS_3RayERKNS_6SphereE
-#define RT_TRIANGLE_SYMBOL _ZN2rt17intersectTriangleERKNS_3RayERKNS_8TriangleE
-#define RT_GLUE(a, b) a##b
-#define RT_WRAPPED(prefix, symbol) RT_GLUE(prefix, symbol)
-
-extern "C" std::optional<rt::real> RT_WRAPPED(__real_, RT_SPHERE_SYMBOL)(const rt::Ray&, const rt::Sphere&);
-extern "C" std::optional<rt::real> RT_WRAPPED(__real_, RT_TRIANGLE_SYMBOL)(const rt::Ray&, const rt::Triangle&);
 
 extern "C" std::optional<rt::real> RT_WRAPPED(__wrap_, RT_SPHERE_SYMBOL)(const rt::Ray& ray, const rt::Sphere& sphere)
 {
