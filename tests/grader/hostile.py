@@ -393,8 +393,8 @@ class Hidden:
         parts.append(json.dumps(results.get("leaderboard", [])))
         return "\n".join(parts)
 
-    def leaks(self, results):
-        text = self.visible_text(results)
+    def found_in(self, text):
+        """What of grader/hidden/ text shows, in words."""
         found = []
         for name in self.names:
             if re.search(rf"\b{re.escape(name)}\b", text):
@@ -412,6 +412,8 @@ class Hidden:
                 found.append(f"the hidden test name {test!r}")
         return found
 
+    def leaks(self, results):
+        return self.found_in(self.visible_text(results))
 
     def file_leaks(self, out):
         """What of grader/hidden/ the files a student may be handed show: every file of a grading's
@@ -425,20 +427,10 @@ class Hidden:
             for name in self.names:
                 if name in str(rel):
                     found.append(f"{rel}: its file name shows the hidden scene name {name!r}")
-            if path.suffix not in (".html", ".txt", ".json"):
-                continue
-            text = html_module.unescape(path.read_text(errors="replace"))
-            if path.name == "results.json":
-                continue  # checked by leaks(), which knows what Gradescope shows when
-            for name in self.names:
-                if re.search(rf"\b{re.escape(name)}\b", text):
-                    found.append(f"{rel} shows the hidden scene name {name!r}")
-            for description in self.descriptions:
-                if description[:40] in text:
-                    found.append(f"{rel} shows a hidden scene's description: {description[:60]!r}")
-            for test in self.tests:
-                if test in text:
-                    found.append(f"{rel} shows the hidden test name {test!r}")
+            # results.json is leaks()'s, which knows what Gradescope shows when.
+            if path.suffix in (".html", ".txt"):
+                text = html_module.unescape(path.read_text(errors="replace"))
+                found += [f"{rel} shows {what}" for what in self.found_in(text)]
         return found
 
 
