@@ -41,19 +41,33 @@ TEST_CASE("robustness: a NaN anywhere in a triangle query is no hit", "[robustne
     CHECK_FALSE(intersectTriangle(kDown, nanVertex));
 }
 
-TEST_CASE("robustness: an infinite ray origin is no hit", "[robustness][inf]")
+// Each test asks one routine, so that its points follow that routine alone (the stub rule,
+// docs/grading.md).
+TEST_CASE("robustness: an infinite ray origin is no hit for a sphere", "[robustness][sphere][infinite]")
 {
     const Ray farAway{{0, 0, kInf}, {0, 0, -1}};
     INFO("inf - inf is NaN: the computed t must not pass as a hit");
     CHECK_FALSE(intersectSphere(farAway, kSphere));
+}
+
+TEST_CASE("robustness: an infinite ray origin is no hit for a triangle", "[robustness][triangle][infinite]")
+{
+    const Ray farAway{{0, 0, kInf}, {0, 0, -1}};
+    INFO("inf - inf is NaN: the computed t must not pass as a hit");
     CHECK_FALSE(intersectTriangle(farAway, kTriangle));
 }
 
-TEST_CASE("robustness: a zero direction is no hit", "[robustness][degenerate]")
+TEST_CASE("robustness: a zero direction is no hit for a sphere", "[robustness][sphere][zero-direction]")
 {
     const Ray still{{0, 0, 0}, {0, 0, 0}};
-    INFO("A = v.v = 0: the quadratic's roots are 0/0; the plane's denominator N.v is 0");
+    INFO("A = v.v = 0: the quadratic's roots are 0/0");
     CHECK_FALSE(intersectSphere(still, kSphere));
+}
+
+TEST_CASE("robustness: a zero direction is no hit for a triangle", "[robustness][triangle][zero-direction]")
+{
+    const Ray still{{0, 0, 0}, {0, 0, 0}};
+    INFO("the plane's denominator N.v is 0");
     CHECK_FALSE(intersectTriangle(still, kTriangle));
 }
 

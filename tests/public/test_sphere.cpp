@@ -5,7 +5,7 @@ using namespace rt;
 using rt::test::describe;
 using rt::test::nearT;
 
-TEST_CASE("intersectSphere: a ray through the centre hits the near side", "[sphere][hit]")
+TEST_CASE("intersectSphere: a ray through the centre hits the near side", "[sphere][hit][from-outside]")
 {
     const Ray ray{{0, 0, 5}, {0, 0, -1}};
     const auto t = intersectSphere(ray, Sphere{{0, 0, 0}, 2});
@@ -14,7 +14,7 @@ TEST_CASE("intersectSphere: a ray through the centre hits the near side", "[sphe
     CHECK_THAT(double(*t), nearT(3.0));
 }
 
-TEST_CASE("intersectSphere: an off-centre ray returns the nearer of two positive roots", "[sphere][hit]")
+TEST_CASE("intersectSphere: an off-centre ray returns the nearer of two positive roots", "[sphere][hit][from-outside]")
 {
     // x = 1.2 on a radius-2 sphere: the chord's half-length is sqrt(4 - 1.44) = 1.6.
     const Ray ray{{1.2, 0, 6}, {0, 0, -1}};
@@ -24,7 +24,7 @@ TEST_CASE("intersectSphere: an off-centre ray returns the nearer of two positive
     CHECK_THAT(double(*t), nearT(4.4));
 }
 
-TEST_CASE("intersectSphere: a sphere away from the origin uses q = s - c", "[sphere][hit]")
+TEST_CASE("intersectSphere: a sphere away from the origin uses q = s - c", "[sphere][hit][from-outside]")
 {
     const Ray ray{{3, -2, 1}, {1, 0, 0}};
     const auto t = intersectSphere(ray, Sphere{{10, -2, 1}, 3});
@@ -33,7 +33,7 @@ TEST_CASE("intersectSphere: a sphere away from the origin uses q = s - c", "[sph
     CHECK_THAT(double(*t), nearT(4.0));
 }
 
-TEST_CASE("intersectSphere: an unnormalised direction scales t", "[sphere][hit]")
+TEST_CASE("intersectSphere: an unnormalised direction scales t", "[sphere][hit][unnormalised]")
 {
     // render() does not normalise its rays: t is in units of |v|.
     const Ray ray{{0, 0, 5}, {0, 0, -4}};
@@ -43,7 +43,7 @@ TEST_CASE("intersectSphere: an unnormalised direction scales t", "[sphere][hit]"
     CHECK_THAT(double(*t), nearT(0.75));
 }
 
-TEST_CASE("intersectSphere: the camera inside the sphere returns the far root", "[sphere][hit]")
+TEST_CASE("intersectSphere: the camera inside the sphere returns the far root", "[sphere][hit][from-inside]")
 {
     const Ray ray{{0, 0, 0.5}, {0, 0, -1}};
     const auto t = intersectSphere(ray, Sphere{{0, 0, 0}, 2});
@@ -52,7 +52,7 @@ TEST_CASE("intersectSphere: the camera inside the sphere returns the far root", 
     CHECK_THAT(double(*t), nearT(2.5));
 }
 
-TEST_CASE("intersectSphere: a tangent ray touches at the single root", "[sphere][hit]")
+TEST_CASE("intersectSphere: a tangent ray touches at the single root", "[sphere][hit][grazing]")
 {
     // The discriminant is exactly zero: B^2 = 100 = 4AC.
     const Ray ray{{2, 0, 5}, {0, 0, -1}};
@@ -62,7 +62,7 @@ TEST_CASE("intersectSphere: a tangent ray touches at the single root", "[sphere]
     CHECK_THAT(double(*t), nearT(5.0));
 }
 
-TEST_CASE("intersectSphere: a ray starting on the surface going in hits at t = 0", "[sphere][hit]")
+TEST_CASE("intersectSphere: a ray starting on the surface going in hits at t = 0", "[sphere][hit][from-surface]")
 {
     const Ray ray{{0, 0, 2}, {0, 0, -1}};
     const auto t = intersectSphere(ray, Sphere{{0, 0, 0}, 2});
@@ -71,7 +71,7 @@ TEST_CASE("intersectSphere: a ray starting on the surface going in hits at t = 0
     CHECK(std::abs(double(*t)) <= 1e-5);
 }
 
-TEST_CASE("intersectSphere: a ray that passes beside the sphere misses", "[sphere][miss]")
+TEST_CASE("intersectSphere: a ray that passes beside the sphere misses", "[sphere][miss][from-outside]")
 {
     const Ray ray{{2.5, 0, 5}, {0, 0, -1}};
     const auto t = intersectSphere(ray, Sphere{{0, 0, 0}, 2});
@@ -79,7 +79,7 @@ TEST_CASE("intersectSphere: a ray that passes beside the sphere misses", "[spher
     CHECK_FALSE(t);
 }
 
-TEST_CASE("intersectSphere: a sphere behind the origin of the ray is not hit", "[sphere][miss]")
+TEST_CASE("intersectSphere: a sphere behind the origin of the ray is not hit", "[sphere][miss][behind]")
 {
     const Ray ray{{0, 0, 5}, {0, 0, 1}};
     const auto t = intersectSphere(ray, Sphere{{0, 0, 0}, 2});
@@ -87,7 +87,7 @@ TEST_CASE("intersectSphere: a sphere behind the origin of the ray is not hit", "
     CHECK_FALSE(t);
 }
 
-TEST_CASE("intersectSphere: the radius enters squared, C = q.q - r^2", "[sphere][hit]")
+TEST_CASE("intersectSphere: the radius enters squared, C = q.q - r^2", "[sphere][hit][from-outside]")
 {
     // 2.4 from the centre of a radius-3 sphere: the chord's half-length is sqrt(9 - 5.76) = 1.8.
     const Ray ray{{2.4, 0, 8}, {0, 0, -1}};

@@ -44,7 +44,7 @@ const Ray kDown{{0, 0, 0}, {0, 0, -1}};
 // ---------------------------------------------------------------------------------------------
 // The slides' "If denominator is zero: no intersection", at the extremes
 
-TEST_CASE("stability: a ray parallel to the triangle's plane is no hit", "[stability][triangle][degenerate]")
+TEST_CASE("stability: a ray parallel to the triangle's plane is no hit", "[stability][triangle][parallel]")
 {
     const Ray above{{-3, 0, real(-4.5)}, {1, 0, 0}};
     INFO(describe(above) << " runs 0.5 above the plane z = -5: N.v = 0, slide \"Plane\": no intersection");
@@ -57,7 +57,7 @@ TEST_CASE("stability: a ray parallel to the triangle's plane is no hit", "[stabi
 // ---------------------------------------------------------------------------------------------
 // Extremes a renderer meets, at magnitudes the slides' formulas handle in float
 
-TEST_CASE("stability: the origin inside a sphere away from the origin gives the far root", "[stability][sphere]")
+TEST_CASE("stability: the origin inside a sphere away from the origin gives the far root", "[stability][sphere][from-inside][far]")
 {
     // A radius-10 sphere around (100, -50, 30), the ray starting 3 from its centre.
     const Sphere s{{100, -50, 30}, 10};
@@ -70,7 +70,7 @@ TEST_CASE("stability: the origin inside a sphere away from the origin gives the 
     CHECK_THAT(double(*t), within1e4(roots.far));
 }
 
-TEST_CASE("stability: a small sphere 100 radii away is found, and missed, correctly", "[stability][sphere]")
+TEST_CASE("stability: a small sphere 100 radii away is found, and missed, correctly", "[stability][sphere][far]")
 {
     // |c| = 100, r = 1; the rays pass the centre at 0.5 r (a hit) and at 1.5 r (a miss).
     const Sphere s{{60, -48, 64}, 1};
@@ -90,7 +90,7 @@ TEST_CASE("stability: a small sphere 100 radii away is found, and missed, correc
     }
 }
 
-TEST_CASE("stability: a triangle 1000 sizes away is found with the right t", "[stability][triangle]")
+TEST_CASE("stability: a triangle 1000 sizes away is found with the right t", "[stability][triangle][far]")
 {
     const vec3 c{600, -480, -640};  // |c| = 1000
     const Triangle tri{{c + vec3{-1, -1, 0}, c + vec3{1, -1, 0}, c + vec3{0, 1, 0}}};
@@ -103,7 +103,7 @@ TEST_CASE("stability: a triangle 1000 sizes away is found with the right t", "[s
     CHECK_THAT(double(*t), within1e4(expected));
 }
 
-TEST_CASE("stability: a triangle and camera 100 from the origin behave as at the origin", "[stability][triangle]")
+TEST_CASE("stability: a triangle and camera 100 from the origin behave as at the origin", "[stability][triangle][far]")
 {
     const vec3 o{100, 100, 100};
     const Triangle tri{{o + kTriangle.p[0], o + kTriangle.p[1], o + kTriangle.p[2]}};
@@ -117,7 +117,7 @@ TEST_CASE("stability: a triangle and camera 100 from the origin behave as at the
     CHECK_FALSE(intersectTriangle(miss, tri));
 }
 
-TEST_CASE("stability: a ray grazing a triangle at 85 degrees gets the right t", "[stability][triangle]")
+TEST_CASE("stability: a ray grazing a triangle at 85 degrees gets the right t", "[stability][triangle][grazing]")
 {
     // The plane z = -5 and a ray 85 degrees from its normal, aimed at the centroid (0, -1/3, -5)
     // from 2 away along the ray.
@@ -133,7 +133,7 @@ TEST_CASE("stability: a ray grazing a triangle at 85 degrees gets the right t", 
     CHECK_THAT(double(*t), within1e4(expected));
 }
 
-TEST_CASE("stability: a sliver triangle, altitude 1/100 of its edge, is hit and missed correctly", "[stability][triangle]")
+TEST_CASE("stability: a sliver triangle, altitude 1/100 of its edge, is hit and missed correctly", "[stability][triangle][sliver]")
 {
     const Triangle sliver{{vec3{-1, 0, -5}, vec3{1, 0, -5}, vec3{real(0.3), real(0.02), -5}}};
     const Ray inside{{real(0.3), real(0.01), 0}, {0, 0, -1}};   // halfway up the altitude
@@ -148,7 +148,7 @@ TEST_CASE("stability: a sliver triangle, altitude 1/100 of its edge, is hit and 
     CHECK_FALSE(intersectTriangle(below, sliver));
 }
 
-TEST_CASE("stability: a point 5% of the altitude outside an edge misses, 1.001 notwithstanding", "[stability][triangle]")
+TEST_CASE("stability: a point 5% of the altitude outside an edge misses, 1.001 notwithstanding", "[stability][triangle][just-outside-edge]")
 {
     // The edge from (-1, -1) to (1, -1) has altitude 2 from the apex (0, 1): y = -1.1 is 5% beyond.
     const Ray ray{{0, real(-1.1), 0}, {0, 0, -1}};
@@ -156,18 +156,24 @@ TEST_CASE("stability: a point 5% of the altitude outside an edge misses, 1.001 n
     CHECK_FALSE(intersectTriangle(ray, kTriangle));
 }
 
-TEST_CASE("stability: direction lengths from 1/1000 to 1000 scale t and nothing else", "[stability]")
+TEST_CASE("stability: direction lengths from 1/1000 to 1000 scale a sphere's t and nothing else", "[stability][sphere][unnormalised]")
 {
     for (const real k : {real(1e-3), real(1), real(1e3)}) {
-        const Ray toSphere{{0, 0, 0}, {0, 0, -k}};
-        const Ray toTriangle{{0, 0, 0}, {0, 0, -k}};
-        const auto ts = intersectSphere(toSphere, kSphere);
-        const auto tt = intersectTriangle(toTriangle, kTriangle);
-        INFO("|v| = " << double(k) << ": the sphere's near side is 4 away and the plane 5, so t = 4/|v| and 5/|v|; got "
-                      << describe(ts) << " and " << describe(tt));
-        REQUIRE(ts);
-        REQUIRE(tt);
-        CHECK_THAT(double(*ts), within1e4(4.0L / k));
-        CHECK_THAT(double(*tt), within1e4(5.0L / k));
+        const Ray ray{{0, 0, 0}, {0, 0, -k}};
+        const auto t = intersectSphere(ray, kSphere);
+        INFO("|v| = " << double(k) << ": the sphere's near side is 4 away, so t = 4/|v|; got " << describe(t));
+        REQUIRE(t);
+        CHECK_THAT(double(*t), within1e4(4.0L / k));
+    }
+}
+
+TEST_CASE("stability: direction lengths from 1/1000 to 1000 scale a triangle's t and nothing else", "[stability][triangle][unnormalised]")
+{
+    for (const real k : {real(1e-3), real(1), real(1e3)}) {
+        const Ray ray{{0, 0, 0}, {0, 0, -k}};
+        const auto t = intersectTriangle(ray, kTriangle);
+        INFO("|v| = " << double(k) << ": the plane is 5 away, so t = 5/|v|; got " << describe(t));
+        REQUIRE(t);
+        CHECK_THAT(double(*t), within1e4(5.0L / k));
     }
 }

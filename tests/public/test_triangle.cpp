@@ -12,7 +12,7 @@ Triangle rightTriangle(real z0 = 0) { return Triangle{{vec3{0, 0, z0}, vec3{2, 0
 
 }  // namespace
 
-TEST_CASE("intersectTriangle: a ray through the inside hits the plane", "[triangle][hit]")
+TEST_CASE("intersectTriangle: a ray through the inside hits the plane", "[triangle][hit][through-inside]")
 {
     const Ray ray{{0.5, 0.5, 4}, {0, 0, -1}};
     const auto t = intersectTriangle(ray, rightTriangle());
@@ -21,7 +21,7 @@ TEST_CASE("intersectTriangle: a ray through the inside hits the plane", "[triang
     CHECK_THAT(double(*t), nearT(4.0));
 }
 
-TEST_CASE("intersectTriangle: a plane away from the origin needs D = -(N . p)", "[triangle][hit]")
+TEST_CASE("intersectTriangle: a plane away from the origin needs D = -(N . p)", "[triangle][hit][through-inside]")
 {
     const Ray ray{{0.5, 0.5, 2}, {0, 0, -1}};
     const auto t = intersectTriangle(ray, rightTriangle(-3));
@@ -30,7 +30,7 @@ TEST_CASE("intersectTriangle: a plane away from the origin needs D = -(N . p)", 
     CHECK_THAT(double(*t), nearT(5.0));
 }
 
-TEST_CASE("intersectTriangle: a tilted triangle hit at an angle", "[triangle][hit]")
+TEST_CASE("intersectTriangle: a tilted triangle hit at an angle", "[triangle][hit][through-inside]")
 {
     // The plane x + y + z = 3 through the three axis points; the ray meets it at (1, 1, 1).
     const Triangle tri{{vec3{3, 0, 0}, vec3{0, 3, 0}, vec3{0, 0, 3}}};
@@ -41,7 +41,7 @@ TEST_CASE("intersectTriangle: a tilted triangle hit at an angle", "[triangle][hi
     CHECK_THAT(double(*t), nearT(2.0));
 }
 
-TEST_CASE("intersectTriangle: the back side is hit too", "[triangle][hit]")
+TEST_CASE("intersectTriangle: the back side is hit too", "[triangle][hit][back-side]")
 {
     const Ray ray{{0.5, 0.5, -4}, {0, 0, 1}};
     const auto t = intersectTriangle(ray, rightTriangle());
@@ -50,7 +50,7 @@ TEST_CASE("intersectTriangle: the back side is hit too", "[triangle][hit]")
     CHECK_THAT(double(*t), nearT(4.0));
 }
 
-TEST_CASE("intersectTriangle: an unnormalised direction scales t", "[triangle][hit]")
+TEST_CASE("intersectTriangle: an unnormalised direction scales t", "[triangle][hit][unnormalised]")
 {
     const Ray ray{{0.5, 0.5, 4}, {0, 0, -8}};
     const auto t = intersectTriangle(ray, rightTriangle());
@@ -59,7 +59,7 @@ TEST_CASE("intersectTriangle: an unnormalised direction scales t", "[triangle][h
     CHECK_THAT(double(*t), nearT(0.5));
 }
 
-TEST_CASE("intersectTriangle: a point on an edge is inside (the 1.001 tolerance)", "[triangle][hit]")
+TEST_CASE("intersectTriangle: a point on an edge is inside (the 1.001 tolerance)", "[triangle][hit][on-edge]")
 {
     // The midpoint of the hypotenuse from (2,0) to (0,2): one small triangle has no area, and
     // the other two sum to the whole, up to rounding.
@@ -70,7 +70,7 @@ TEST_CASE("intersectTriangle: a point on an edge is inside (the 1.001 tolerance)
     CHECK_THAT(double(*t), nearT(4.0));
 }
 
-TEST_CASE("intersectTriangle: a vertex is inside", "[triangle][hit]")
+TEST_CASE("intersectTriangle: a vertex is inside", "[triangle][hit][at-vertex]")
 {
     const Ray ray{{2, 0, 4}, {0, 0, -1}};
     const auto t = intersectTriangle(ray, rightTriangle());
@@ -79,7 +79,7 @@ TEST_CASE("intersectTriangle: a vertex is inside", "[triangle][hit]")
     CHECK_THAT(double(*t), nearT(4.0));
 }
 
-TEST_CASE("intersectTriangle: a point just outside an edge misses", "[triangle][miss]")
+TEST_CASE("intersectTriangle: a point just outside an edge misses", "[triangle][miss][just-outside-edge]")
 {
     // 0.02 beyond the edge y = 0: the areas sum to 1 + 2 * 0.02 / 2 = 1.02 of the triangle's.
     const Ray ray{{1, -0.02, 4}, {0, 0, -1}};
@@ -88,7 +88,7 @@ TEST_CASE("intersectTriangle: a point just outside an edge misses", "[triangle][
     CHECK_FALSE(t);
 }
 
-TEST_CASE("intersectTriangle: a point in the plane far outside misses", "[triangle][miss]")
+TEST_CASE("intersectTriangle: a point in the plane far outside misses", "[triangle][miss][outside]")
 {
     const Ray ray{{3, 3, 4}, {0, 0, -1}};
     const auto t = intersectTriangle(ray, rightTriangle());
@@ -96,7 +96,7 @@ TEST_CASE("intersectTriangle: a point in the plane far outside misses", "[triang
     CHECK_FALSE(t);
 }
 
-TEST_CASE("intersectTriangle: a ray parallel to the plane misses", "[triangle][miss]")
+TEST_CASE("intersectTriangle: a ray parallel to the plane misses", "[triangle][miss][parallel]")
 {
     const Ray ray{{-1, 0.5, 0.5}, {1, 0, 0}};
     const auto t = intersectTriangle(ray, rightTriangle());
@@ -104,7 +104,7 @@ TEST_CASE("intersectTriangle: a ray parallel to the plane misses", "[triangle][m
     CHECK_FALSE(t);
 }
 
-TEST_CASE("intersectTriangle: a ray lying in the plane misses", "[triangle][miss]")
+TEST_CASE("intersectTriangle: a ray lying in the plane misses", "[triangle][miss][parallel]")
 {
     // N . v = 0 and N . s + D = 0: the slides' formula is 0 / 0 here, and a parallel ray is a miss.
     const Ray ray{{-1, 0.5, 0}, {1, 0, 0}};
@@ -113,7 +113,7 @@ TEST_CASE("intersectTriangle: a ray lying in the plane misses", "[triangle][miss
     CHECK_FALSE(t);
 }
 
-TEST_CASE("intersectTriangle: a plane behind the origin is not hit", "[triangle][miss]")
+TEST_CASE("intersectTriangle: a plane behind the origin is not hit", "[triangle][miss][behind]")
 {
     const Ray ray{{0.5, 0.5, 4}, {0, 0, 1}};
     const auto t = intersectTriangle(ray, rightTriangle());
@@ -121,7 +121,7 @@ TEST_CASE("intersectTriangle: a plane behind the origin is not hit", "[triangle]
     CHECK_FALSE(t);
 }
 
-TEST_CASE("intersectTriangle: a degenerate triangle is never hit", "[triangle][miss]")
+TEST_CASE("intersectTriangle: a degenerate triangle is never hit", "[triangle][miss][degenerate]")
 {
     const Triangle line{{vec3{0, 0, 0}, vec3{1, 1, 0}, vec3{2, 2, 0}}};
     const Ray ray{{1, 1, 4}, {0, 0, -1}};

@@ -6,7 +6,7 @@ using namespace rt;
 using rt::test::describe;
 using rt::test::nearT;
 
-TEST_CASE("intersectSphere: a diagonal ray at an off-axis sphere hits the near side", "[sphere][hit][hidden]")
+TEST_CASE("intersectSphere: a diagonal ray at an off-axis sphere hits the near side", "[sphere][hit][hidden][from-outside]")
 {
     // s = (-3, -3, -3), v = (1, 1, 1) / unnormalised: the centre (1, 1, 1) is at t = 4, radius sqrt(3) = 1 step.
     const Ray ray{{-3, -3, -3}, {1, 1, 1}};
@@ -16,7 +16,7 @@ TEST_CASE("intersectSphere: a diagonal ray at an off-axis sphere hits the near s
     CHECK_THAT(double(*t), nearT(3.0));
 }
 
-TEST_CASE("intersectSphere: a large radius is squared, not doubled", "[sphere][hit][hidden]")
+TEST_CASE("intersectSphere: a large radius is squared, not doubled", "[sphere][hit][hidden][from-outside]")
 {
     const Ray ray{{0, 0, 20}, {0, 0, -2}};
     const auto t = intersectSphere(ray, Sphere{{0, 0, 0}, 5});
@@ -25,7 +25,7 @@ TEST_CASE("intersectSphere: a large radius is squared, not doubled", "[sphere][h
     CHECK_THAT(double(*t), nearT(7.5));
 }
 
-TEST_CASE("intersectSphere: from inside, off-centre and sideways, the one root ahead", "[sphere][hit][hidden]")
+TEST_CASE("intersectSphere: from inside, off-centre and sideways, the one root ahead", "[sphere][hit][hidden][from-inside]")
 {
     // From (1, 0, 0) along +y inside a radius-2 sphere at the origin: y^2 = 4 - 1, t = sqrt(3).
     const Ray ray{{1, 0, 0}, {0, 1, 0}};
@@ -35,7 +35,7 @@ TEST_CASE("intersectSphere: from inside, off-centre and sideways, the one root a
     CHECK_THAT(double(*t), nearT(std::sqrt(3.0)));
 }
 
-TEST_CASE("intersectSphere: a ray pointing away from a sphere ahead of its back misses", "[sphere][miss][hidden]")
+TEST_CASE("intersectSphere: a ray pointing away from a sphere ahead of its back misses", "[sphere][miss][hidden][behind]")
 {
     const Ray ray{{0, 0, 5}, {0.1f, 0, 1}};
     const auto t = intersectSphere(ray, Sphere{{0, 0, 0}, 2});
@@ -43,7 +43,7 @@ TEST_CASE("intersectSphere: a ray pointing away from a sphere ahead of its back 
     CHECK_FALSE(t);
 }
 
-TEST_CASE("intersectTriangle: a triangle far from the origin in a slanted plane", "[triangle][hit][hidden]")
+TEST_CASE("intersectTriangle: a triangle far from the origin in a slanted plane", "[triangle][hit][hidden][far]")
 {
     // The plane x + y + z = 12 through (4, 4, 4); the ray along -z from (4, 4, 10) meets it at z = 4.
     const Triangle tri{{vec3{6, 3, 3}, vec3{3, 6, 3}, vec3{3, 3, 6}}};
@@ -54,7 +54,7 @@ TEST_CASE("intersectTriangle: a triangle far from the origin in a slanted plane"
     CHECK_THAT(double(*t), nearT(6.0));
 }
 
-TEST_CASE("intersectTriangle: clockwise vertices are hit the same", "[triangle][hit][hidden]")
+TEST_CASE("intersectTriangle: clockwise vertices are hit the same", "[triangle][hit][hidden][back-side]")
 {
     const Triangle tri{{vec3{0, 0, -2}, vec3{0, 1, -2}, vec3{1, 0, -2}}};
     const Ray ray{{0.25f, 0.25f, 0}, {0, 0, -0.5f}};
@@ -64,7 +64,7 @@ TEST_CASE("intersectTriangle: clockwise vertices are hit the same", "[triangle][
     CHECK_THAT(double(*t), nearT(4.0));
 }
 
-TEST_CASE("intersectTriangle: a point beyond the hypotenuse misses", "[triangle][miss][hidden]")
+TEST_CASE("intersectTriangle: a point beyond the hypotenuse misses", "[triangle][miss][hidden][outside]")
 {
     // (0.6, 0.6) is outside the triangle (0,0), (1,0), (0,1): the areas sum to 1.4.
     const Triangle tri{{vec3{0, 0, 0}, vec3{1, 0, 0}, vec3{0, 1, 0}}};
