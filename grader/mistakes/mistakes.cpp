@@ -148,10 +148,17 @@ void writePartialTree(const std::string& srcDir, const std::string& solutionDir,
         } catch (const nlohmann::json::parse_error& e) {
             throw MistakeError(file.string() + ": not valid JSON (" + e.what() + ")");
         }
-        Mistake patch;
-        patch.id = "patch";
-        patch.replacements = parseReplacements(j, file);
-        intersect = applyMistake(patch, srcDir, readFile(solution / "intersect.cpp"));
+        intersect = readFile(solution / "intersect.cpp");
+        // A patch of trace.cpp alone leaves intersect.cpp the solution's: its "replacements" may
+        // then be empty.
+        const bool traceOnly = j.is_object() && j.contains("trace_replacements") && j.contains("replacements") &&
+                               j["replacements"].is_array() && j["replacements"].empty();
+        if (!traceOnly) {
+            Mistake patch;
+            patch.id = "patch";
+            patch.replacements = parseReplacements(j, file);
+            intersect = applyMistake(patch, srcDir, intersect);
+        }
     } else {
         throw MistakeError(srcDir + ": expected intersect.cpp or patch.json in it (a partial tree holds intersect.cpp, "
                            "or patch.json with replacements on the solution's, and trace.cpp when it is not the solution's)");

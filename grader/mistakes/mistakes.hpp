@@ -45,7 +45,8 @@ void writeMistakeTree(const Mistake& mistake, const std::string& mistakesDir, co
 // Writes a complete tree into outDir from a partial one: srcDir/intersect.cpp, and
 // srcDir/trace.cpp when the partial tree has one, else the solution's. intersect.cpp is
 // srcDir/intersect.cpp, or the solution's with the replacements of srcDir/patch.json (the
-// format of a mistake's, other fields ignored). Calibration trees and
+// format of a mistake's, other fields ignored; "trace_replacements", of the same form, change
+// the solution's trace.cpp, and "replacements" may then be empty). Calibration trees and
 // test fixtures are stored this way.
 void writePartialTree(const std::string& srcDir, const std::string& solutionDir, const std::string& outDir);
 
