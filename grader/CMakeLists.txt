@@ -31,7 +31,7 @@ endif()
 
 add_executable(rt-grade
   src/main.cpp src/sandbox.cpp src/text.cpp src/build.cpp src/run.cpp src/compare.cpp src/remote.cpp
-  src/unit_tests.cpp src/differential.cpp src/scenes.cpp src/rubric.cpp src/diagnosis.cpp src/report.cpp
+  src/unit_tests.cpp src/ray_kinds.cpp src/line_diff.cpp src/account.cpp src/differential.cpp src/scenes.cpp src/rubric.cpp src/diagnosis.cpp src/report.cpp
   src/grade.cpp src/stage_prepare.cpp src/stage_build.cpp src/stage_scenes.cpp src/stage_tests.cpp
   src/stage_speed.cpp src/stage_totals.cpp src/stage_diagnosis.cpp
   ${RT_GRADE_MISTAKES_SOURCES} ${RT_GRADE_PUBLIC_TESTS} ${RT_GRADE_HIDDEN_TESTS})

@@ -243,13 +243,16 @@ cat "$WORK/rt-grade.log"
 if [ -f "$WORK/timed-out" ]; then
   fail "The grader ran out of time. Look for an endless loop or a very slow intersection routine."
 elif [ $rc -eq 0 ] && [ -f "$WORK/out/results.json" ]; then
-  # The page says which files were graded, after the score.
+  # The page says which files were graded (their place in the upload), after the score and the
+  # diagnosis, where rt-grade marks the place.
   python3 - "$WORK/out/results.json" "$WORK/graded.html" "$RESULTS.new" <<'PY' && mv "$RESULTS.new" "$RESULTS" || cp "$WORK/out/results.json" "$RESULTS"
 import json, sys
 results = json.load(open(sys.argv[1]))
 graded = open(sys.argv[2]).read()
+mark = "<!-- rt-grade: graded files -->"
 if results.get("output_format") == "html":
-    results["output"] = graded + results.get("output", "")
+    page = results.get("output", "")
+    results["output"] = page.replace(mark, graded, 1) if mark in page else graded + page
 json.dump(results, open(sys.argv[3], "w"))
 PY
 else

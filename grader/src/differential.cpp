@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
+#include <limits>
+#include <type_traits>
 #include <random>
 #include <sstream>
 
@@ -43,6 +46,14 @@ V3 perpendicular(Rng& rng, V3 n)
         const V3 p = cross(n, onUnitSphere(rng));
         if (length(p) > 0.1) return normalize(p);
     }
+}
+
+// A quarter of the rays have a direction of length 1, as a camera's often are; the rest from 1/20
+// to 20, so that a routine that takes |v| = 1 for granted shows against the others.
+double directionLength(Rng& rng)
+{
+    if (uniform(rng, 0, 1) < 0.25) return 1;
+    return std::exp(uniform(rng, std::log(0.05), std::log(20.0)));
 }
 
 enum class Verdict { Hit, Miss, Either };
@@ -153,24 +164,30 @@ Truth triangleTruth(const TriangleQuery& q)
     return truth;
 }
 
-SphereQuery sphereRay(Rng& rng, int kind)
+// The kinds the generators draw, in the order they take turns.
+constexpr RayKind kSphereKinds[] = {RayKind::FromOutside, RayKind::FromInside, RayKind::Grazing, RayKind::FromSurface,
+                                    RayKind::Behind};
+constexpr RayKind kTriangleKinds[] = {RayKind::ThroughInside, RayKind::Outside, RayKind::OnEdge, RayKind::AtVertex,
+                                      RayKind::Behind, RayKind::Parallel};
+
+SphereQuery sphereRay(Rng& rng, RayKind kind)
 {
     const V3 c = rounded(inBox(rng, 5));
     const double r = f(uniform(rng, 0.2, 3));
-    const double speed = std::exp(uniform(rng, std::log(0.05), std::log(20.0)));
+    const double speed = directionLength(rng);
     V3 s, dir;
     switch (kind) {
-    case 0: {  // from outside towards a point near the sphere: hits and misses
+    case RayKind::FromOutside: {  // towards a point near the sphere: hits and misses
         s = c + uniform(rng, 1.2 * r, 20 * r) * onUnitSphere(rng);
         const V3 target = c + uniform(rng, 0, 1.6 * r) * onUnitSphere(rng);
         dir = normalize(target - s);
         break;
     }
-    case 1:  // from inside: the far root
+    case RayKind::FromInside:  // the far root
         s = c + uniform(rng, 0, 0.95 * r) * onUnitSphere(rng);
         dir = onUnitSphere(rng);
         break;
-    case 2: {  // grazing: the line passes at r times (1 +- a little)
+    case RayKind::Grazing: {  // the line passes at r times (1 +- a little)
         const V3 n = onUnitSphere(rng);
         const V3 along = perpendicular(rng, n);
         const double k = 1 + uniform(rng, -0.01, 0.01);
@@ -179,14 +196,14 @@ SphereQuery sphereRay(Rng& rng, int kind)
         dir = along;
         break;
     }
-    case 3: {  // from the surface, inwards or outwards
+    case RayKind::FromSurface: {  // inwards or outwards
         const V3 n = onUnitSphere(rng);
         s = c + r * n;
         dir = uniform(rng, 0, 1) < 0.5 ? -1.0 * n : n;
         dir = normalize(dir + 0.5 * onUnitSphere(rng));
         break;
     }
-    default: {  // behind the origin: must miss
+    default: {  // RayKind::Behind: the sphere behind the origin must miss
         s = c + uniform(rng, 1.5 * r, 10 * r) * onUnitSphere(rng);
         dir = normalize(s - c + 0.3 * r * onUnitSphere(rng));
         break;
@@ -197,7 +214,7 @@ SphereQuery sphereRay(Rng& rng, int kind)
     return SphereQuery{{s.x, s.y, s.z, dir.x, dir.y, dir.z}, {c.x, c.y, c.z, r}};
 }
 
-TriangleQuery triangleRay(Rng& rng, int kind)
+TriangleQuery triangleRay(Rng& rng, RayKind kind)
 {
     V3 p0, p1, p2;
     for (;;) {
@@ -209,20 +226,20 @@ TriangleQuery triangleRay(Rng& rng, int kind)
         const double longest = std::max({length(p1 - p0), length(p2 - p1), length(p0 - p2)});
         if (length(N) > 0.05 * longest * longest) break;  // no slivers: a clear inside and outside
     }
-    if (kind == 5) {  // exactly parallel: a triangle in the plane z = k, a ray with v.z = 0
+    if (kind == RayKind::Parallel) {  // exactly parallel: a triangle in the plane z = k, a ray with v.z = 0
         const double z = f(uniform(rng, -3, 3));
         p0.z = p1.z = p2.z = z;
     }
     const V3 N = normalize(cross(p1 - p0, p2 - p0));
     double b1 = 0, b2 = 0;
     switch (kind) {
-    case 0:  // well inside
+    case RayKind::ThroughInside:  // well inside
         do {
             b1 = uniform(rng, 0, 1);
             b2 = uniform(rng, 0, 1);
         } while (b1 + b2 > 0.96 || b1 < 0.02 || b2 < 0.02);
         break;
-    case 1:  // clearly outside, some just beyond an edge (a tolerance far from 1.001 shows here)
+    case RayKind::Outside:  // clearly outside, some just beyond an edge (a tolerance far from 1.001 shows here)
         b1 = uniform(rng, -1, 2);
         b2 = uniform(rng, -1, 2);
         if (uniform(rng, 0, 1) < 0.5) {
@@ -230,15 +247,15 @@ TriangleQuery triangleRay(Rng& rng, int kind)
             b2 = 1 - b1 + uniform(rng, 0.006, 0.06);
         }
         break;
-    case 2:  // on an edge
+    case RayKind::OnEdge:
         b1 = uniform(rng, 0, 1);
         b2 = 1 - b1 + uniform(rng, -1e-3, 1e-3);
         break;
-    case 3:  // at a vertex
+    case RayKind::AtVertex:
         b1 = uniform(rng, -1e-3, 1e-3);
         b2 = uniform(rng, -1e-3, 1e-3);
         break;
-    case 6: {  // just outside an edge (the fixed set): 0.0032 to 0.012 of the altitude beyond it
+    case RayKind::JustOutsideEdge: {  // the fixed set: 0.0032 to 0.012 of the altitude beyond it
         const double delta = uniform(rng, 0.0032, 0.012);
         const double u = uniform(rng, 0.1, 0.9);
         switch (int(uniform(rng, 0, 3))) {
@@ -257,17 +274,17 @@ TriangleQuery triangleRay(Rng& rng, int kind)
         }
         break;
     }
-    default:
+    default:  // behind, parallel: anywhere near the triangle
         b1 = uniform(rng, -0.3, 1.1);
         b2 = uniform(rng, -0.3, 1.1);
         break;
     }
     const V3 target = p0 + b1 * (p1 - p0) + b2 * (p2 - p0);
     V3 s, dir;
-    if (kind == 4) {  // behind the origin
+    if (kind == RayKind::Behind) {
         s = target + uniform(rng, 0.5, 10) * ((uniform(rng, 0, 1) < 0.5 ? 1.0 : -1.0) * N + 0.4 * onUnitSphere(rng));
         dir = s - target;
-    } else if (kind == 5) {
+    } else if (kind == RayKind::Parallel) {
         s = target + uniform(rng, 0.5, 5) * (0.3 * onUnitSphere(rng));
         s.z = p0.z + (uniform(rng, 0, 1) < 0.5 ? 0.0 : uniform(rng, -2, 2));
         dir = perpendicular(rng, V3{0, 0, 1});
@@ -276,26 +293,66 @@ TriangleQuery triangleRay(Rng& rng, int kind)
         s = target + uniform(rng, 0.5, 10) * normalize(N + 1.2 * onUnitSphere(rng));
         dir = target - s;
     }
-    const double speed = std::exp(uniform(rng, std::log(0.05), std::log(20.0)));
+    const double speed = directionLength(rng);
     s = rounded(s);
     dir = rounded(speed * normalize(dir));
-    if (kind == 5) dir.z = 0;
+    if (kind == RayKind::Parallel) dir.z = 0;
     return TriangleQuery{{s.x, s.y, s.z, dir.x, dir.y, dir.z}, {p0.x, p0.y, p0.z, p1.x, p1.y, p1.z, p2.x, p2.y, p2.z}};
 }
 
-template <typename Query, typename Make, typename TruthOf, typename Ask, typename Describe>
+// What went wrong on one ray, in words: "expected t = 0.41, got no hit".
+RayTally::Outcome outcomeOf(const Truth& truth, const protocol::Answer& got)
+{
+    if (truth.verdict == Verdict::Hit && !got.hit) return RayTally::Outcome::MissedHit;
+    if (truth.verdict == Verdict::Miss) return RayTally::Outcome::FalseHit;
+    return RayTally::Outcome::WrongT;
+}
+
+// The largest magnitude of a query's numbers: the failing ray with the smallest is the one a
+// student reads most easily.
+template <typename Query>
+double magnitude(const Query& q)
+{
+    double m = 0;
+    for (double x : q.ray) m = std::max(m, std::fabs(x));
+    if constexpr (std::is_same_v<Query, SphereQuery>) {
+        for (double x : q.sphere) m = std::max(m, std::fabs(x));
+    } else {
+        for (double x : q.p) m = std::max(m, std::fabs(x));
+    }
+    return m;
+}
+
+// A direction whose length is 1 within rounding.
+bool unitDirection(const double* ray)
+{
+    const double l = std::sqrt(ray[3] * ray[3] + ray[4] * ray[4] + ray[5] * ray[5]);
+    return std::fabs(l - 1) < 1e-3;
+}
+
+template <typename Query, typename Make, typename TruthOf, typename Ask, typename Describe, typename Traits>
 DifferentialResult differential(const std::string& routine, const std::string& tag, RemoteTree& submission,
-                                RemoteTree& solution, std::uint64_t seed, int count, int kinds, int edgeCount,
-                                Make make, TruthOf truthOf, Ask ask, Describe describe)
+                                RemoteTree& solution, std::uint64_t seed, int count, const std::vector<RayKind>& kinds,
+                                int edgeCount, RayKind edgeKind, Make make, TruthOf truthOf, Ask ask, Describe describe,
+                                Traits traitsOf)
 {
     DifferentialResult result;
     result.routine = routine;
+    result.tallies.routine = routine;
     Rng rng(seed);
     std::vector<Query> queries;
+    std::vector<RayKind> kindOf;
     // The fixed rays first: a seed of their own, so that every run asks the same.
     Rng fixed(0x0ed9e5);
-    for (int i = 0; i < edgeCount; ++i) queries.push_back(make(fixed, kinds));
-    for (int i = 0; i < count; ++i) queries.push_back(make(rng, i % kinds));
+    for (int i = 0; i < edgeCount; ++i) {
+        queries.push_back(make(fixed, edgeKind));
+        kindOf.push_back(edgeKind);
+    }
+    for (int i = 0; i < count; ++i) {
+        const RayKind kind = kinds[std::size_t(i) % kinds.size()];
+        queries.push_back(make(rng, kind));
+        kindOf.push_back(kind);
+    }
     result.rays = long(queries.size());
     result.edgeRays = edgeCount;
     std::vector<protocol::Answer> expected, got;
@@ -315,6 +372,14 @@ DifferentialResult differential(const std::string& routine, const std::string& t
         result.failure = e.what();
         return result;
     }
+    auto tallyOf = [](std::vector<RayTally>& tallies, RayKind kind) -> RayTally& {
+        for (RayTally& t : tallies)
+            if (t.kind == kind) return t;
+        tallies.push_back(RayTally{kind});
+        return tallies.back();
+    };
+    double smallestOverall = std::numeric_limits<double>::infinity();
+    std::size_t smallestIndex = 0;
     for (std::size_t i = 0; i < queries.size(); ++i) {
         const Truth truth = truthOf(queries[i]);
         if (truth.verdict == Verdict::Either) continue;
@@ -323,14 +388,38 @@ DifferentialResult differential(const std::string& routine, const std::string& t
             continue;
         }
         ++result.counted;
-        if (agrees(truth, got[i])) continue;
-        if (long(i) < result.edgeRays) ++result.edgeDisagreements;
-        if (result.disagreements++ == 0) {
-            const auto [shape, what] = describe(queries[i]);
-            result.firstDisagreement = "on the ray " + describeRay(queries[i].ray) + " and " + what + ", the solution gives " +
-                                       describeAnswer(expected[i]) + " and yours gives " + describeAnswer(got[i]);
-            result.regressionTest = regression(routine, tag, queries[i].ray, shape, what, expected[i], got[i]);
+        const bool right = agrees(truth, got[i]);
+        std::vector<RayTally*> tallies = {&tallyOf(result.tallies.kinds, kindOf[i])};
+        for (const auto& [trait, has] : traitsOf(queries[i]))
+            tallies.push_back(&tallyOf(has ? result.tallies.withTrait : result.tallies.withoutTrait, trait));
+        const double size = magnitude(queries[i]);
+        for (RayTally* t : tallies) {
+            ++t->counted;
+            if (right) continue;
+            ++t->wrong;
+            ++t->outcomes[std::size_t(outcomeOf(truth, got[i]))];
+            if (size < t->smallestMagnitude) {
+                t->smallestMagnitude = size;
+                const auto [shape, what] = describe(queries[i]);
+                t->smallest = "the ray " + describeRay(queries[i].ray) + " and " + what + ": the solution gives " +
+                              describeAnswer(expected[i]) + ", yours " + describeAnswer(got[i]);
+            }
         }
+        if (right) continue;
+        if (long(i) < result.edgeRays) ++result.edgeDisagreements;
+        ++result.disagreements;
+        if (size < smallestOverall) {
+            smallestOverall = size;
+            smallestIndex = i;
+        }
+    }
+    if (result.disagreements > 0) {
+        // The test case to paste is the failing ray with the smallest numbers: the easiest to follow by hand.
+        const std::size_t i = smallestIndex;
+        const auto [shape, what] = describe(queries[i]);
+        result.firstDisagreement = "on the ray " + describeRay(queries[i].ray) + " and " + what + ", the solution gives " +
+                                   describeAnswer(expected[i]) + " and yours gives " + describeAnswer(got[i]);
+        result.regressionTest = regression(routine, tag, queries[i].ray, shape, what, expected[i], got[i]);
     }
     return result;
 }
@@ -341,7 +430,9 @@ DifferentialResult differentialSpheres(RemoteTree& submission, RemoteTree& solut
                                        const Rubric& rubric)
 {
     return differential<SphereQuery>(
-        "intersectSphere", "sphere", submission, solution, seed, rubric.differentialRays, 5, 0, sphereRay, sphereTruth,
+        "intersectSphere", "sphere", submission, solution, seed, rubric.differentialRays,
+        std::vector<RayKind>(std::begin(kSphereKinds), std::end(kSphereKinds)), 0, RayKind::FromOutside, sphereRay,
+        sphereTruth,
         [](RemoteTree& t, const std::vector<SphereQuery>& q) { return t.spheres(q); },
         [](const SphereQuery& q) {
             std::ostringstream what;
@@ -349,15 +440,17 @@ DifferentialResult differentialSpheres(RemoteTree& submission, RemoteTree& solut
             what << "the sphere c = (" << q.sphere[0] << ", " << q.sphere[1] << ", " << q.sphere[2] << "), r = " << q.sphere[3];
             return std::pair<std::string, std::string>(
                 "rt::Sphere{" + vecLiteral(q.sphere) + ", rt::real(" + hexfloat(q.sphere[3]) + ")}", what.str());
-        });
+        },
+        [](const SphereQuery& q) { return std::vector<std::pair<RayKind, bool>>{{RayKind::Unnormalised, !unitDirection(q.ray)}}; });
 }
 
 DifferentialResult differentialTriangles(RemoteTree& submission, RemoteTree& solution, std::uint64_t seed,
                                          const Rubric& rubric)
 {
     return differential<TriangleQuery>(
-        "intersectTriangle", "triangle", submission, solution, seed, rubric.differentialRays, 6, rubric.edgeRays,
-        triangleRay, triangleTruth,
+        "intersectTriangle", "triangle", submission, solution, seed, rubric.differentialRays,
+        std::vector<RayKind>(std::begin(kTriangleKinds), std::end(kTriangleKinds)), rubric.edgeRays,
+        RayKind::JustOutsideEdge, triangleRay, triangleTruth,
         [](RemoteTree& t, const std::vector<TriangleQuery>& q) { return t.triangles(q); },
         [](const TriangleQuery& q) {
             std::ostringstream what;
@@ -367,6 +460,14 @@ DifferentialResult differentialTriangles(RemoteTree& submission, RemoteTree& sol
             return std::pair<std::string, std::string>("rt::Triangle{{" + vecLiteral(q.p) + ", " + vecLiteral(q.p + 3) +
                                                            ", " + vecLiteral(q.p + 6) + "}}",
                                                        what.str());
+        },
+        [](const TriangleQuery& q) {
+            // The back side: N . v > 0, with N = (p1 - p0) x (p2 - p0) as the vertices' order makes it.
+            const V3 p0(q.p[0], q.p[1], q.p[2]), p1(q.p[3], q.p[4], q.p[5]), p2(q.p[6], q.p[7], q.p[8]);
+            const V3 v(q.ray[3], q.ray[4], q.ray[5]);
+            const bool back = glm::dot(cross(p1 - p0, p2 - p0), v) > 0;
+            return std::vector<std::pair<RayKind, bool>>{{RayKind::Unnormalised, !unitDirection(q.ray)},
+                                                         {RayKind::BackSide, back}};
         });
 }
 
@@ -378,8 +479,10 @@ TestEntry differentialEntry(const DifferentialResult& d, const std::string& grou
     e.maxScore = rubric.differentialPoints.count(group) ? rubric.differentialPoints.at(group) : 0;
     e.score = d.failure.empty() && d.counted > 0 ? rubric.differential.score(d.share(), e.maxScore) : 0;
     e.passed = e.score >= e.maxScore - 1e-9;
+    e.routine = d.routine;
     if (!d.failure.empty()) {
         e.output = d.failure;
+        e.reduction = "it did not run to its end: " + d.failure;
         return e;
     }
     char share[64];
@@ -394,7 +497,12 @@ TestEntry differentialEntry(const DifferentialResult& d, const std::string& grou
         e.output += " Of the " + std::to_string(d.edgeRays) + " rays that pass just outside an edge (0.3% to 1.2% of "
                     "the altitude beyond it, where the slides' 1.001 says miss), " + std::to_string(d.edgeDisagreements) +
                     " hit.";
-    if (d.disagreements > 0) e.output += "\nThe first: " + d.firstDisagreement + "\nAs a test case to paste into a test file:\n" + d.regressionTest;
+    if (!e.passed)
+        e.reduction = std::to_string(d.disagreements) + " of the " + std::to_string(d.counted) +
+                      " clear-cut rays disagree with the solution (" + share + "; " + band + ")";
+    if (d.disagreements > 0)
+        e.output += "\nThe wrong ray with the smallest numbers: " + d.firstDisagreement +
+                    "\nAs a test case to paste into a test file:\n" + d.regressionTest;
     return e;
 }
 

@@ -8,9 +8,12 @@
 // The points are proportional to the share of the counted rays that agree (the rubric's band),
 // so that one unlucky ray out of thousands never decides them, and a run's seed moves them little.
 #include <cstdint>
+#include <limits>
 #include <string>
+#include <vector>
 
 #include "grade.hpp"
+#include "ray_kinds.hpp"
 #include "remote.hpp"
 #include "rubric.hpp"
 
@@ -23,10 +26,11 @@ struct DifferentialResult {
     long counted = 0;     // clear-cut, where the solution agrees with the exact answer
     long disagreements = 0;
     long edgeDisagreements = 0;
-    std::string firstDisagreement;  // in words
-    std::string regressionTest;     // a ready-to-paste Catch2 TEST_CASE
+    std::string firstDisagreement;  // the wrong ray with the smallest numbers, in words
+    std::string regressionTest;     // a ready-to-paste Catch2 TEST_CASE of that ray
     std::string failure;            // the tree's process failed (crash, hang)
     long solutionOff = 0;           // clear-cut rays where the solution itself is off (calibration)
+    RoutineRays tallies;            // the counted rays by kind and by trait
     double share() const { return counted > 0 ? double(disagreements) / double(counted) : 1.0; }
     bool passed() const { return failure.empty() && disagreements == 0 && counted > 0; }
 };

@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "ray_kinds.hpp"
 #include "rubric.hpp"
 #include "sandbox.hpp"
 #include "scenes.hpp"
@@ -53,7 +54,10 @@ struct TestEntry {           // one line of results.json's tests[]
     bool passed = false;
     bool hidden = false;
     bool gated = false;      // passes, but a do-nothing stub would too: scored by the routine's other tests
+    std::string routine;     // intersectSphere or intersectTriangle ("" for neither: a scene, the speed)
+    int assertions = 0, assertionsPassed = 0;  // a unit test's (0 for the differential tests)
     std::string output;
+    std::string reduction;   // why it earns less than its points, in words ("" when it earns them all)
 };
 
 struct SceneEntry {
@@ -70,6 +74,7 @@ struct SceneEntry {
     double subSeconds = 0, solSeconds = 0;
     bool rendered = false;
     std::string problem;        // why it has no image, in words
+    std::string reduction;      // why it earns less than its points, in words ("" when it earns them all)
     std::string output;         // what the submission printed while rendering it, quoted
     std::string referenceNote;  // reference_images/ against the solution rendered now
     std::string imageSub, imageSol, imageDiff;  // PNGs beside report.html
@@ -78,9 +83,15 @@ struct SceneEntry {
 };
 
 struct DiagnosisEntry {
-    std::string group, mistake, title, explanation;
+    std::string group, mistake, title, explanation;  // mistake: the catalogue's id ("" for an account)
     double agreement = 0;
     double imageAgreement = -1, testAgreement = -1;
+    // intersectSphere, intersectTriangle or trace.cpp: where the lost points come from.
+    std::string routine;
+    // The kinds of rays it gets wrong, most often wrong first (an account built from the tests'
+    // evidence names them; a catalogued mistake may too).
+    std::vector<RayKind> rayKinds;
+    bool catalogued() const { return !mistake.empty(); }
 };
 
 struct GroupTotal {
@@ -102,12 +113,22 @@ struct GradeResult {
     // Why there is no worker, in words ("" when it built): the compile failed, or a file of the
     // submission is missing or refused. The summary, the report and every test not run say it.
     std::string buildProblem;
+    // What was graded: each file of the submission with its size in bytes and lines; and, when its
+    // trace.cpp is not the kit's, the lines where it differs.
+    struct GradedFile {
+        std::string name;
+        std::size_t bytes = 0, lines = 0;
+    };
+    std::vector<GradedFile> files;
+    bool traceChanged = false;
+    std::string traceDiff;
     std::vector<TestEntry> tests;
     std::vector<SceneEntry> scenes;
     std::vector<DiagnosisEntry> diagnosis;
     std::vector<Event> events;
     std::vector<GroupTotal> groups;
     std::vector<std::string> regressionTests;  // from the differential tests
+    std::vector<RoutineRays> rays;             // the differential tests' rays by kind, for the diagnosis
     double score = 0, maxScore = 0;
     // With Options::seeds: per seed, the points of what the seed changes (variations, differential tests).
     std::vector<std::pair<std::uint64_t, double>> seedScores;

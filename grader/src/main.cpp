@@ -190,7 +190,18 @@ int batch(const std::string& folder, const std::string& out, const Options& base
         const auto& x = j["extra_data"];
         auto group = [&](const char* g) { return x["groups"].contains(g) ? x["groups"][g]["score"].dump() : std::string(); };
         std::string diag;
-        for (const auto& d : x["diagnosis"]) diag += (diag.empty() ? "" : " ") + d["mistake"].get<std::string>();
+        // A catalogued mistake by its id; an account by its routine and the kinds of rays it gets
+        // wrong: "intersectSphere:from-inside,far".
+        for (const auto& d : x["diagnosis"]) {
+            std::string item = d["mistake"].get<std::string>();
+            if (item.empty() && d.contains("routine")) {
+                item = d["routine"].get<std::string>();
+                std::string kinds;
+                for (const auto& k : d["ray_kinds"]) kinds += (kinds.empty() ? "" : ",") + k.get<std::string>();
+                if (!kinds.empty()) item += ":" + kinds;
+            }
+            if (!item.empty()) diag += (diag.empty() ? "" : " ") + item;
+        }
         csv << csvField(name) << "," << j["score"].dump() << "," << x["max_score"].dump() << "," << group("sphere") << ","
             << group("triangle") << "," << group("scenes") << "," << group("stability") << ","
             << (x["build"]["ok"].get<bool>() ? "yes" : "no") << "," << x["speed_ratio"].dump() << "," << csvField(diag) << ",\n";

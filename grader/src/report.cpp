@@ -1,5 +1,6 @@
 #include "report.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <nlohmann/json.hpp>
@@ -17,14 +18,11 @@ namespace {
 
 std::string points(double score, double max) { return format("%.1f", score) + "/" + format("%.1f", max); }
 
-std::string pct(double fraction)
-{
-    if (fraction > 0 && fraction < 0.001) return format("%.3f%%", 100 * fraction);
-    return format("%.1f%%", 100 * fraction);
-}
+std::string pct(double fraction) { return percent(fraction); }
 
 std::string sceneLabel(const SceneEntry& s)
 {
+    if (s.kind == SceneKind::Variation) return "variation: " + s.name;
     if (s.group == "stability") return "stability: " + s.name;
     // A hidden scene's name is part of what is hidden: it shows as a number.
     if (s.kind == SceneKind::Hidden) return "hidden scene: " + std::to_string(s.hiddenNumber);
@@ -37,6 +35,7 @@ std::string sceneLine(const SceneEntry& s)
     std::string line;
     if (!s.rendered) {
         line = s.problem;
+        return line;
     } else {
         line = pct(s.fraction) + " of the object pixels differ from " + s.truthName;
         if (s.floatVsDouble >= 0) {
@@ -49,7 +48,25 @@ std::string sceneLine(const SceneEntry& s)
                         format(" (bonus %.2f)", s.bonus);
         }
     }
+    if (!s.reduction.empty() && s.score < s.maxScore - 1e-9) line += ". Points lost: " + s.reduction;
     return line;
+}
+
+// The counts of a group: its tests, and of its unit tests the assertions, that pass.
+std::string groupCounts(const GradeResult& r, const std::string& group)
+{
+    int passed = 0, total = 0, assertions = 0, assertionsPassed = 0;
+    for (const TestEntry& t : r.tests)
+        if (t.group == group) {
+            ++total;
+            passed += t.passed ? 1 : 0;
+            assertions += t.assertions;
+            assertionsPassed += t.assertionsPassed;
+        }
+    if (total == 0) return "";
+    std::string out = std::to_string(passed) + " of " + std::to_string(total) + " tests pass";
+    if (assertions > 0) out += ", " + std::to_string(assertionsPassed) + " of " + std::to_string(assertions) + " assertions";
+    return out;
 }
 
 // The leaderboard's image error: the mean share of differing object pixels, where a precision
@@ -91,10 +108,55 @@ std::string html(const std::string& text)
 
 std::string diagnosisLine(const DiagnosisEntry& d)
 {
-    std::string line = "your " + std::string(d.group == "sphere" ? "spheres" : "triangles") + " look like '" + d.title + "'";
+    if (!d.catalogued()) return d.title;
+    std::string line = d.routine + ": your " + std::string(d.group == "sphere" ? "spheres" : "triangles") + " look like '" + d.title + "'";
     if (d.imageAgreement >= 0) line += ": " + pct(d.imageAgreement) + " of the pixels that differ agree with it";
     if (d.testAgreement >= 0) line += (d.imageAgreement >= 0 ? ", and " : ": ") + pct(d.testAgreement) + " of the failing tests match";
     return line;
+}
+
+// The tests that pass but earn part of their points (the stub rule), the student's ones, by reason:
+// each routine's share is one reason for all its tests.
+std::vector<std::pair<std::string, std::vector<const TestEntry*>>> partlyEarned(const GradeResult& r)
+{
+    std::vector<std::pair<std::string, std::vector<const TestEntry*>>> out;
+    for (const TestEntry& t : r.tests) {
+        if (!t.gated || t.hidden) continue;
+        auto it = std::find_if(out.begin(), out.end(), [&](const auto& p) { return p.first == t.reduction; });
+        if (it == out.end()) it = out.insert(out.end(), {t.reduction, {}});
+        it->second.push_back(&t);
+    }
+    return out;
+}
+
+// A text of several lines as HTML: its "- " lines a list, the others paragraphs.
+std::string htmlLines(const std::string& text)
+{
+    std::istringstream in(text);
+    std::string out;
+    bool inList = false;
+    for (std::string line; std::getline(in, line);) {
+        const bool item = line.rfind("- ", 0) == 0;
+        if (item && !inList) out += "<ul>";
+        if (!item && inList) out += "</ul>";
+        inList = item;
+        out += item ? "<li>" + html(line.substr(2)) + "</li>" : "<p>" + html(line) + "</p>";
+    }
+    if (inList) out += "</ul>";
+    return out;
+}
+
+// What was graded: the files, and trace.cpp's lines where it differs from the kit's.
+std::string gradedHtml(const GradeResult& r)
+{
+    if (r.files.empty()) return "";
+    std::string out = "<p>Graded: ";
+    for (std::size_t i = 0; i < r.files.size(); ++i)
+        out += (i ? ", " : "") + html(r.files[i].name) + " (" + std::to_string(r.files[i].bytes) + " bytes, " +
+               std::to_string(r.files[i].lines) + " lines)";
+    out += r.traceChanged ? ". trace.cpp differs from the kit's:</p><pre>" + html(cleanText(r.traceDiff, 6000)) + "</pre>\n"
+                          : "; trace.cpp is the kit's.</p>\n";
+    return out;
 }
 
 }  // namespace
@@ -132,24 +194,20 @@ std::string summaryText(const GradeResult& r)
         out << buf << sceneLine(s) << "\n";
     }
     for (const GroupTotal& g : r.groups) {
-        int passed = 0, total = 0;
-        for (const TestEntry& t : r.tests)
-            if (t.group == g.name) {
-                ++total;
-                passed += t.passed ? 1 : 0;
-            }
         char buf[200];
         std::snprintf(buf, sizeof buf, "group %-10s %9s", g.name.c_str(), points(g.score, g.maxScore).c_str());
         out << buf;
-        if (total > 0) out << "  (" << passed << " of " << total << " tests pass)";
+        if (const std::string counts = groupCounts(r, g.name); !counts.empty()) out << "  (" << counts << ")";
         out << "  " << g.title << "\n";
     }
     for (const TestEntry& t : r.tests)
-        if (!t.passed && !t.hidden && !t.gated) out << "  failed: " << t.name << "\n";
-    for (const TestEntry& t : r.tests)
-        if (t.gated && !t.hidden)
-            out << "  passes, counted in part (a stub passes it too): " << t.name << " " << points(t.score, t.maxScore) << "\n";
+        if (!t.passed && !t.hidden) out << "  failed: " << t.name << " " << points(t.score, t.maxScore) << "\n";
+    for (const auto& [reason, tests] : partlyEarned(r)) {
+        out << "  these pass, and earn part of their points: " << reason << ":\n";
+        for (const TestEntry* t : tests) out << "    " << t->name << " " << points(t->score, t->maxScore) << "\n";
+    }
     for (const DiagnosisEntry& d : r.diagnosis) out << "diagnosis: " << diagnosisLine(d) << "\n";
+    if (r.traceChanged) out << "trace.cpp: differs from the kit's (the lines are in the report)\n";
     for (const Event& e : r.events)
         if (!e.hidden && e.kind != EventKind::Note && e.kind != EventKind::Output)
             out << "note: " << e.where << ": " << cleanText(e.detail, 600) << "\n";
@@ -203,33 +261,48 @@ std::string gradescopeHtml(const GradeResult& r)
 {
     std::ostringstream o;
     o << "<h2>" << points(r.score, r.maxScore) << "</h2>\n<table><tr><th>group</th><th>points</th><th></th></tr>\n";
-    for (const GroupTotal& g : r.groups)
+    for (const GroupTotal& g : r.groups) {
+        const std::string counts = groupCounts(r, g.name);
         o << "<tr><td>" << html(g.name) << "</td><td>" << points(g.score, g.maxScore) << "</td><td>" << html(g.title)
-          << "</td></tr>\n";
+          << (counts.empty() ? "" : " (" + html(counts) + ")") << "</td></tr>\n";
+    }
     o << "</table>\n";
     if (!r.buildOk)
         o << "<h3>Your code was not built</h3><p>" << html(r.buildProblem) << "</p><pre>"
           << html(cleanText(r.buildLog, 4000)) << "</pre>\n";
     if (!r.diagnosis.empty()) {
-        o << "<h3>What the lost points look like</h3>\n";
+        o << "<h3>Diagnosis: where the lost points come from</h3>\n";
         for (const DiagnosisEntry& d : r.diagnosis)
-            o << "<p><b>" << html(diagnosisLine(d)) << "</b><br>" << html(d.explanation) << "</p>\n";
+            o << "<div style=\"background:#fff4d6;padding:6px 10px;margin:6px 0\"><b>" << html(diagnosisLine(d)) << "</b>"
+              << htmlLines(d.explanation) << "</div>\n";
     }
+    // run_autograder puts the upload's files (their place in it, size and SHA-256) here.
+    o << "<!-- rt-grade: graded files -->\n" << gradedHtml(r);
     std::string failing;
     int shown = 0, hiddenFailed = 0;
     for (const TestEntry& t : r.tests) {
-        if (t.passed || t.gated) continue;
+        if (t.passed) continue;
         if (t.hidden) {
             ++hiddenFailed;
             continue;
         }
         if (++shown > 12) continue;
-        failing += "<li><b>" + html(t.name) + "</b><pre>" + html(cleanText(t.output, 1500)) + "</pre></li>\n";
+        failing += "<li><b>" + html(t.name) + "</b> " + points(t.score, t.maxScore) + "<pre style=\"white-space:pre-wrap\">" +
+                   html(cleanText(t.output, 1500)) + "</pre></li>\n";
     }
     if (!failing.empty() || hiddenFailed > 0) {
         o << "<h3>Failing tests</h3><ul>" << failing << "</ul>\n";
         if (shown > 12) o << "<p>and " << shown - 12 << " more, listed below.</p>\n";
         if (hiddenFailed > 0) o << "<p>" << hiddenFailed << " hidden test" << (hiddenFailed > 1 ? "s" : "") << " failed too.</p>\n";
+    }
+    const auto partly = partlyEarned(r);
+    if (!partly.empty()) {
+        o << "<h3>Tests that pass but earn part of their points</h3>\n";
+        for (const auto& [reason, tests] : partly) {
+            o << "<p>" << html(reason) << ":</p><ul>";
+            for (const TestEntry* t : tests) o << "<li>" << html(t->name) << " " << points(t->score, t->maxScore) << "</li>";
+            o << "</ul>\n";
+        }
     }
     std::string happened;
     for (const Event& e : r.events)
@@ -299,7 +372,15 @@ std::string resultsJson(const GradeResult& r)
                                       {"outline", s.outline}, {"float_outline", s.floatOutline},
                                       {"right_where_float_wrong", s.rightWhereFloatWrong}};
     }
-    for (const TestEntry& t : r.tests) add(t.name, t.group, t.score, t.maxScore, t.passed, t.output, t.hidden);
+    for (const TestEntry& t : r.tests) {
+        std::string output = t.output;
+        if (!t.reduction.empty() && t.score < t.maxScore - 1e-9 && output.find(t.reduction) == std::string::npos)
+            output += "\nPoints lost: " + t.reduction + ".";
+        add(t.name, t.group, t.score, t.maxScore, t.passed, output, t.hidden);
+        if (t.assertions > 0 || t.gated)
+            tests.back()["extra_data"] = {{"assertions", t.assertions}, {"assertions_passed", t.assertionsPassed},
+                                          {"gated", t.gated}, {"routine", t.routine}};
+    }
     j["tests"] = tests;
     j["leaderboard"] = json::array({
         // Nothing rendered (no build, every render crashed): last place, not first, on an ascending board.
@@ -309,9 +390,16 @@ std::string resultsJson(const GradeResult& r)
         {{"name", "Score"}, {"value", std::round(r.score * 1000) / 1000}, {"order", "desc"}},
     });
     json diagnosis = json::array();
-    for (const DiagnosisEntry& d : r.diagnosis)
+    for (const DiagnosisEntry& d : r.diagnosis) {
+        json kinds = json::array();
+        for (RayKind k : d.rayKinds) kinds.push_back(toText(k));
         diagnosis.push_back({{"group", d.group}, {"mistake", d.mistake}, {"title", d.title}, {"agreement", d.agreement},
-                             {"image_agreement", d.imageAgreement}, {"test_agreement", d.testAgreement}});
+                             {"image_agreement", d.imageAgreement}, {"test_agreement", d.testAgreement},
+                             {"routine", d.routine}, {"ray_kinds", kinds}, {"catalogued", d.catalogued()},
+                             {"explanation", cleanText(d.explanation, 4000)}});
+    }
+    json files = json::array();
+    for (const GradeResult::GradedFile& f : r.files) files.push_back({{"name", f.name}, {"bytes", f.bytes}, {"lines", f.lines}});
     json events = json::array();
     for (const Event& e : r.events)
         if (!e.hidden) events.push_back({{"kind", toString(e.kind)}, {"where", e.where}, {"detail", cleanText(e.detail, 2000)}});
@@ -319,6 +407,9 @@ std::string resultsJson(const GradeResult& r)
     for (const GroupTotal& g : r.groups) groups[g.name] = {{"score", std::round(g.score * 1000) / 1000}, {"max_score", g.maxScore}};
     j["extra_data"] = {
         {"diagnosis", diagnosis},
+        {"files", files},
+        {"trace_changed", r.traceChanged},
+        {"trace_diff", cleanText(r.traceDiff, 6000)},
         {"build", {{"ok", r.buildOk}, {"seconds", r.compileSeconds}, {"log", cleanText(r.buildLog, 20000)}}},
         {"events", events},
         {"groups", groups},
@@ -369,8 +460,9 @@ std::string reportFor(const GradeResult& r, bool instructor)
     if (!r.diagnosis.empty()) {
         o << "<h2>Diagnosis</h2>\n";
         for (const DiagnosisEntry& d : r.diagnosis)
-            o << "<div class=\"diag\"><b>" << html(diagnosisLine(d)) << "</b><p>" << html(d.explanation) << "</p></div>\n";
+            o << "<div class=\"diag\"><b>" << html(diagnosisLine(d)) << "</b>" << htmlLines(d.explanation) << "</div>\n";
     }
+    o << gradedHtml(r);
     // A file missing or refused never reached the compiler: then the log is that reason alone.
     if (!r.buildOk && r.buildLog == r.buildProblem) {
         o << "<h2>Your code was not built</h2><p>" << html(r.buildProblem)
@@ -380,21 +472,24 @@ std::string reportFor(const GradeResult& r, bool instructor)
           << html(cleanText(r.buildLog, 20000)) << "</pre>\n";
     }
 
-    std::ostringstream failing, passing;
-    int failed = 0;
+    std::ostringstream failing, partly, passing;
+    int failed = 0, partial = 0;
     int hiddenTests = 0;
     for (const TestEntry& t : r.tests) {
-        const bool lost = !t.passed || t.score < t.maxScore - 1e-9;
-        std::ostringstream& row = lost ? failing : passing;
+        const bool lost = t.score < t.maxScore - 1e-9;
+        std::ostringstream& row = !t.passed ? failing : lost ? partly : passing;
         // A hidden test is a number and its group for the student: its name says what it tests.
         const std::string name = t.hidden && !instructor ? t.group + ": hidden test " + std::to_string(++hiddenTests) : t.name;
         row << "<tr><td>" << html(name) << (t.hidden && instructor ? " <i>(hidden)</i>" : "") << "</td><td class=\""
             << (lost ? "lost" : "full") << "\">" << points(t.score, t.maxScore) << "</td><td>";
-        if (lost && (instructor || !t.hidden)) row << "<pre>" << html(cleanText(t.output)) << "</pre>";
-        else if (lost) row << "failed";
+        if (!t.passed && (instructor || !t.hidden)) row << "<pre>" << html(cleanText(t.output)) << "</pre>";
+        else if (!t.passed) row << "failed";
+        else if (lost) row << "passed; " << html(t.reduction);
         else row << "passed";
+        if (t.assertions > 0) row << " <small>(" << t.assertionsPassed << " of " << t.assertions << " assertions pass)</small>";
         row << "</td></tr>\n";
-        failed += lost ? 1 : 0;
+        failed += !t.passed ? 1 : 0;
+        partial += t.passed && lost ? 1 : 0;
     }
     if (failed > 0) {
         o << "<h2>Failing tests</h2><p>Each with what was expected; a differential test ends with a test case to paste "
@@ -402,6 +497,9 @@ std::string reportFor(const GradeResult& r, bool instructor)
              "<table><tr><th>test</th><th>points</th><th>result</th></tr>\n"
           << failing.str() << "</table>\n";
     }
+    if (partial > 0)
+        o << "<h2>Tests that pass but earn part of their points</h2><table><tr><th>test</th><th>points</th><th>why</th></tr>\n"
+          << partly.str() << "</table>\n";
     if (!r.regressionTests.empty()) {
         o << "<h2>Test cases to paste</h2>\n";
         for (const std::string& t : r.regressionTests) o << "<pre>" << html(t) << "</pre>\n";

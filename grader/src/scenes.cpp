@@ -142,11 +142,14 @@ std::vector<SceneJob> prepareScenes(const std::string& repoRoot, const std::stri
         const fs::path reference = fs::path(repoRoot) / "reference_images" / (name + ".png");
         if (fs::exists(reference)) job.reference = reference.string();
         jobs.push_back(job);
-        if (job.group == "scenes") {
-            SceneJob v = writeJob(varied(scene, rng, variationSize), name, SceneKind::Variation, dir, "variation_" + name + ".json");
-            v.group = "scenes";
-            variations.push_back(v);
-        }
+        // Every public scene has a variation of its own, the precision scenes too: the eye turned
+        // about the target keeps its distance, so a far sphere stays as far and as small. A
+        // precision scene's variation keeps its size: at half the size float's own rings cover
+        // nearly all of small_sphere_far_away, and an empty image would be forgiven as rounding.
+        const int size = job.group == "stability" ? std::max(job.width, job.height) : variationSize;
+        SceneJob v = writeJob(varied(scene, rng, size), name, SceneKind::Variation, dir, "variation_" + name + ".json");
+        v.group = job.group;
+        variations.push_back(v);
     }
     for (const fs::path& file : sceneFiles(fs::path(repoRoot) / "grader" / "hidden" / "scenes")) {
         json scene = readScene(file);
@@ -196,15 +199,17 @@ PrecisionScore precisionScore(const Comparison& imageVsTruth, const Comparison& 
     const double denominator = std::max(double(objects), 0.01 * double(imageVsTruth.total));
     p.outline = std::min(1.0, double(outline) / denominator);
     p.floatOutline = std::min(1.0, double(floatOutline) / denominator);
-    const double shading = std::min(1.0, double(differ) / denominator);
-    const double floatShading = std::min(1.0, double(floatDiffer) / denominator);
+    p.shading = std::min(1.0, double(differ) / denominator);
+    p.floatShading = std::min(1.0, double(floatDiffer) / denominator);
     p.score = std::min(rubric.imageScore(std::max(0.0, p.outline - 2 * p.floatOutline), points),
-                       rubric.imageScore(std::max(0.0, shading - rubric.stabilityAllowance * floatShading), points));
+                       rubric.imageScore(std::max(0.0, p.shading - rubric.stabilityAllowance * p.floatShading), points));
     p.floatWrong = wrong;
     // Fewer than a thousandth of the pixels wrong in float: nothing to mend, no bonus to earn.
     if (double(wrong) >= 0.001 * double(imageVsTruth.total)) {
         p.rightWhereFloatWrong = double(mended) / double(wrong);
-        p.bonus = rubric.stabilityBonus * p.rightWhereFloatWrong;
+        // Earned on top of an image that earns its points: an empty image is "right" wherever
+        // float draws the sphere a pixel too wide, and must not earn a bonus for it.
+        p.bonus = rubric.stabilityBonus * p.rightWhereFloatWrong * (points > 0 ? p.score / points : 0);
     }
     return p;
 }

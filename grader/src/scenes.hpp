@@ -46,6 +46,7 @@ std::vector<SceneJob> prepareScenes(const std::string& repoRoot, const std::stri
 struct PrecisionScore {
     double score = 0, bonus = 0;
     double outline = 0, floatOutline = 0;  // shares of the object pixels with an object in one image only
+    double shading = 0, floatShading = 0;  // shares of the object pixels whose colour differs (this, the float solution)
     double rightWhereFloatWrong = 0;       // of the object pixels float gets wrong, the share this gets right
     long floatWrong = 0;                   // how many pixels that is
 };

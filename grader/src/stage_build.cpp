@@ -1,11 +1,16 @@
 // Stage 2: the solution (trusted, cached by content) and the submission (in its sandbox).
+#include <algorithm>
 #include <chrono>
+#include <filesystem>
 #include <stdexcept>
 #include <sys/stat.h>
 
+#include "line_diff.hpp"
 #include "stages.hpp"
 
 namespace rt::grading {
+
+namespace fs = std::filesystem;
 
 namespace {
 
@@ -35,6 +40,26 @@ TreeBuild buildSolution(Run& run)
     return solution;
 }
 
+namespace {
+
+// The files graded, and the lines where trace.cpp differs from the kit's (the starter's, which is
+// the framework given to every student).
+void describeSources(Run& run, const std::string& dir)
+{
+    GradeResult& result = run.result;
+    for (const char* name : {"intersect.cpp", "trace.cpp"}) {
+        const std::string text = readFile(dir + "/" + name);
+        result.files.push_back({name, text.size(), std::size_t(std::count(text.begin(), text.end(), '\n'))});
+    }
+    const std::string kit = run.root + "/starter/trace.cpp";
+    if (!fs::exists(kit)) return;
+    const LineDiff diff = lineDiff(readFile(kit), readFile(dir + "/trace.cpp"), "the kit's", "yours");
+    result.traceChanged = !diff.same;
+    result.traceDiff = diff.text;
+}
+
+}  // namespace
+
 Builds buildTrees(Run& run)
 {
     GradeResult& result = run.result;
@@ -49,6 +74,7 @@ Builds buildTrees(Run& run)
         run.event(EventKind::MissingFile, "submission", copyError);
     } else {
         ::chmod(subSrc.c_str(), 0755);
+        describeSources(run, subSrc);
         BuildRequest req;
         req.name = "your submission";
         req.sourceDir = subSrc;

@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <chrono>
 
+#include "account.hpp"
 #include "diagnosis.hpp"
 #include "stages.hpp"
 
@@ -54,6 +55,23 @@ void diagnoseRun(Run& run, const Builds& builds, const SceneOutcome& scenes, con
         } catch (const std::exception& ex) {
             run.event(EventKind::Note, "diagnosis", std::string("the diagnosis could not run: ") + ex.what());
         }
+    }
+    // Beside the catalogue, an account of every routine that fails a test, from the tests' own
+    // evidence: each routine's catalogued mistake first, then its account.
+    if (result.buildOk && result.score < result.maxScore - 1e-9) {
+        std::vector<DiagnosisEntry> catalogued = std::move(result.diagnosis), ordered;
+        for (DiagnosisEntry& d : catalogued) d.routine = d.group == "sphere" ? "intersectSphere" : "intersectTriangle";
+        const std::vector<DiagnosisEntry> accounts = accountsOf(result, cases, scenes.jobs);
+        for (const DiagnosisEntry& a : accounts) {
+            for (const DiagnosisEntry& d : catalogued)
+                if (d.routine == a.routine) ordered.push_back(d);
+            ordered.push_back(a);
+        }
+        // A catalogued match for a routine without an account (its tests all pass; its images differ).
+        for (const DiagnosisEntry& d : catalogued)
+            if (std::none_of(ordered.begin(), ordered.end(), [&](const DiagnosisEntry& o) { return o.mistake == d.mistake; }))
+                ordered.insert(ordered.begin(), d);
+        result.diagnosis = ordered;
     }
     result.diagnosisSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }

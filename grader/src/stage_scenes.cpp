@@ -215,6 +215,7 @@ std::string referenceNote(const Rendered& sol, const SceneJob& job, double thres
 
 double pointsFor(const Rubric& rubric, const SceneJob& job)
 {
+    if (job.kind == SceneKind::Variation) return rubric.variationPoints;
     if (job.group == "stability") return rubric.stabilityScenePoints;
     if (job.kind == SceneKind::Public && rubric.sceneOverrides.count(job.name)) return rubric.sceneOverrides.at(job.name);
     return job.kind == SceneKind::Hidden ? rubric.hiddenScenePoints
@@ -224,43 +225,27 @@ double pointsFor(const Rubric& rubric, const SceneJob& job)
 
 // A public scene's reference image is in every student's hands and could be replayed: a public
 // scene earns its points only in the proportion its fresh variation earns (drawn from this run's
-// seed, it cannot be known before). A public scene without a variation of its own (a precision
-// scene) is held to the variations of scenes with the same kind of shapes.
-void holdPublicScenesToVariations(GradeResult& result, const std::vector<SceneJob>& jobs)
+// seed, it cannot be known before). Every public scene has a variation of its own, the precision
+// scenes too, so that no scene is held to another scene's image.
+void holdPublicScenesToVariations(GradeResult& result)
 {
     // A variation that earns at least half its points leaves the public scene its own: the gate is
     // there for a replayed image (a variation's share near 0), and a tree that is nearly right
     // must not see each seed's variation moved twice into its points.
     auto share = [](const SceneEntry& s) { return s.maxScore > 0 ? std::min(1.0, 2 * s.score / s.maxScore) : 1.0; };
-    auto jobOf = [&](const SceneEntry& s) -> const SceneJob* {
-        for (const SceneJob& j : jobs)
-            if (j.name == s.name && j.kind == s.kind) return &j;
-        return nullptr;
-    };
     for (SceneEntry& s : result.scenes) {
         if (s.kind != SceneKind::Public || s.score <= 0) continue;
-        const SceneJob* job = jobOf(s);
-        double gate = -1;
-        for (const SceneEntry& v : result.scenes)
-            if (v.kind == SceneKind::Variation && v.name == s.name) gate = share(v);
-        if (gate < 0 && job) {
-            // The variations of scenes made of the same kinds of shapes (spheres only, say): a
-            // mistake in the other routine does not reach the precision scene either.
-            double sum = 0;
-            int n = 0;
-            for (const SceneEntry& v : result.scenes) {
-                const SceneJob* vj = v.kind == SceneKind::Variation ? jobOf(v) : nullptr;
-                if (vj && vj->hasSpheres == job->hasSpheres && vj->hasTriangles == job->hasTriangles) {
-                    sum += share(v);
-                    ++n;
-                }
+        for (const SceneEntry& v : result.scenes) {
+            if (v.kind != SceneKind::Variation || v.name != s.name) continue;
+            const double gate = share(v);
+            if (gate < 1 - 1e-9) {
+                s.score *= gate;
+                s.reduction += std::string(s.reduction.empty() ? "" : "; then ") +
+                               format("held to its variation: %.0f%% of the points, because the same scene drawn "
+                                      "afresh for this run earns %s of its %s (a public scene scores only as far as its "
+                                      "variation earns at least half its points)",
+                                      100 * gate, format("%.1f", v.score).c_str(), format("%.1f", v.maxScore).c_str());
             }
-            gate = n > 0 ? sum / n : 1.0;
-        }
-        if (gate >= 0 && gate < 1 - 1e-9) {
-            s.score *= gate;
-            s.problem = format("held to its variation: %.0f%% of the points (a public scene scores only as far as the "
-                               "same scene drawn afresh for this run does)", 100 * gate);
         }
     }
 }
@@ -326,6 +311,7 @@ void renderJob(Run& run, const Builds& builds, const SceneJob& job, SceneOutcome
                                                              : toString(job.kind) + " " + job.name;
     if (!builds.submission.ok) {  // nothing to compare with: the solution's renders would only cost time
         e.problem = "not rendered: " + result.buildProblem;
+        e.reduction = e.problem;
         result.scenes.push_back(e);
         outcome.allWithin = false;
         return;
@@ -367,6 +353,7 @@ void renderJob(Run& run, const Builds& builds, const SceneJob& job, SceneOutcome
         // What it printed helps to find a crash; after a render that worked it is only noise.
         if (mine.child.outputBytes > 0) e.output = quoteOutput(mine.child.output, mine.child.outputBytes);
         e.problem = "your program " + mine.problem;
+        e.reduction = "no image: " + e.problem;
         if (mine.kind == EventKind::Timeout) ++renderTimeouts;
         run.event(mine.kind, where, e.problem + (e.output.empty() ? "" : "; " + e.output), job.kind == SceneKind::Hidden);
     } else {
@@ -387,16 +374,28 @@ void renderJob(Run& run, const Builds& builds, const SceneJob& job, SceneOutcome
         // At the extremes float itself is far from the truth (small_sphere_far_away: rings over
         // a third of the sphere): the outline and the shading are held to the float solution's
         // own, and what a tree gets right beyond it earns a bonus (precisionScore, scenes.hpp).
+        const std::string band = format("full marks up to %s, none from %s, linear between",
+                                        percent(rubric.image.fullAt).c_str(), percent(rubric.image.zeroFrom).c_str());
         if (stability) {
             const PrecisionScore p =
                 precisionScore(c, floatVsTruth, mine.image, sol.image, truth, background, rubric, e.maxScore);
-            e.score = p.score + p.bonus;
-            e.bonus = p.bonus;
+            // The bonus is the public scene's (one per precision scene): its variation only checks it.
+            e.bonus = job.kind == SceneKind::Variation ? 0 : p.bonus;
+            e.score = p.score + e.bonus;
             e.outline = p.outline;
             e.floatOutline = p.floatOutline;
             e.rightWhereFloatWrong = p.floatWrong > 0 ? p.rightWhereFloatWrong : -1;
+            if (p.score < e.maxScore - 1e-9)
+                e.reduction = format("held to the float solution's own error: the outline differs on %s of the object "
+                                     "pixels (%s forgiven, twice the float solution's) and the shading on %s (%s "
+                                     "forgiven); what is beyond is scored %s",
+                                     percent(p.outline).c_str(), percent(2 * p.floatOutline).c_str(),
+                                     percent(p.shading).c_str(), percent(rubric.stabilityAllowance * p.floatShading).c_str(),
+                                     band.c_str());
         } else {
             e.score = rubric.imageScore(e.fraction, e.maxScore);
+            if (e.score < e.maxScore - 1e-9)
+                e.reduction = percent(e.fraction) + " of the object pixels differ from " + e.truthName + " (" + band + ")";
         }
         e.imageSub = images + tag + "_yours.png";
         e.imageDiff = images + tag + "_difference.png";
@@ -437,7 +436,7 @@ SceneOutcome renderScenes(Run& run, const Builds& builds)
     outcome.renderTimeouts = renderTimeouts;
     for (const SceneEntry& e : result.scenes)
         if (e.kind != SceneKind::Variation) outcome.fixedEntries.push_back(e);
-    holdPublicScenesToVariations(result, outcome.jobs);
+    holdPublicScenesToVariations(result);
     double errorSum = 0;
     for (const SceneEntry& s : result.scenes) {
         if (s.score < s.maxScore - 1e-9) outcome.allWithin = false;
@@ -505,7 +504,7 @@ void gradeSeeds(Run& run, const Builds& builds, const SceneOutcome* graded)
         } else {
             result.scenes.insert(result.scenes.begin(), fixed.begin(), fixed.end());
         }
-        holdPublicScenesToVariations(result, outcome.jobs);
+        holdPublicScenesToVariations(result);
         if (k == 0)
             for (const SceneEntry& e : result.scenes) maxPoints += e.maxScore;
         double differential = 0;

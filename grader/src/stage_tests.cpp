@@ -46,18 +46,23 @@ void scoreUnitTests(Run& run, const std::vector<TestCaseResult>& cases, const st
         e.maxScore = run.rubric.testCasePoints(c.name, group, c.hidden);
         e.passed = c.passed;
         e.output = c.output;
+        e.routine = c.routine;
+        e.assertions = c.assertions;
+        e.assertionsPassed = c.assertionsPassed;
         e.score = c.passed ? e.maxScore : 0;
+        if (!c.passed) e.reduction = "it fails";
         if (missType(c) && c.passed) {
             const auto h = hits[c.routine];
             const double share = h.second > 0 ? double(h.first) / double(h.second) : 1.0;
             e.score = e.maxScore * share;
             if (share < 1) {
-                e.passed = false;
+                // It passes, and says so: only its points follow the routine's other tests.
                 e.gated = true;
                 const std::string who = c.routine.empty() ? std::string("the intersection routines") : c.routine;
-                e.output = "This test passes, but routines that never report a hit pass it too: it earns its points in "
-                           "the proportion of " + who + "'s other tests that pass (" + std::to_string(h.first) + " of " +
-                           std::to_string(h.second) + ").";
+                e.reduction = "it passes, but routines that never report a hit pass it too: it earns its points in the "
+                              "proportion of " + who + "'s tests that need a hit and pass (" + std::to_string(h.first) +
+                              " of " + std::to_string(h.second) + ")";
+                e.output = "Passed. " + e.reduction + ".";
             }
         }
         if (!c.passed && e.output.empty()) e.output = "failed";
@@ -72,6 +77,7 @@ void addDifferential(Run& run, const DifferentialResult& d, const std::string& g
     const TestEntry e = differentialEntry(d, group, run.rubric);
     if (!d.failure.empty()) run.event(process.started ? eventKindOf(process) : EventKind::Note, e.name, d.failure);
     if (d.disagreements > 0) run.result.regressionTests.push_back(d.regressionTest);
+    if (d.failure.empty()) run.result.rays.push_back(d.tallies);
     if (d.solutionOff > 0)
         run.event(EventKind::Note, e.name, std::to_string(d.solutionOff) + " clear-cut rays where the solution itself is off were left out");
     run.result.tests.push_back(e);

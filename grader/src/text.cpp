@@ -94,4 +94,10 @@ std::string quoteOutput(const std::string& text, std::size_t bytesPrinted, std::
     return out;
 }
 
+std::string percent(double fraction)
+{
+    if (fraction > 0 && fraction < 0.001) return format("%.3f%%", 100 * fraction);
+    return format("%.1f%%", 100 * fraction);
+}
+
 }  // namespace rt::grading

@@ -23,5 +23,7 @@ std::string cleanLine(const std::string& text, std::size_t max = 1000);
 // behind "    | ", with how many bytes it printed in all (`bytesPrinted`), not how many are shown.
 std::string quoteOutput(const std::string& text, std::size_t bytesPrinted, std::size_t maxShown = 2000);
 
+// A share as the reports write it: "0.2%", "38.1%", and "0.009%" for a share under a thousandth.
+std::string percent(double fraction);
 
 }  // namespace rt::grading

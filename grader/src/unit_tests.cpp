@@ -41,6 +41,7 @@ TestCaseResult describeCase(const Catch::TestCaseInfo& info)
         if (tag == "sphere" || tag == "triangle") r.group = tag;
         if (tag == "hit") r.hit = true;
         if (tag == "miss") r.miss = true;
+        if (const auto kind = rayKindFromText(tag)) r.kinds.push_back(*kind);
     }
     if (r.name.rfind("intersectSphere", 0) == 0 || r.group == "sphere") r.routine = "intersectSphere";
     if (r.name.rfind("intersectTriangle", 0) == 0 || r.group == "triangle") r.routine = "intersectTriangle";
@@ -93,6 +94,8 @@ public:
         if (!gCollector || gCollector->results.empty()) return;
         TestCaseResult& r = gCollector->results.back();
         r.passed = stats.totals.assertions.failed == 0 && stats.totals.testCases.failed == 0;
+        r.assertionsPassed = int(stats.totals.assertions.passed);
+        r.assertions = int(stats.totals.assertions.passed + stats.totals.assertions.failed);
         if (RemoteTree* tree = gCollector->tree) {
             if (!tree->failure().empty()) {
                 r.processFailed = true;

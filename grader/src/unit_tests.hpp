@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "ray_kinds.hpp"
 #include "remote.hpp"
 
 namespace rt::grading {
@@ -16,7 +17,9 @@ struct TestCaseResult {
     std::string routine; // intersectSphere or intersectTriangle (name or tags), "" for both
     bool hit = false;    // tagged [hit]: a stub fails it
     bool miss = false;   // tagged [miss]: a stub passes it
+    std::vector<RayKind> kinds;  // the kinds of rays it asks about (its tags: [from-inside], ...)
     bool passed = false;
+    int assertions = 0, assertionsPassed = 0;  // as Catch2 counted them (a REQUIRE that fails ends the count)
     std::string output;  // the failed assertions with their messages
     bool processFailed = false;  // the tree's process crashed, hung or exited during the test
     ChildResult process;         // ... and how it ended

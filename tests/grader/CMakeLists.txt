@@ -7,8 +7,9 @@ include(${CMAKE_SOURCE_DIR}/grader/mistakes/mistakes.cmake)
 
 if(EXISTS ${CMAKE_SOURCE_DIR}/grader/CMakeLists.txt)
   set(grader_src ${CMAKE_SOURCE_DIR}/grader/src)
-  add_executable(rt-grade-selftest test_compare.cpp test_rubric.cpp test_text.cpp ${grader_src}/compare.cpp ${grader_src}/rubric.cpp
-                                   ${grader_src}/text.cpp)
+  add_executable(rt-grade-selftest test_compare.cpp test_rubric.cpp test_text.cpp test_line_diff.cpp ${grader_src}/compare.cpp
+                                   ${grader_src}/rubric.cpp ${grader_src}/text.cpp ${grader_src}/line_diff.cpp
+                                   ${grader_src}/ray_kinds.cpp)
   target_include_directories(rt-grade-selftest PRIVATE ${grader_src})
   target_link_libraries(rt-grade-selftest PRIVATE rt::framework_float nlohmann_json::nlohmann_json)
   rt_link_catch2(rt-grade-selftest)
@@ -54,6 +55,7 @@ if(EXISTS ${CMAKE_SOURCE_DIR}/grader/CMakeLists.txt AND RT_HAVE_SOLUTION)
                      steals_solution_incbin leaves_daemon)
   set(quick_mistakes farther_root d_wrong_sign)
   set(quick_calibration stable_moller_trumbore slides_literal)
+  set(quick_bugs sphere_inside_misses trace_normal_not_normalised)
   # The hostile fixtures (expect.json: "hostile") again, forced into the fallback isolation and
   # graded by an ordinary user (rt-grade-tester, made when the suite runs as root).
   set(quick_fallback steals_solution_include leaves_daemon)
@@ -61,6 +63,7 @@ if(EXISTS ${CMAKE_SOURCE_DIR}/grader/CMakeLists.txt AND RT_HAVE_SOLUTION)
   set(title_fixtures "rt-grade gives %s the points they deserve, and nothing outside --out changes")
   set(title_mistakes "rt-grade gives %s the points they deserve, within 0.5 point over 5 seeds")
   set(title_calibration "rt-grade gives %s the points they deserve, within 0.5 point over 5 seeds")
+  set(title_bugs "rt-grade takes %s with a bug outside the catalogue points only where its routine is wrong, and names the routine and the rays it gets wrong")
   set(title_fallback "under --isolation fallback, rt-grade gives %s of the hostile fixtures whose defence differs there their points, and nothing outside --out changes")
   set(title_user "graded by an ordinary user, rt-grade gives %s of the hostile fixtures whose defence differs then their points, and nothing outside --out changes")
   # Trees graded at once: four, on two cores. Two at a time leave the cores idle part of the time
@@ -69,7 +72,7 @@ if(EXISTS ${CMAKE_SOURCE_DIR}/grader/CMakeLists.txt AND RT_HAVE_SOLUTION)
   # 33.5 s four and 33 s eight at a time. The limits on a submission are on CPU time, or generous
   # enough (a query's second) that a loaded machine does not reach them.
   set(grade_jobs 4)
-  foreach(set fixtures mistakes calibration fallback user)
+  foreach(set fixtures mistakes bugs calibration fallback user)
     set(only)
     set(what "a few trees")
     if(NOT RT_GRADER_FULL_TESTS)

@@ -499,6 +499,18 @@ def check_gradescope(args):
     if not full(r) or "<code>intersect.cpp</code> from <code>intersect.cpp</code>" not in r.get("output", "") \
             or "starter (not in your upload)" not in r.get("output", ""):
         fail(f"run_autograder with a backup beside the top intersect.cpp gave {r.get('score')}: {str(r.get('output'))[:600]}")
+    # A bug outside the catalogue: the page opens with the score by group, then the diagnosis
+    # naming the routine and the rays it gets wrong, and only then which files were graded.
+    bug = work / "bug" / "intersect.cpp"
+    bug.parent.mkdir(parents=True, exist_ok=True)
+    bug.write_text(solution["intersect.cpp"].read_text().replace(
+        "    if (ahead2) return t2;  // the origin is inside the sphere: the far root\n", ""))
+    r = grade({"intersect.cpp": bug}, "a sphere that misses from inside")
+    page = str(r.get("output", ""))
+    heads = re.findall(r"<h3>([^<]*)</h3>", page)
+    if not heads or not heads[0].startswith("Diagnosis") or "intersectSphere is wrong on rays from inside" not in page \
+            or "<!-- rt-grade" in page or page.find("<code>intersect.cpp</code> from") < page.find("Diagnosis"):
+        fail(f"the page of a sphere that misses from inside opens with {heads[:3]}: {page[:800]}")
     readme = work / "readme.txt"
     readme.write_text("forgot the code\n")
     r = grade({"readme.txt": readme}, "a submission without intersect.cpp")

@@ -44,6 +44,14 @@ deserves. Three sets:
   mistakes     grader/mistakes/<id>.json: each mistake must lose points in its groups and on the
                scenes it lists, keep full marks in the other group and on scenes without its kind
                of shape, and be diagnosed by name.
+  bugs         tests/bugs/<name>/: bugs outside the catalogue, in either routine, in trace.cpp, and
+               two at once (patch.json on the solution). expect.json names the routines at fault
+               ("trace.cpp" for the framework's file) and the kinds of rays each gets wrong. Each
+               must lose points only on what its routines touch (the other routine's tests and the
+               scenes without its shape keep every point), be named by an account of each routine
+               at fault with one of those ray kinds among the first two it names (trace.cpp: its
+               changed lines), mark no passing test failed, and open its Gradescope page with the
+               diagnosis.
   calibration  grader/calibration/<name>/: alternative correct trees, and the solution built in
                double: full marks everywhere, except in the groups an expect.json beside the tree
                lists under "less" (slides_literal: robustness, which the slides do not teach),
@@ -765,6 +773,85 @@ def check_mistake(args, kinds, mistake_id, mistake):
     return c, seconds, groups
 
 
+ROUTINE_SHAPES = {"intersectSphere": "spheres", "intersectTriangle": "triangles"}
+
+
+def test_routine(t):
+    """The routine a test asks (its extra_data, or its name), else None: a scene or the speed."""
+    routine = t.get("extra_data", {}).get("routine")
+    if routine:
+        return routine
+    for r in ROUTINE_SHAPES:
+        if r in t.get("name", ""):
+            return r
+    return None
+
+
+def check_bug(args, kinds, src):
+    c = Checker(f"bug {src.name}")
+    expect = json.loads((src / "expect.json").read_text())
+    tree = args.work / "trees" / src.name
+    out = args.work / "out" / src.name
+    materialise(args, "tree", str(src), str(tree))
+    seconds = graded(args, c, src.name, tree, out)
+    results = load_results(c, out)
+    if results is None:
+        return c, seconds, {}
+    at_fault = set(expect["routines"])
+    shapes = {ROUTINE_SHAPES[r] for r in at_fault if r in ROUTINE_SHAPES}
+
+    def rule_for(group, scene, test):
+        if scene is not None:
+            if "trace.cpp" in at_fault:
+                return "any"
+            kind = kinds[scene]
+            return "any" if kind in shapes or (kind == "mixed" and shapes) else "full"
+        routine = test_routine(test)
+        if routine is not None and routine not in at_fault:
+            return "full"
+        return "any"
+
+    groups = check_points(c, results, kinds, rule_for)
+    for routine in at_fault & set(ROUTINE_SHAPES):
+        group = "sphere" if routine == "intersectSphere" else "triangle"
+        score, max_score = groups.get(group, (0, 0))
+        c.check(score < max_score - FULL_TOLERANCE, f"loses no points in the group {group} of {routine}")
+    # No test that passes is marked failed: a unit test fails exactly when one of its assertions
+    # does, and a test scored in part by the stub rule says "passed".
+    for t in results.get("tests", []):
+        x = t.get("extra_data", {})
+        if x.get("gated"):
+            c.check(t["status"] == "passed", f"{t['name']!r} passes but is marked {t['status']}")
+        if x.get("assertions"):
+            all_pass = x["assertions_passed"] == x["assertions"]
+            c.check((t["status"] == "passed") == all_pass,
+                    f"{t['name']!r} is marked {t['status']} with {x['assertions_passed']} of {x['assertions']} assertions passing")
+    diagnosis = results.get("extra_data", {}).get("diagnosis", [])
+    for routine in at_fault:
+        named = [d for d in diagnosis if d.get("routine") == routine and not d.get("catalogued")]
+        if not c.check(named, f"no account names {routine}: the diagnosis has {[d.get('title') for d in diagnosis]}"):
+            continue
+        wanted = expect.get("ray_kinds", {}).get(routine)
+        if wanted:
+            first = named[0].get("ray_kinds", [])[:2]
+            c.check(set(wanted) & set(first),
+                    f"the account of {routine} names the kinds {named[0].get('ray_kinds')}, none of {wanted} among its first two")
+    for routine in set(ROUTINE_SHAPES) - at_fault:
+        c.check(not [d for d in diagnosis if d.get("routine") == routine],
+                f"the diagnosis blames {routine}, which is right: {[d.get('title') for d in diagnosis]}")
+    extra = results.get("extra_data", {})
+    for line in expect.get("trace_lines", []):
+        c.check(extra.get("trace_changed") and line in extra.get("trace_diff", ""),
+                f"the changed line of trace.cpp {line!r} is not shown: {extra.get('trace_diff', '')[:200]!r}")
+    if "trace.cpp" not in at_fault:
+        c.check(not extra.get("trace_changed"), "trace.cpp is said to differ from the kit's")
+    # Gradescope's page opens with the score by group, then the diagnosis, before any test or scene.
+    page = results.get("output", "")
+    heads = re.findall(r"<h3>([^<]*)</h3>", page)
+    c.check(heads and heads[0].startswith("Diagnosis"), f"Gradescope's page opens with {heads[:2]}, not the diagnosis")
+    return c, seconds, groups
+
+
 def check_calibration(args, kinds, src, precision="float"):
     name = src.name if precision == "float" else f"{src.name}_{precision}"
     expect_file = src / "expect.json"
@@ -815,7 +902,7 @@ def materialise(args, *command):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("set", choices=("fixtures", "mistakes", "calibration"))
+    ap.add_argument("set", choices=("fixtures", "mistakes", "bugs", "calibration"))
     ap.add_argument("--root", required=True, type=pathlib.Path)
     ap.add_argument("--rt-grade", required=True)
     ap.add_argument("--mistakes-bin", required=True)
@@ -863,6 +950,9 @@ def main():
             jobs.append((src.name, lambda src=src: check_fixture(args, kinds, src, variant)))
             if expect.get("slow"):
                 jobs.insert(0, jobs.pop())
+    elif args.set == "bugs":
+        for src in sorted(p for p in (args.root / "tests/bugs").iterdir() if (p / "expect.json").is_file()):
+            jobs.append((src.name, lambda src=src: check_bug(args, kinds, src)))
     elif args.set == "mistakes":
         for f in sorted((args.root / "grader/mistakes").glob("*.json")):
             m = json.loads(f.read_text())

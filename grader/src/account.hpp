@@ -1,0 +1,19 @@
+#pragma once
+// The diagnosis of any bug, catalogued or not: per routine that fails a test, an account built
+// from the evidence the grading already holds — which kinds of rays its differential test gets
+// wrong and how (a hit expected and none given, a hit where there is none, t off), with the wrong
+// ray with the smallest numbers; which of its unit tests fail and the kinds their tags name; and
+// which scenes of its shape lost points. trace.cpp gets an account of its own when it differs from
+// the kit's and scenes lost points.
+#include <vector>
+
+#include "grade.hpp"
+#include "scenes.hpp"
+#include "unit_tests.hpp"
+
+namespace rt::grading {
+
+std::vector<DiagnosisEntry> accountsOf(const GradeResult& result, const std::vector<TestCaseResult>& cases,
+                                       const std::vector<SceneJob>& jobs);
+
+}  // namespace rt::grading
