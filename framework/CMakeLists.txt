@@ -37,6 +37,14 @@ target_link_libraries(rt_imageio PUBLIC glm::glm PRIVATE PkgConfig::OpenImageIO)
 rt_warnings(rt_imageio)
 set_property(GLOBAL APPEND PROPERTY RT_EXPORTED_TARGETS rt_imageio)
 
+# The grader's image comparison (rt/compare.hpp): rt-grade scores with it, and the preview counts
+# with it, in the kit and in a student's handout (which has no grader/).
+add_library(rt_compare STATIC src/compare.cpp)
+add_library(rt::compare ALIAS rt_compare)
+target_include_directories(rt_compare PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+target_link_libraries(rt_compare PUBLIC glm::glm)
+rt_warnings(rt_compare)
+
 # A student's handout (no solution/) builds only what a student uses: the float framework (double
 # with RT_DOUBLE).
 set(RT_INSTRUCTOR_KIT OFF)

@@ -24,20 +24,25 @@ add_library(rt_grade_catch INTERFACE)
 target_link_libraries(rt_grade_catch INTERFACE Catch2::Catch2)
 target_compile_definitions(rt_grade_catch INTERFACE CATCH_CONFIG_NO_POSIX_SIGNALS RT_CATCH2_MAJOR=${RT_CATCH2_MAJOR})
 
-set(RT_GRADE_MISTAKES_SOURCES)
+# rt::grading (the comparison, the rubric, the scoring) and rt::grade_text.
+include(${CMAKE_CURRENT_SOURCE_DIR}/grading.cmake)
+
+set(RT_GRADE_HAVE_MISTAKES OFF)
 if(EXISTS ${CMAKE_SOURCE_DIR}/grader/mistakes/mistakes.cpp)
-  set(RT_GRADE_MISTAKES_SOURCES ${CMAKE_SOURCE_DIR}/grader/mistakes/mistakes.cpp)
+  include(${CMAKE_SOURCE_DIR}/grader/mistakes/mistakes.cmake)
+  set(RT_GRADE_HAVE_MISTAKES ON)
 endif()
 
 add_executable(rt-grade
-  src/main.cpp src/sandbox.cpp src/text.cpp src/build.cpp src/run.cpp src/compare.cpp src/remote.cpp
-  src/unit_tests.cpp src/differential.cpp src/scenes.cpp src/rubric.cpp src/diagnosis.cpp src/report.cpp
+  src/main.cpp src/sandbox.cpp src/build.cpp src/run.cpp src/remote.cpp
+  src/unit_tests.cpp src/differential.cpp src/scenes.cpp src/diagnosis.cpp src/report.cpp
   src/grade.cpp src/stage_prepare.cpp src/stage_build.cpp src/stage_scenes.cpp src/stage_tests.cpp
   src/stage_speed.cpp src/stage_totals.cpp src/stage_diagnosis.cpp
-  ${RT_GRADE_MISTAKES_SOURCES} ${RT_GRADE_PUBLIC_TESTS} ${RT_GRADE_HIDDEN_TESTS})
-target_include_directories(rt-grade PRIVATE src ${CMAKE_SOURCE_DIR}/tests/public ${CMAKE_SOURCE_DIR}/grader/mistakes)
-target_link_libraries(rt-grade PRIVATE rt::framework_float rt::imageio rt::oracle rt_grade_catch nlohmann_json::nlohmann_json)
-if(RT_GRADE_MISTAKES_SOURCES)
+  ${RT_GRADE_PUBLIC_TESTS} ${RT_GRADE_HIDDEN_TESTS})
+target_include_directories(rt-grade PRIVATE src ${CMAKE_SOURCE_DIR}/tests/public)
+target_link_libraries(rt-grade PRIVATE rt::grading rt::grade_text rt::framework_float rt::imageio rt::oracle rt_grade_catch nlohmann_json::nlohmann_json)
+if(RT_GRADE_HAVE_MISTAKES)
+  target_link_libraries(rt-grade PRIVATE rt::mistakes)
   target_compile_definitions(rt-grade PRIVATE RT_GRADE_HAVE_MISTAKES)
 endif()
 # RT_GRADE_CXX: the compiler of the SDK's libraries and precompiled header, which builds every tree.

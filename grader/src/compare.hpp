@@ -1,46 +1,12 @@
 #pragma once
-// Comparing two float images the way the grader scores them.
-//
-// A pixel differs when some channel is off by more than the threshold AND no pixel of the 3x3
-// neighbourhood in the other image is within the threshold of it, checked both ways: a
-// silhouette moved by one pixel is forgiven, a wrong colour, a missing object or a wrong depth
-// order is not. A NaN or infinite pixel always differs. Sizes are checked first.
-#include <cstdint>
+// The grader's images: the comparison shared with the preview (rt/compare.hpp, the framework's
+// rt::compare) and the raw image a worker writes.
 #include <string>
-#include <vector>
 
+#include "rt/compare.hpp"
 #include "rt/image.hpp"
 
 namespace rt::grading {
-
-struct Comparison {
-    bool sizesMatch = false;
-    long differing = 0;  // pixels
-    long forgiven = 0;   // over the threshold, but matched by a neighbour
-    long nonFinite = 0;  // NaN or infinity in the first image
-    long total = 0;
-    double maxDifference = 0;  // the largest channel difference, before forgiveness
-    std::vector<std::uint8_t> mask;  // per pixel: 0 same, 1 forgiven, 2 differs
-
-    double fraction() const { return total > 0 ? double(differing) / double(total) : 1.0; }
-};
-
-Comparison compareImages(const Image& image, const Image& truth, float threshold);
-
-// One pixel of compareImages's mask (0 same, 1 forgiven, 2 differs), which depends on the two
-// images' 3x3 neighbourhoods of it alone. The same either way round: pixelVerdict(a, b) ==
-// pixelVerdict(b, a).
-std::uint8_t pixelVerdict(const Image& image, const Image& truth, int x, int y, float threshold);
-
-// The pixels where either image shows something other than the background (within threshold).
-long foreground(const Image& a, const Image& b, Color background, float threshold);
-
-// The share of the scene's object pixels that differ, as a scene's image is scored: differing
-// pixels over the foreground, with a floor of 1% of the image.
-double objectFraction(const Comparison& c, const Image& image, const Image& truth, Color background, float threshold);
-
-// The truth in dim grey, forgiven pixels in blue, differing pixels from red to yellow by how far off.
-Image heatMap(const Image& truth, const Comparison& comparison, const Image& image);
 
 // The raw image a worker writes (worker_protocol.hpp); throws std::runtime_error with the cause.
 // With owner >= 0 the file must be a plain file of that uid (not a link to something else).

@@ -10,11 +10,16 @@ namespace rt::grading {
 
 using nlohmann::json;
 
-double Band::score(double share, double points) const
+bool Rubric::isStabilityScene(const std::string& scene) const
 {
-    if (share <= fullAt) return points;
-    if (share >= zeroFrom) return 0;
-    return points * (zeroFrom - share) / (zeroFrom - fullAt);
+    return std::find(stabilityScenes.begin(), stabilityScenes.end(), scene) != stabilityScenes.end();
+}
+
+double Rubric::publicScenePoints(const std::string& scene) const
+{
+    if (isStabilityScene(scene)) return stabilityScenePoints;
+    if (const auto it = sceneOverrides.find(scene); it != sceneOverrides.end()) return it->second;
+    return scenePoints;
 }
 
 double Rubric::testCasePoints(const std::string& name, const std::string& group, bool hidden) const

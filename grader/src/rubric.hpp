@@ -8,13 +8,9 @@
 #include <string>
 #include <vector>
 
-namespace rt::grading {
+#include "rt/compare.hpp"  // Band
 
-// A share of failures scored linearly: full points up to fullAt, none from zeroFrom.
-struct Band {
-    double fullAt = 0, zeroFrom = 0;
-    double score(double share, double points) const;
-};
+namespace rt::grading {
 
 struct Rubric {
     std::string path;  // the file it was read from
@@ -47,6 +43,10 @@ struct Rubric {
     std::size_t memoryBytes = 0;
 
     double imageScore(double fraction, double points) const { return image.score(fraction, points); }
+    // A fixed public scene: one of groups.stability.scenes, scored against the solution in double.
+    bool isStabilityScene(const std::string& scene) const;
+    // The points of a fixed public scene: a precision scene's, else its entry of "scenes", else every scene's.
+    double publicScenePoints(const std::string& scene) const;
     // The group's points for one test case (an entry of "tests" wins).
     double testCasePoints(const std::string& name, const std::string& group, bool hidden) const;
 };

@@ -9,6 +9,7 @@
 #include "compare.hpp"
 #include "rt/image.hpp"
 #include "rubric.hpp"
+#include "scoring.hpp"
 
 namespace rt::grading {
 
@@ -32,26 +33,6 @@ struct SceneJob {
 // naming the scene file when one cannot be used.
 std::vector<SceneJob> prepareScenes(const std::string& repoRoot, const std::string& dir, std::uint64_t seed,
                                     int variationSize, const std::vector<std::string>& stabilityScenes);
-
-
-// A precision scene (small_sphere_far_away, far_from_origin), against the solution in double.
-// Float's rounding there speckles the shading of an object wherever any float formula puts it,
-// but leaves its outline in place; a mistake moves the outline (r not squared) or spoils the
-// shading far beyond the speckles (the farther root). So the points are the lower of two scores:
-// the outline (the share of object pixels where one image shows an object and the other the
-// background, beyond twice the float solution's own share), and the shading (the share of object
-// pixels that differ, beyond the rubric's allowance times the float solution's own share). The
-// bonus: the share of the pixels the float solution gets wrong that this image gets right (a
-// numerically stable routine earns it).
-struct PrecisionScore {
-    double score = 0, bonus = 0;
-    double outline = 0, floatOutline = 0;  // shares of the object pixels with an object in one image only
-    double rightWhereFloatWrong = 0;       // of the object pixels float gets wrong, the share this gets right
-    long floatWrong = 0;                   // how many pixels that is
-};
-PrecisionScore precisionScore(const Comparison& imageVsTruth, const Comparison& floatVsTruth, const Image& image,
-                              const Image& floatSolution, const Image& truth, Color background, const Rubric& rubric,
-                              double points);
 
 // The timed scenes: `count` variations of the speed scene grader/speed/<name>.json drawn afresh from
 // the run's seed, written into dir as speed_<name>_K.json (group "speed"). Each keeps a random

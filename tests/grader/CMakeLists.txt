@@ -6,11 +6,9 @@ find_package(Python3 REQUIRED COMPONENTS Interpreter)
 include(${CMAKE_SOURCE_DIR}/grader/mistakes/mistakes.cmake)
 
 if(EXISTS ${CMAKE_SOURCE_DIR}/grader/CMakeLists.txt)
-  set(grader_src ${CMAKE_SOURCE_DIR}/grader/src)
-  add_executable(rt-grade-selftest test_compare.cpp test_rubric.cpp test_text.cpp ${grader_src}/compare.cpp ${grader_src}/rubric.cpp
-                                   ${grader_src}/text.cpp)
-  target_include_directories(rt-grade-selftest PRIVATE ${grader_src})
-  target_link_libraries(rt-grade-selftest PRIVATE rt::framework_float nlohmann_json::nlohmann_json)
+  include(${CMAKE_SOURCE_DIR}/grader/grading.cmake)
+  add_executable(rt-grade-selftest test_compare.cpp test_rubric.cpp test_text.cpp)
+  target_link_libraries(rt-grade-selftest PRIVATE rt::grading rt::grade_text rt::framework_float nlohmann_json::nlohmann_json)
   rt_link_catch2(rt-grade-selftest)
   target_compile_definitions(rt-grade-selftest PRIVATE RT_GRADE_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
                                                        RT_GRADE_TEST_DIR="${CMAKE_CURRENT_BINARY_DIR}")

@@ -21,11 +21,13 @@ add_library(rt_preview_core STATIC render_process.cpp frame_policy.cpp tree_plug
 target_include_directories(rt_preview_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(rt_preview_core PUBLIC rt::framework_float rt::imageio glm::glm Threads::Threads
                                       PRIVATE nlohmann_json::nlohmann_json)
-# The heat map's count is the grader's own comparison (grader/src/compare.cpp), where the
-# checkout has the grader's sources (a handout has neither them nor a solution to compare with).
-if(EXISTS ${CMAKE_SOURCE_DIR}/grader/src/compare.cpp)
-  target_sources(rt_preview_core PRIVATE ${CMAKE_SOURCE_DIR}/grader/src/compare.cpp)
-  target_include_directories(rt_preview_core PRIVATE ${CMAKE_SOURCE_DIR}/grader/src)
+# The heat maps count with the grader's comparison (rt::compare, in every checkout); where the
+# checkout has the grader (not a handout), the preview reads grader/rubric.json and grades as
+# rt-grade does, with rt::grading.
+target_link_libraries(rt_preview_core PUBLIC rt::compare)
+if(EXISTS ${CMAKE_SOURCE_DIR}/grader/grading.cmake)
+  include(${CMAKE_SOURCE_DIR}/grader/grading.cmake)
+  target_link_libraries(rt_preview_core PRIVATE rt::grading)
   target_compile_definitions(rt_preview_core PRIVATE RT_PREVIEW_HAVE_GRADER=1)
 endif()
 rt_warnings(rt_preview_core)
