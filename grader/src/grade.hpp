@@ -62,6 +62,7 @@ struct SceneEntry {
     std::string group, description;
     int hiddenNumber = 0;       // hidden scenes are "hidden scene: N" in what a student sees
     double score = 0, maxScore = 0;
+    double imageScore = -1;     // the image's own score, before a public scene is held to its variation (-1: not scored)
     double fraction = 1;        // of differing pixels against the truth
     double maxDifference = 0;
     double floatVsDouble = -1;  // stability: the float solution's own fraction against the double one

@@ -297,7 +297,8 @@ std::string resultsJson(const GradeResult& r)
         tests.back()["extra_data"] = {{"fraction", s.fraction}, {"seconds", s.subSeconds}, {"solution_seconds", s.solSeconds},
                                       {"float_vs_double", s.floatVsDouble}, {"rendered", s.rendered}, {"bonus", s.bonus},
                                       {"outline", s.outline}, {"float_outline", s.floatOutline},
-                                      {"right_where_float_wrong", s.rightWhereFloatWrong}};
+                                      {"right_where_float_wrong", s.rightWhereFloatWrong},
+                                      {"image_score", std::round(s.imageScore * 1000) / 1000}};
     }
     for (const TestEntry& t : r.tests) add(t.name, t.group, t.score, t.maxScore, t.passed, t.output, t.hidden);
     j["tests"] = tests;

@@ -238,6 +238,7 @@ void holdPublicScenesToVariations(GradeResult& result, const std::vector<SceneJo
         return nullptr;
     };
     for (SceneEntry& s : result.scenes) {
+        s.imageScore = s.score;
         if (s.kind != SceneKind::Public || s.score <= 0) continue;
         const SceneJob* job = jobOf(s);
         double gate = -1;
