@@ -198,17 +198,17 @@ TEST_CASE("preview heat map: counts differing pixels as the grader does, against
     INFO(r.output);
     REQUIRE(r.status == 0);
     // rubric.json: spheres_and_triangles is worth 4
-    checkSays(r.output, {"against the solution, as the grader counts: 0 pixels differ", "grade 4.00 of 4"});
+    checkSays(r.output, {"against the solution, as the grader counts: within tolerance, full marks: 4.00 of 4 (0 pixels differ"});
     // The starter renders background only: every object pixel differs, no points.
     r = run(std::string(RT_PREVIEW) + " " + quote(scene("spheres_and_triangles")) + " --tree starter --view diff --headless --screenshot " +
             quote(dir / "b.png"));
     INFO(r.output);
-    checkSays(r.output, {"100.000% of the object pixels", "grade 0.00 of 4"});
-    // A precision scene: the truth is the solution in double, and the float solution passes
-    // with the grader's allowance.
+    checkSays(r.output, {"pixels differ, 100.000% of the", "object pixels: grade 0.00 of 4"});
+    // A precision scene: the truth is the solution in double, and the float solution keeps its
+    // points by the grader's precision score (outline and shading beyond float's own).
     r = run(std::string(RT_PREVIEW) + " " + quote(scene("small_sphere_far_away")) + " --tree solution --view diff --headless --screenshot " +
             quote(dir / "c.png"));
     INFO(r.output);
     REQUIRE(r.status == 0);
-    checkSays(r.output, {"against the solution in double", "grade 3.00 of 3"});
+    checkSays(r.output, {"against the solution in double", "full marks: 3.00 of 3", "precision scene: outline"});
 }

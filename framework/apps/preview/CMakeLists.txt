@@ -17,7 +17,7 @@ pkg_check_modules(imgui REQUIRED IMPORTED_TARGET imgui)
 
 # The parts of the window that need no GL: the render servers' management, the frame policy,
 # the trees' builds and the session. The unit tests link them too.
-add_library(rt_preview_core STATIC render_process.cpp frame_policy.cpp tree_plugin.cpp session.cpp orbit.cpp)
+add_library(rt_preview_core STATIC render_process.cpp frame_policy.cpp tree_plugin.cpp session.cpp grade_rule.cpp orbit.cpp)
 target_include_directories(rt_preview_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(rt_preview_core PUBLIC rt::framework_float rt::imageio glm::glm Threads::Threads
                                       PRIVATE nlohmann_json::nlohmann_json)

@@ -9,6 +9,7 @@
 
 #include <imgui.h>
 
+#include "rt/files.hpp"  // format
 #include "rt/hit.hpp"
 
 namespace rt::preview {
@@ -337,17 +338,29 @@ Actions Interface::build(const Session& session, const BuildState& build, const 
         swatch(Canvas::heatColor(255), "255 levels");
         hatchSwatch("not rendered yet");
         const Grading& g = session.grading();
-        if (view == View::DiffSolution && g.valid) {
-            ImGui::TextWrapped("as the grader counts (threshold 0.02, 3x3 rule), against %s:", g.truth.c_str());
-            ImGui::Text("%ld pixels differ of %ld object pixels", g.differing, std::max<long>(g.foreground, g.total / 100));
-            ImGui::Text("share %.3f%%", g.share * 100);
-            if (g.allowance > 0 || session.grading().scored != g.share)
-                ImGui::Text("less 1.25 x the float solution's %.3f%%: %.3f%%", g.allowance * 100, g.scored * 100);
-            ImGui::TextColored(g.score >= g.points - 1e-9 ? kGreen : kRed, "grade of this image: %.2f of %.0f points", g.score, g.points);
-        } else if (view == View::DiffSolution) {
-            ImGui::TextColored(kGrey, "the grader's count: when the full frame is done");
+        const GradeRule& rule = session.gradeRule();
+        if (g.valid) {
+            const long objects = std::max<long>(g.foreground, g.total / 100);
+            ImGui::TextWrapped("as the grader counts (threshold %g, 3x3 rule), against %s:", rule.pixelThreshold(), g.truth.c_str());
+            if (g.graded && g.full())
+                ImGui::TextColored(kGreen, "within tolerance: full marks");
+            ImGui::Text("%ld pixels differ: %.3f%% of %ld object pixels", g.differing, g.share * 100, objects);
+            if (g.precision)
+                ImGui::TextWrapped("precision scene, against the solution in double: outline %.3f%% (float's own %.3f%%)",
+                                   g.outline * 100, g.floatOutline * 100);
+            if (g.graded)
+                ImGui::TextColored(g.full() ? kGreen : kRed, "grade of this image: %.2f of %g points%s", g.score, g.points,
+                                   g.bonus > 0 ? format(" (bonus %.2f)", g.bonus).c_str() : "");
+            if (!g.note.empty()) {
+                ImGui::PushStyleColor(ImGuiCol_Text, kGrey);
+                ImGui::TextWrapped("%s", g.note.c_str());
+                ImGui::PopStyleColor();
+            }
+            if (!rule.kit()) ImGui::TextColored(kGrey, "the rule: %s", rule.source().c_str());
+        } else if (!rule.available()) {
+            ImGui::TextColored(kGrey, "no count: %s", rule.why().c_str());
         } else {
-            ImGui::TextColored(kGrey, "the grade compares with the solution (view 4)");
+            ImGui::TextColored(kGrey, "the grader's count: when the full frame is done");
         }
     }
 

@@ -8,6 +8,7 @@
 //   rt-preview SCENE --screenshot-ui FILE.png [--headless]  the same with the interface
 //   rt-preview --bench [SCENE...] [--frames N]               frame times, through OSMesa
 //   rt-preview --bench-mesh N                                the same on a generated mesh of N triangles
+//   rt-preview SCENE... --grade [--view diff|diff-reference]  each scene's grade, one line each, no window
 //
 // Exit status: 0 done, 1 bad command line, 2 bad scene, 3 screenshot not written,
 // 4 the tree does not build or render, 5 no display, 6 a benchmark target not met.
@@ -73,7 +74,7 @@ struct Options {
     std::string tree;
     std::string screenshot, screenshotUi;
     std::string view = "tree";
-    bool headless = false, bench = false;
+    bool headless = false, bench = false, grade = false;
     int size = 0, threads = 0, frames = 30;
     long benchMesh = 0;
     double timeLimit = 3;
@@ -672,6 +673,43 @@ private:
     double pressX_ = 0, pressY_ = 0, lastX_ = 0, lastY_ = 0;
 };
 
+// --grade: each scene rendered at full size with its own camera, counted and graded as the heat
+// map of the view counts it, one gradingRecord line each on stdout.
+int runGrades(Session& session, Canvas& canvas, View view, const std::vector<fs::path>& scenes)
+{
+    int status = 0;
+    for (const fs::path& path : scenes) {
+        const std::string name = path.stem().string();
+        try {
+            session.openNow(path);
+        } catch (const std::exception& e) {
+            std::cerr << "rt-preview: " << e.what() << '\n';
+            std::printf("rt-preview grade: scene=%s error=the scene does not load\n", name.c_str());
+            status = std::max(status, 2);
+            continue;
+        }
+        if (const std::string why = session.select(view); !why.empty()) {
+            std::cerr << "rt-preview: no " << viewName(view) << " view of " << name << ": " << why << '\n';
+            std::printf("rt-preview grade: scene=%s error=no %s view\n", name.c_str(), viewName(view));
+            status = std::max(status, 4);
+            continue;
+        }
+        session.startFrame(canvas, 1);
+        session.waitFrame(canvas);
+        const Grading& g = session.grading();
+        if (!session.frameDone() || !g.valid) {
+            if (!session.frameDone()) std::cerr << "rt-preview: " << session.failure() << '\n';
+            std::printf("rt-preview grade: scene=%s error=%s\n", name.c_str(),
+                        session.frameDone() ? "no count (the images differ in size)" : "the render failed");
+            status = std::max(status, 4);
+            continue;
+        }
+        std::printf("%s\n", gradingRecord(name, g).c_str());
+        std::fflush(stdout);
+    }
+    return status;
+}
+
 int runHeadless(Preview& preview, const Options& options, const std::vector<fs::path>& benchScenes)
 {
     Session& session = preview.session();
@@ -681,6 +719,7 @@ int runHeadless(Preview& preview, const Options& options, const std::vector<fs::
     Canvas canvas;
     preview.setCanvas(canvas);
     if (options.bench) return runBench(session, canvas, benchScenes, options.frames, context.renderer());
+    if (options.grade) return runGrades(session, canvas, session.view(), benchScenes);
     preview.step({});  // the first frame
     session.waitFrame(canvas);
     preview.step({});
@@ -727,6 +766,9 @@ int main(int argc, char** argv)
     app.add_option("-t,--threads", options.threads, "worker threads (default: all cores)")->check(CLI::Range(0, 1024));
     app.add_option("--time-limit", options.timeLimit, "seconds a frame of the tree may take before it is stopped as a hang (at least; default 3, or 10 x the solution's time)")
         ->check(CLI::Range(0.1, 3600.0));
+    app.add_flag("--grade", options.grade,
+                 "no window: render each scene given and print its count and grade as the view's heat map counts them, "
+                 "one line each (--view diff, the default in the kit, or diff-reference, the default in a handout)");
     app.add_flag("--bench", options.bench, "print full and moving frame times of the scenes (OSMesa, no window needed)");
     app.add_option("--frames", options.frames, "full frames per scene in --bench")->check(CLI::Range(1, 10000));
     app.add_option("--bench-mesh", options.benchMesh,
@@ -735,13 +777,25 @@ int main(int argc, char** argv)
     CLI11_PARSE(app, argc, argv);
     std::signal(SIGPIPE, SIG_IGN);
     if (options.benchMesh > 0) options.bench = true;
+    if (options.grade) {
+        if (options.bench || !options.screenshot.empty() || !options.screenshotUi.empty()) {
+            std::cerr << "rt-preview: --grade prints grades only: not with --bench or a screenshot\n";
+            return 1;
+        }
+        options.headless = true;
+        if (options.view == "tree") options.view = haveSolution ? "diff" : "diff-reference";
+        if (options.view != "diff" && options.view != "diff-reference") {
+            std::cerr << "rt-preview: --grade --view " << options.view << ": expected diff or diff-reference (a heat map)\n";
+            return 1;
+        }
+    }
 
     const bool screenshotting = !options.screenshot.empty() || !options.screenshotUi.empty();
-    if (options.headless && !screenshotting && !options.bench) {
+    if (options.headless && !screenshotting && !options.bench && !options.grade) {
         std::cerr << "rt-preview: --headless has no window to show: give --screenshot FILE.png (or --screenshot-ui, or --bench)\n";
         return 1;
     }
-    if (!options.bench && options.scenes.size() > 1) {
+    if (!options.bench && !options.grade && options.scenes.size() > 1) {
         std::cerr << "rt-preview: one scene at a time (N and P switch scenes in the window)\n";
         return 1;
     }
@@ -809,10 +863,17 @@ int main(int argc, char** argv)
         return 4;
     }
 
-    std::string rubricError;
-    ImageScoring scoring = loadImageScoring(sourceDir / "grader" / "rubric.json", rubricError);
-    if (!rubricError.empty()) std::cerr << "rt-preview: " << rubricError << " (no grades in the heat map)\n";
-    Session session(*treeProcess, solutionProcess.get(), doubleProcess.get(), scoring, options.threads, options.size);
+    GradeRule rule;
+    try {
+        rule = GradeRule::load(sourceDir);
+    } catch (const std::exception& e) {
+        std::cerr << "rt-preview: " << e.what() << " (no counts or grades in the heat maps)\n";
+    }
+    if (options.grade && !rule.available()) {
+        std::cerr << "rt-preview: --grade: no image rule to grade by" << (rule.why().empty() ? "" : ": " + rule.why()) << '\n';
+        return 1;
+    }
+    Session session(*treeProcess, solutionProcess.get(), doubleProcess.get(), std::move(rule), options.threads, options.size);
     session.setTimeLimit(options.timeLimit);
     // The window opens at once and loads the scene while it draws; without a window there is
     // nothing to keep drawing, so the load comes first.

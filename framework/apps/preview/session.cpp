@@ -16,9 +16,6 @@
 #include "rt/image_io.hpp"
 #include "rt/scene.hpp"
 #include "scene_info.hpp"
-#if RT_PREVIEW_HAVE_GRADER
-#include "compare.hpp"
-#endif
 
 namespace rt::preview {
 
@@ -53,56 +50,6 @@ std::optional<View> parseView(const std::string& name)
     for (View v : {View::Tree, View::Solution, View::Reference, View::DiffSolution, View::DiffReference})
         if (name == viewName(v)) return v;
     return std::nullopt;
-}
-
-bool ImageScoring::isStability(const std::string& scene) const
-{
-    return std::find(stabilityScenes.begin(), stabilityScenes.end(), scene) != stabilityScenes.end();
-}
-
-double ImageScoring::pointsOf(const std::string& scene) const
-{
-    if (isStability(scene)) return stabilityScenePoints;
-    for (const auto& [name, points] : sceneOverrides)
-        if (name == scene) return points;
-    return scenePoints;
-}
-
-// The rubric's own rule (grader/src/rubric.cpp, Rubric::imageScore), on the rubric's numbers.
-double ImageScoring::score(double share, double points) const
-{
-    if (share <= fullMarksAtMost) return points;
-    if (share >= zeroMarksFrom) return 0;
-    return points * (zeroMarksFrom - share) / (zeroMarksFrom - fullMarksAtMost);
-}
-
-ImageScoring loadImageScoring(const fs::path& rubric, std::string& error)
-{
-    ImageScoring s;
-    std::ifstream in(rubric);
-    if (!in) return s;
-    try {
-        const nlohmann::json j = nlohmann::json::parse(in);
-        const auto& c = j.at("comparison");
-        s.pixelThreshold = c.at("pixel_threshold").get<float>();
-        s.fullMarksAtMost = c.at("full_marks_at_most").get<double>();
-        s.zeroMarksFrom = c.at("zero_marks_from").get<double>();
-        s.stabilityAllowance = c.value("stability_allowance", 1.0);
-        const auto& groups = j.at("groups");
-        s.scenePoints = groups.at("scenes").at("scene").get<double>();
-        s.stabilityScenePoints = groups.at("stability").at("scene").get<double>();
-        const nlohmann::json& stability = groups.at("stability");
-        if (stability.contains("scenes"))
-            for (const nlohmann::json& name : stability.at("scenes")) s.stabilityScenes.push_back(name.get<std::string>());
-        if (j.contains("scenes"))
-            for (auto it = j.at("scenes").begin(); it != j.at("scenes").end(); ++it)
-                s.sceneOverrides.emplace_back(it.key(), it.value().get<double>());
-        s.available = true;
-    } catch (const std::exception& e) {
-        error = rubric.string() + ": " + e.what();
-        s = ImageScoring{};
-    }
-    return s;
 }
 
 namespace {
@@ -191,9 +138,9 @@ double LoadProgress::fraction() const
     return double(done) / double(steps.size());
 }
 
-Session::Session(RenderProcess& tree, RenderProcess* solution, RenderProcess* solutionDouble, ImageScoring scoring,
+Session::Session(RenderProcess& tree, RenderProcess* solution, RenderProcess* solutionDouble, GradeRule rule,
                  int threads, int size) :
-    tree_(tree), solution_(solution), solutionDouble_(solutionDouble), scoring_(std::move(scoring)), threads_(threads),
+    tree_(tree), solution_(solution), solutionDouble_(solutionDouble), rule_(std::move(rule)), threads_(threads),
     size_(size)
 {
     treeLayer_.process = &tree_;
@@ -208,7 +155,7 @@ RenderProcess* Session::solutionFor() const { return solutionFor(scenePath_); }
 RenderProcess* Session::solutionFor(const fs::path& scene) const
 {
     // The grader holds the precision scenes to the solution in double.
-    if (solutionDouble_ && scoring_.isStability(scene.stem().string())) return solutionDouble_;
+    if (solutionDouble_ && rule_.isStability(scene.stem().string())) return solutionDouble_;
     return solution_;
 }
 
@@ -360,7 +307,10 @@ std::vector<Session::Layer*> Session::layersFor(View view)
         // The grader's allowance on the precision scenes needs the float solution too.
         if (solutionLayer_.process == solutionDouble_ && solution_) return {&treeLayer_, &solutionLayer_, &floatLayer_};
         return {&treeLayer_, &solutionLayer_};
-    case View::DiffReference: return {&treeLayer_};
+    case View::DiffReference:
+        // In the kit, a precision scene's grade needs the solution in double and in float, as the grader's does.
+        if (solutionLayer_.process == solutionDouble_ && solution_) return {&treeLayer_, &solutionLayer_, &floatLayer_};
+        return {&treeLayer_};
     }
     return {};
 }
@@ -515,40 +465,30 @@ void Session::finishFrame()
     frameDone_ = !frameFailed() && std::all_of(active_.begin(), active_.end(), [](const Layer* l) { return l->done; });
     if (frameDone_ && scale_ == 1 && std::find(active_.begin(), active_.end(), &solutionLayer_) != active_.end())
         solutionFullSeconds_ = solutionLayer_.process->renderSeconds();
-    if (frameDone_ && scale_ == 1 && view_ == View::DiffSolution) computeGrading();
+    if (frameDone_ && scale_ == 1 && (view_ == View::DiffSolution || view_ == View::DiffReference)) computeGrading();
 }
 
 void Session::computeGrading()
 {
     grading_ = Grading{};
-#if RT_PREVIEW_HAVE_GRADER
-    if (!scoring_.available) return;
+    if (!rule_.available()) return;
     const Image& image = treeLayer_.image;
-    const Image& truth = solutionLayer_.image;
-    if (image.width() != width_ || truth.width() != width_) return;
-    // The grader's comparison (grader/src/compare.cpp), with the rubric's threshold.
-    const grading::Comparison c = grading::compareImages(image, truth, scoring_.pixelThreshold);
-    grading_.valid = true;
-    grading_.differing = c.differing;
-    grading_.total = c.total;
-    grading_.foreground = grading::foreground(image, truth, background_, scoring_.pixelThreshold);
-    grading_.share = grading::objectFraction(c, image, truth, background_, scoring_.pixelThreshold);
-    grading_.truth = solutionName() == "solution" ? "the solution" : "the solution in double";
-    grading_.scored = grading_.share;
-    if (std::find(active_.begin(), active_.end(), &floatLayer_) != active_.end() && floatLayer_.image.width() == width_) {
-        // At the extremes float itself is off: the grader holds a float tree to a multiple of
-        // the float solution's own share against double.
-        const grading::Comparison f = grading::compareImages(floatLayer_.image, truth, scoring_.pixelThreshold);
-        grading_.allowance = grading::objectFraction(f, floatLayer_.image, truth, background_, scoring_.pixelThreshold);
-        grading_.scored = std::max(0.0, grading_.share - scoring_.stabilityAllowance * grading_.allowance);
+    if (image.width() != width_ || image.height() != height_) return;
+    const auto active = [&](const Layer& l) {
+        return std::find(active_.begin(), active_.end(), &l) != active_.end() && l.image.width() == width_;
+    };
+    const bool withDouble = solutionLayer_.process == solutionDouble_ && active(solutionLayer_) && active(floatLayer_);
+    const Image* floatSolution = withDouble ? &floatLayer_.image : nullptr;
+    const Image* doubleTruth = withDouble ? &solutionLayer_.image : nullptr;
+    if (view_ == View::DiffSolution) {
+        if (!active(solutionLayer_)) return;
+        grading_ = rule_.grade(sceneName(), image, solutionLayer_.image, withDouble ? "the solution in double" : "the solution",
+                               background_, floatSolution, doubleTruth);
+    } else if (view_ == View::DiffReference && reference_) {
+        grading_ = rule_.grade(sceneName(), image, *reference_, "the reference image", background_, floatSolution, doubleTruth);
     }
-    grading_.points = scoring_.pointsOf(sceneName());
-    grading_.score = scoring_.score(grading_.scored, grading_.points);
-    std::fprintf(stderr, "rt-preview: %s against %s, as the grader counts: %ld pixels differ, %.3f%% of the object pixels%s; grade %.2f of %g\n",
-                 sceneName().c_str(), grading_.truth.c_str(), grading_.differing, grading_.share * 100,
-                 grading_.allowance > 0 || grading_.scored != grading_.share ? (" (" + std::to_string(grading_.scored * 100) + "% after the float allowance)").c_str() : "",
-                 grading_.score, grading_.points);
-#endif
+    if (!grading_.valid) return;
+    std::fprintf(stderr, "rt-preview: %s\n", gradingLine(sceneName(), grading_).c_str());
 }
 
 void Session::draw(Canvas& canvas, const Canvas::Area& area, int framebufferHeight) const

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "canvas.hpp"
+#include "grade_rule.hpp"
 #include "orbit.hpp"
 #include "render_process.hpp"
 
@@ -21,32 +22,6 @@ enum class View { Tree, Solution, Reference, DiffSolution, DiffReference };
 const char* viewName(View view);
 const char* viewTitle(View view);  // for the window: "the tree", "heat map: tree vs solution", ...
 std::optional<View> parseView(const std::string& name);
-
-// The grader's scoring of an image (grader/rubric.json), where the checkout has it.
-struct ImageScoring {
-    bool available = false;
-    float pixelThreshold = 0.02f;
-    double fullMarksAtMost = 0.002, zeroMarksFrom = 0.04, stabilityAllowance = 1.25;
-    double scenePoints = 3, stabilityScenePoints = 3;
-    std::vector<std::string> stabilityScenes;
-    std::vector<std::pair<std::string, double>> sceneOverrides;
-    bool isStability(const std::string& scene) const;
-    double pointsOf(const std::string& scene) const;
-    double score(double share, double points) const;
-};
-// Reads grader/rubric.json; without one (a handout), scoring is not available.
-ImageScoring loadImageScoring(const std::filesystem::path& rubric, std::string& error);
-
-// The tree's full-size image against the solution's, as the grader compares them.
-struct Grading {
-    bool valid = false;
-    long differing = 0, total = 0, foreground = 0;
-    double share = 0;         // of the object pixels, as the grader counts them
-    double allowance = 0;     // stability scenes: the float solution's own share against double
-    double scored = 0;        // the share the grade is computed from
-    double score = 0, points = 0;
-    std::string truth;        // "the solution" or "the solution in double"
-};
 
 struct Inspection {
     bool active = false;
@@ -110,7 +85,7 @@ class Session {
 public:
     // solution and solutionDouble may be null (a handout has none); threads 0: all cores;
     // size 0: the scene's own.
-    Session(RenderProcess& tree, RenderProcess* solution, RenderProcess* solutionDouble, ImageScoring scoring, int threads,
+    Session(RenderProcess& tree, RenderProcess* solution, RenderProcess* solutionDouble, GradeRule rule, int threads,
             int size);
 
     // Starts loading the scene (the window's own copy, for its size and camera, on a thread of
@@ -165,6 +140,7 @@ public:
     double frameMrays() const;    // this frame's primary rays per second, once done (0 before)
     double renderSeconds() const;  // the servers' own time of the finished frame
     const Grading& grading() const { return grading_; }
+    const GradeRule& gradeRule() const { return rule_; }
 
     void draw(Canvas& canvas, const Canvas::Area& area, int framebufferHeight) const;
     Image bareImage(Canvas& canvas) const;  // the view at 1:1, as ./rt render would write it
@@ -203,7 +179,7 @@ private:
     RenderProcess& tree_;
     RenderProcess* solution_;
     RenderProcess* solutionDouble_;
-    ImageScoring scoring_;
+    GradeRule rule_;
     int threads_, size_;
     Layer treeLayer_, solutionLayer_, floatLayer_;
     std::filesystem::path scenePath_;
