@@ -30,6 +30,17 @@ rt_link_catch2(rt-test-mistakes)
 target_include_directories(rt-test-mistakes PRIVATE ${RT_FRAMEWORK_SOURCE_DIR}/include)  # rt/files.hpp
 catch_discover_tests(rt-test-mistakes TEST_PREFIX "grader.mistakes: " PROPERTIES LABELS grader.unit)
 
+# The preview's grade of each public scene is rt-grade's (the scene's image score before the hold
+# to its variation), for every catalogued mistake and the solution.
+if(RT_HAVE_SOLUTION AND EXISTS ${CMAKE_SOURCE_DIR}/grader/CMakeLists.txt AND TARGET rt-preview)
+  set(name "grader.preview: rt-preview --grade gives every mistake and the solution rt-grade's score on every public scene")
+  add_test(NAME "${name}"
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_preview_grades.py
+                   --root ${CMAKE_SOURCE_DIR} --rt-grade ${CMAKE_BINARY_DIR}/rt-grade --rt-preview $<TARGET_FILE:rt-preview>
+                   --mistakes-bin $<TARGET_FILE:rt-mistakes> --work ${CMAKE_CURRENT_BINARY_DIR}/preview-grades)
+  set_tests_properties("${name}" PROPERTIES LABELS "grader;preview" TIMEOUT 600 PROCESSORS 2)
+endif()
+
 # Every catalogued mistake applies to today's solution and compiles in double (the gradings below
 # build each in float).
 if(RT_HAVE_SOLUTION)
