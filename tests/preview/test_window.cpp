@@ -6,6 +6,7 @@
 // The window's interface screenshots are compared with the same screenshots drawn through
 // OSMesa (--headless): the image area byte for byte, the panel within a few pixels where the
 // frame's time is printed (it differs from run to run).
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -280,6 +281,17 @@ quit
     INFO(d.log());
     const std::string &result = d.result, &out = d.out;
     checkSays(out, {"pixel (256, 300) of spheres_and_triangles", "hit             triangle 1"});
+    // The reference image's pixel beside the tree's and the solution's: its bytes, and how far the tree's are.
+    const rt::Image reference = rt::readImage((fs::path(RT_SOURCE_DIR) / "reference_images" / "spheres_and_triangles.png").string());
+    const rt::Color rc = reference.pixel(256, 300);
+    const auto level = [](float v) { return int(std::lround(v * 255.0f)); };
+    const std::string bytes = "= " + std::to_string(level(rc.r)) + " " + std::to_string(level(rc.g)) + " " + std::to_string(level(rc.b));
+    checkSays(out, {"reference image", bytes.c_str(), "the tree's colour is 0 levels from the reference image's"});
+    const std::size_t colourRow = out.find("  colour ");
+    REQUIRE(colourRow != std::string::npos);
+    const std::string row = out.substr(colourRow, out.find('\n', colourRow) - colourRow);
+    INFO(row);
+    CHECK(std::count(row.begin(), row.end(), '=') == 3);  // tree, solution, reference image
     CHECK(result.find("exit 0") != std::string::npos);
     REQUIRE(fs::exists(dir / "preview-spheres_and_triangles-2-window.png"));
     const rt::Image before = rt::readImage((dir / "preview-spheres_and_triangles-1-window.png").string());

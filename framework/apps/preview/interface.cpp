@@ -146,13 +146,14 @@ std::string Interface::inspectionText(const Session& session)
     char head[128];
     std::snprintf(head, sizeof head, "pixel (%d, %d) of %s:\n", in.x, in.y, session.sceneName().c_str());
     text += head;
-    auto row = [&](const char* label, auto f) {
+    auto row = [&](const char* label, auto f, bool colour = false) {
         char s[64];
         std::snprintf(s, sizeof s, "  %-15s", label);
         text += s;
         for (const auto& c : in.columns) {
             char cell[96];
-            std::snprintf(cell, sizeof cell, " %-44s", c.ok ? f(c.probe).c_str() : "");
+            const bool shown = c.ok && (!c.imageOnly || colour);
+            std::snprintf(cell, sizeof cell, " %-44s", shown ? f(c.probe).c_str() : c.imageOnly ? "-" : "");
             text += cell;
         }
         text += "\n";
@@ -168,7 +169,7 @@ std::string Interface::inspectionText(const Session& session)
     row("ray direction", [](const RtPixelProbe& p) { return vec(p.direction); });
     row("hit", hitText);
     row("t", tText);
-    row("colour", colorText);
+    row("colour", colorText, true);
     for (const auto& c : in.columns)
         if (!c.pending && !c.ok) text += "  " + c.name + ": " + c.error + "\n";
     if (!in.verdict.empty()) text += "  -> " + in.verdict + "\n";
@@ -375,7 +376,7 @@ Actions Interface::build(const Session& session, const BuildState& build, const 
                 ImGui::TableNextColumn();
                 ImGui::TextWrapped("%s", c.name.c_str());
             }
-            auto row = [&](const char* name, auto f) {
+            auto row = [&](const char* name, auto f, bool colour = false) {
                 ImGui::TableNextRow();
                 ImGui::TableNextColumn();
                 ImGui::TextUnformatted(name);
@@ -385,6 +386,8 @@ Actions Interface::build(const Session& session, const BuildState& build, const 
                         ImGui::TextColored(kGrey, "asking...");
                     else if (!c.ok)
                         ImGui::TextColored(kRed, "-");
+                    else if (c.imageOnly && !colour)
+                        ImGui::TextColored(kGrey, "-");
                     else
                         ImGui::TextWrapped("%s", f(c.probe).c_str());
                 }
@@ -393,7 +396,7 @@ Actions Interface::build(const Session& session, const BuildState& build, const 
             row("direction", [](const RtPixelProbe& p) { return vec(p.direction); });
             row("hit", hitText);
             row("t", tText);
-            row("colour", colorText);
+            row("colour", colorText, true);
             ImGui::EndTable();
         }
         for (const auto& c : in.columns)

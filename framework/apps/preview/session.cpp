@@ -13,6 +13,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "rt/files.hpp"  // format
 #include "rt/image_io.hpp"
 #include "rt/scene.hpp"
 #include "scene_info.hpp"
@@ -442,18 +443,30 @@ bool Session::pump(Canvas& canvas)
                 }
             pending = pending || c.pending;
         }
-        if (!pending && inspectionChanged_ && inspection_.columns.size() == 2 && inspection_.columns[0].ok &&
-            inspection_.columns[1].ok) {
-            const RtPixelProbe &a = inspection_.columns[0].probe, &b = inspection_.columns[1].probe;
+        if (!pending && inspectionChanged_ && !inspection_.columns.empty() && inspection_.columns[0].ok) {
+            const RtPixelProbe& a = inspection_.columns[0].probe;
             inspection_.verdict.clear();
-            if (a.hit != b.hit || (a.hit && (a.kind != b.kind || a.index != b.index)))
-                inspection_.verdict = "the tree and the solution hit different objects here";
-            else if (a.hit && a.t != b.t) {
-                char s[96];
-                std::snprintf(s, sizeof s, "same object, t differs by %.3g", a.t - b.t);
-                inspection_.verdict = s;
-            } else
-                inspection_.verdict = "the tree and the solution agree here";
+            if (inspection_.columns.size() >= 2 && !inspection_.columns[1].imageOnly && inspection_.columns[1].ok) {
+                const RtPixelProbe& b = inspection_.columns[1].probe;
+                if (a.hit != b.hit || (a.hit && (a.kind != b.kind || a.index != b.index)))
+                    inspection_.verdict = "the tree and the solution hit different objects here";
+                else if (a.hit && a.t != b.t) {
+                    char s[96];
+                    std::snprintf(s, sizeof s, "same object, t differs by %.3g", a.t - b.t);
+                    inspection_.verdict = s;
+                } else
+                    inspection_.verdict = "the tree and the solution agree here";
+            }
+            for (const Inspection::Column& c : inspection_.columns)
+                if (c.imageOnly) {
+                    // In 8-bit levels, as the PNGs hold them and the heat map shows them.
+                    const auto level = [](float v) { return long(std::lround(std::clamp(std::isnan(v) ? 0.0f : v, 0.0f, 1.0f) * 255.0f)); };
+                    long off = 0;
+                    for (int k = 0; k < 3; ++k) off = std::max(off, std::labs(level(a.color[k]) - level(c.probe.color[k])));
+                    if (!inspection_.verdict.empty()) inspection_.verdict += "; ";
+                    inspection_.verdict += format("the tree's colour is %ld level%s from the %s's", off, off == 1 ? "" : "s",
+                                                  c.name.c_str());
+                }
         }
     }
     return changed;
@@ -525,6 +538,19 @@ void Session::inspect(int x, int y)
         solution.name = solutionName();
         inspection_.columns.push_back(solution);
         s->probe(camera, width_, height_, x, y);
+    }
+    if (reference_ && reference_->width() == width_ && reference_->height() == height_) {
+        // The reference image is of the scene's own camera: its pixel is this ray's only there.
+        Inspection::Column reference;
+        reference.name = "reference image";
+        reference.pending = false;
+        reference.ok = true;
+        reference.imageOnly = true;
+        const Color c = reference_->pixel(x, y);
+        reference.probe.color[0] = c.r;
+        reference.probe.color[1] = c.g;
+        reference.probe.color[2] = c.b;
+        inspection_.columns.push_back(reference);
     }
 }
 

@@ -29,6 +29,7 @@ struct Inspection {
     struct Column {
         std::string name;
         bool pending = true, ok = false;
+        bool imageOnly = false;  // an image's pixel (the reference image): probe.color alone
         RtPixelProbe probe{};
         std::string error;
     };
