@@ -11,6 +11,7 @@ Files are those git knows or would add when the kit is a git checkout (tracked, 
 not ignored: never a build folder), else every file of the folder.
 """
 import argparse
+import json
 import os
 import pathlib
 import re
@@ -90,12 +91,38 @@ def solution_lines(root, make_starter):
     return {line for line in r.stdout.splitlines() if line}
 
 
+def public_image_rule(root):
+    """grading.json, the part of grader/rubric.json a student may see: the numbers the preview's
+    view 5 counts and grades an image with (docs/grading.md states them), nothing else of the
+    rubric."""
+    path = root / "grader/rubric.json"
+    try:
+        rubric = json.loads(path.read_text())
+        comparison, groups = rubric["comparison"], rubric["groups"]
+        scenes = sorted(p.stem for p in (root / "scenes").glob("*.json"))
+        rule = {
+            "about": "The grader's image rule for the public scenes, as the preview's view 5 counts and grades by it "
+                     "(docs/grading.md, \"Images\"; written from the course's rubric).",
+            "pixel_threshold": comparison["pixel_threshold"],
+            "full_marks_at_most": comparison["full_marks_at_most"],
+            "zero_marks_from": comparison["zero_marks_from"],
+            "scene_points": groups["scenes"]["scene"],
+            "scenes": {name: points for name, points in rubric["scenes"].items() if name in scenes},
+            "precision_scenes": [name for name in groups["stability"]["scenes"] if name in scenes],
+            "precision_scene_points": groups["stability"]["scene"],
+        }
+    except (OSError, ValueError, KeyError, TypeError) as e:
+        sys.exit(f"handout: {path}: cannot take the image rule from it: {e!r}")
+    return (json.dumps(rule, indent=2) + "\n").encode()
+
+
 def handout(root, out, make_starter):
     files = selected(kit_files(root), HANDOUT, HANDOUT_NEVER)
     if "starter/intersect.cpp" not in files:
         sys.exit(f"handout: {root}/starter/intersect.cpp is not part of the kit (is starter/ committed?)")
     entries = [e for e in file_entries(root, files, "raytracing-kit/") if e[0] != "raytracing-kit/README.md"]
     entries.append(("raytracing-kit/README.md", HANDOUT_README.read_bytes(), False))
+    entries.append(("raytracing-kit/grading.json", public_image_rule(root), False))
     # A last guard against the list above letting solution code through (e.g. a scene comment or
     # a doc that quotes it): a handout that would carry a line of a solution region is not written.
     secret = solution_lines(root, make_starter) if (root / "solution").is_dir() else set()

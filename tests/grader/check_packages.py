@@ -129,8 +129,31 @@ def check_handout(args):
     for command in ("setup", "test", "render", "preview", "grade"):
         if command not in listed:
             fail(f"./rt help in the handout does not list '{command}'")
+    # grading.json: the rubric's image rule for the public scenes, and nothing else of the rubric.
+    rubric = json.loads((args.root / "grader/rubric.json").read_text())
+    rule = json.loads((kit / "grading.json").read_text()) if (kit / "grading.json").is_file() else None
+    expected = {"pixel_threshold": rubric["comparison"]["pixel_threshold"],
+                "full_marks_at_most": rubric["comparison"]["full_marks_at_most"],
+                "zero_marks_from": rubric["comparison"]["zero_marks_from"],
+                "scene_points": rubric["groups"]["scenes"]["scene"],
+                "precision_scene_points": rubric["groups"]["stability"]["scene"],
+                "precision_scenes": rubric["groups"]["stability"]["scenes"]}
+    if rule is None or {k: rule.get(k) for k in expected} != expected or set(rule) != {*expected, "about", "scenes"}:
+        fail(f"the handout's grading.json is not the rubric's image rule: {rule}")
     print(f"handout: {len(files)} files, none with any of {len(secret)} solution lines")
     run_student_commands(kit, [], args.jobs)
+    # View 5's grade in the handout, for a correct tree (the kit's solution, a tree folder outside
+    # the handout): within tolerance, full marks, on every scene but the precision ones.
+    command = f"build/rt-preview scenes/*.json --grade --tree {shlex_quote(args.root / 'solution')}"
+    r = subprocess.run(["bash", "-c", f"cd {shlex_quote(kit)} && {command}"], capture_output=True, text=True, timeout=600)
+    if r.returncode != 0:
+        fail(f"`{command}` in the handout exited {r.returncode}:\n{(r.stdout + r.stderr)[-3000:]}")
+    grades = handout_grades(kit, r.stdout, command)
+    short = {n: g for n, g in grades.items() if g["graded"] == "yes" and float(g["score"]) != float(g["points"])}
+    if short:
+        fail(f"`{command}`: the solution is not within tolerance of the reference images on {sorted(short)}:\n{r.stdout}")
+    print(f"handout: the solution's grade in view 5: full marks on the {sum(g['graded'] == 'yes' for g in grades.values())} "
+          f"scenes graded, the precision scenes counted only")
 
 
 # --- The handout's README, run as a student runs it ---------------------------------------------
@@ -354,6 +377,14 @@ def run_student_commands(kit, enter, jobs):
             if not out.is_file() or png_size(out) != scene_size(kit, scene):
                 fail(f"`{command}` saved {out if out.is_file() else 'no screenshot'}, not a PNG of {scene_size(kit, scene)}")
             print(f"handout: `{command}`: a {png_size(out)} screenshot")
+        elif sub == "preview" and "--grade" in words:
+            r = student(command, timeout=300)
+            expect_zero(command, r)
+            grades = handout_grades(kit, r.stdout, command)
+            if any(g["graded"] == "yes" and g["score"] != "0.000" for g in grades.values()):
+                fail(f"`{command}`: the starter, whose routines never hit, got points:\n{r.stdout}")
+            print(f"handout: `{command}`: {len(grades)} scenes counted against their reference images, "
+                  f"{sum(g['graded'] == 'yes' for g in grades.values())} graded (0 points each, the starter)")
         elif sub == "preview":
             script = kit.parent / "preview-window.sh"
             script.write_text(WINDOW)
@@ -368,6 +399,33 @@ def run_student_commands(kit, enter, jobs):
                 print(f"handout: `{command}`: {r.stdout.strip().splitlines()[-1]}")
         else:
             fail(f"the handout's README has `{command}`, which this test does not know how to check")
+
+
+GRADE_LINE = re.compile(r"^rt-preview grade: scene=(?P<scene>\S+) truth=(?P<truth>\S+) differing=(?P<differing>\d+) "
+                        r"object_pixels=(?P<objects>\d+) share=(?P<share>\S+) graded=(?P<graded>yes|no) "
+                        r"score=(?P<score>\S+) points=(?P<points>\S+)$")
+
+
+def handout_grades(kit, out, command):
+    """The lines of `rt-preview --grade` in a handout: one per public scene, against the reference
+    image, graded by grading.json's points, the precision scenes counted but not graded."""
+    rule = json.loads((kit / "grading.json").read_text())
+    grades = {}
+    for line in out.splitlines():
+        m = GRADE_LINE.match(line)
+        if not m:
+            fail(f"`{command}` printed a line that is not a grade: {line!r}")
+        grades[m["scene"]] = m.groupdict()
+    scenes = sorted(p.stem for p in (kit / "scenes").glob("*.json"))
+    if sorted(grades) != scenes:
+        fail(f"`{command}` graded {sorted(grades)}, not the handout's scenes {scenes}")
+    for name, g in grades.items():
+        precision = name in rule["precision_scenes"]
+        points = rule["precision_scene_points"] if precision else rule["scenes"].get(name, rule["scene_points"])
+        if g["truth"] != "reference" or g["graded"] != ("no" if precision else "yes") or float(g["points"]) != points:
+            fail(f"`{command}` on {name}: {g} (expected the reference image as the truth, {points} points, "
+                 f"{'no grade: a precision scene' if precision else 'a grade'})")
+    return grades
 
 
 def shlex_quote(path):
