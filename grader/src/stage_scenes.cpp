@@ -387,7 +387,7 @@ void renderJob(Run& run, const Builds& builds, const SceneJob& job, SceneOutcome
                       job.kind == SceneKind::Hidden);
         // At the extremes float itself is far from the truth (small_sphere_far_away: rings over
         // a third of the sphere): the outline and the shading are held to the float solution's
-        // own, and what a tree gets right beyond it earns a bonus (precisionScore, scenes.hpp).
+        // own, and what a tree gets right beyond it earns a bonus (precisionScore, scoring.hpp).
         if (stability) {
             const PrecisionScore p =
                 precisionScore(c, floatVsTruth, mine.image, sol.image, truth, background, rubric, e.maxScore);

@@ -189,6 +189,28 @@ TEST_CASE("preview with a bad scene: exits 2 naming the file", "[preview][scene]
     CHECK_FALSE(fs::exists(dir / "shot.png"));
 }
 
+TEST_CASE("preview --grade: view 5 counts the tree against the reference image as the grader counts, and grades it", "[preview][heat]")
+{
+    // The solution is within tolerance of its reference images; on the precision scene the grade is
+    // the grader's precision score against the solution in double, the count against the reference.
+    Run r = run(std::string(RT_PREVIEW) + " " + quote(scene("spheres_and_triangles")) + " " + quote(scene("small_sphere_far_away")) +
+                " --tree solution --grade --view diff-reference");
+    INFO(r.output);
+    REQUIRE(r.status == 0);
+    checkSays(r.output, {"rt-preview grade: scene=spheres_and_triangles truth=reference differing=0 ", "graded=yes score=4.000 points=4",
+                         "rt-preview grade: scene=small_sphere_far_away truth=reference differing=0 ", "graded=yes score=3.000 points=3",
+                         "graded against the solution in double"});
+    // The starter: every object pixel differs from the reference image, no points.
+    r = run(std::string(RT_PREVIEW) + " " + quote(scene("one_sphere")) + " --tree starter --grade --view diff-reference");
+    INFO(r.output);
+    REQUIRE(r.status == 0);
+    checkSays(r.output, {"scene=one_sphere truth=reference", "share=1.000000 graded=yes score=0.000 points=3"});
+    // A view without a heat map has no grade to print.
+    r = run(std::string(RT_PREVIEW) + " " + quote(scene("one_sphere")) + " --tree starter --grade --view solution");
+    CHECK(r.status == 1);
+    checkSays(r.output, {"expected diff or diff-reference"});
+}
+
 TEST_CASE("preview heat map: counts differing pixels as the grader does, against double on the precision scenes", "[preview][heat]")
 {
     const fs::path dir = outDir("heat-grading");

@@ -357,7 +357,11 @@ Actions Interface::build(const Session& session, const BuildState& build, const 
                 ImGui::TextWrapped("%s", g.note.c_str());
                 ImGui::PopStyleColor();
             }
-            if (!rule.kit()) ImGui::TextColored(kGrey, "the rule: %s", rule.source().c_str());
+            if (!rule.kit()) {
+                ImGui::PushStyleColor(ImGuiCol_Text, kGrey);
+                ImGui::TextWrapped("the threshold and the points: %s", fs::path(rule.source()).filename().string().c_str());
+                ImGui::PopStyleColor();
+            }
         } else if (!rule.available()) {
             ImGui::TextColored(kGrey, "no count: %s", rule.why().c_str());
         } else {
