@@ -234,6 +234,7 @@ void holdPublicScenesToVariations(GradeResult& result)
     // must not see each seed's variation moved twice into its points.
     auto share = [](const SceneEntry& s) { return s.maxScore > 0 ? std::min(1.0, 2 * s.score / s.maxScore) : 1.0; };
     for (SceneEntry& s : result.scenes) {
+        s.imageScore = s.score;
         if (s.kind != SceneKind::Public || s.score <= 0) continue;
         for (const SceneEntry& v : result.scenes) {
             if (v.kind != SceneKind::Variation || v.name != s.name) continue;
@@ -373,7 +374,7 @@ void renderJob(Run& run, const Builds& builds, const SceneJob& job, SceneOutcome
                       job.kind == SceneKind::Hidden);
         // At the extremes float itself is far from the truth (small_sphere_far_away: rings over
         // a third of the sphere): the outline and the shading are held to the float solution's
-        // own, and what a tree gets right beyond it earns a bonus (precisionScore, scenes.hpp).
+        // own, and what a tree gets right beyond it earns a bonus (precisionScore, scoring.hpp).
         const std::string band = format("full marks up to %s, none from %s, linear between",
                                         percent(rubric.image.fullAt).c_str(), percent(rubric.image.zeroFrom).c_str());
         if (stability) {

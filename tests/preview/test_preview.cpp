@@ -189,6 +189,28 @@ TEST_CASE("preview with a bad scene: exits 2 naming the file", "[preview][scene]
     CHECK_FALSE(fs::exists(dir / "shot.png"));
 }
 
+TEST_CASE("preview --grade: view 5 counts the tree against the reference image as the grader counts, and grades it", "[preview][heat]")
+{
+    // The solution is within tolerance of its reference images; on the precision scene the grade is
+    // the grader's precision score against the solution in double, the count against the reference.
+    Run r = run(std::string(RT_PREVIEW) + " " + quote(scene("spheres_and_triangles")) + " " + quote(scene("small_sphere_far_away")) +
+                " --tree solution --grade --view diff-reference");
+    INFO(r.output);
+    REQUIRE(r.status == 0);
+    checkSays(r.output, {"rt-preview grade: scene=spheres_and_triangles truth=reference differing=0 ", "graded=yes score=4.000 points=4",
+                         "rt-preview grade: scene=small_sphere_far_away truth=reference differing=0 ", "graded=yes score=3.000 points=3",
+                         "graded against the solution in double"});
+    // The starter: every object pixel differs from the reference image, no points.
+    r = run(std::string(RT_PREVIEW) + " " + quote(scene("one_sphere")) + " --tree starter --grade --view diff-reference");
+    INFO(r.output);
+    REQUIRE(r.status == 0);
+    checkSays(r.output, {"scene=one_sphere truth=reference", "share=1.000000 graded=yes score=0.000 points=3"});
+    // A view without a heat map has no grade to print.
+    r = run(std::string(RT_PREVIEW) + " " + quote(scene("one_sphere")) + " --tree starter --grade --view solution");
+    CHECK(r.status == 1);
+    checkSays(r.output, {"expected diff or diff-reference"});
+}
+
 TEST_CASE("preview heat map: counts differing pixels as the grader does, against double on the precision scenes", "[preview][heat]")
 {
     const fs::path dir = outDir("heat-grading");
@@ -198,17 +220,17 @@ TEST_CASE("preview heat map: counts differing pixels as the grader does, against
     INFO(r.output);
     REQUIRE(r.status == 0);
     // rubric.json: spheres_and_triangles is worth 4
-    checkSays(r.output, {"against the solution, as the grader counts: 0 pixels differ", "grade 4.00 of 4"});
+    checkSays(r.output, {"against the solution, as the grader counts: within tolerance, full marks: 4.00 of 4 (0 pixels differ"});
     // The starter renders background only: every object pixel differs, no points.
     r = run(std::string(RT_PREVIEW) + " " + quote(scene("spheres_and_triangles")) + " --tree starter --view diff --headless --screenshot " +
             quote(dir / "b.png"));
     INFO(r.output);
-    checkSays(r.output, {"100.000% of the object pixels", "grade 0.00 of 4"});
-    // A precision scene: the truth is the solution in double, and the float solution passes
-    // with the grader's allowance.
+    checkSays(r.output, {"pixels differ, 100.000% of the", "object pixels: grade 0.00 of 4"});
+    // A precision scene: the truth is the solution in double, and the float solution keeps its
+    // points by the grader's precision score (outline and shading beyond float's own).
     r = run(std::string(RT_PREVIEW) + " " + quote(scene("small_sphere_far_away")) + " --tree solution --view diff --headless --screenshot " +
             quote(dir / "c.png"));
     INFO(r.output);
     REQUIRE(r.status == 0);
-    checkSays(r.output, {"against the solution in double", "grade 3.00 of 3"});
+    checkSays(r.output, {"against the solution in double", "full marks: 3.00 of 3", "precision scene: outline"});
 }

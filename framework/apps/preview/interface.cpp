@@ -9,6 +9,7 @@
 
 #include <imgui.h>
 
+#include "rt/files.hpp"  // format
 #include "rt/hit.hpp"
 
 namespace rt::preview {
@@ -145,13 +146,14 @@ std::string Interface::inspectionText(const Session& session)
     char head[128];
     std::snprintf(head, sizeof head, "pixel (%d, %d) of %s:\n", in.x, in.y, session.sceneName().c_str());
     text += head;
-    auto row = [&](const char* label, auto f) {
+    auto row = [&](const char* label, auto f, bool colour = false) {
         char s[64];
         std::snprintf(s, sizeof s, "  %-15s", label);
         text += s;
         for (const auto& c : in.columns) {
             char cell[96];
-            std::snprintf(cell, sizeof cell, " %-44s", c.ok ? f(c.probe).c_str() : "");
+            const bool shown = c.ok && (!c.imageOnly || colour);
+            std::snprintf(cell, sizeof cell, " %-44s", shown ? f(c.probe).c_str() : c.imageOnly ? "-" : "");
             text += cell;
         }
         text += "\n";
@@ -167,7 +169,7 @@ std::string Interface::inspectionText(const Session& session)
     row("ray direction", [](const RtPixelProbe& p) { return vec(p.direction); });
     row("hit", hitText);
     row("t", tText);
-    row("colour", colorText);
+    row("colour", colorText, true);
     for (const auto& c : in.columns)
         if (!c.pending && !c.ok) text += "  " + c.name + ": " + c.error + "\n";
     if (!in.verdict.empty()) text += "  -> " + in.verdict + "\n";
@@ -337,17 +339,33 @@ Actions Interface::build(const Session& session, const BuildState& build, const 
         swatch(Canvas::heatColor(255), "255 levels");
         hatchSwatch("not rendered yet");
         const Grading& g = session.grading();
-        if (view == View::DiffSolution && g.valid) {
-            ImGui::TextWrapped("as the grader counts (threshold 0.02, 3x3 rule), against %s:", g.truth.c_str());
-            ImGui::Text("%ld pixels differ of %ld object pixels", g.differing, std::max<long>(g.foreground, g.total / 100));
-            ImGui::Text("share %.3f%%", g.share * 100);
-            if (g.allowance > 0 || session.grading().scored != g.share)
-                ImGui::Text("less 1.25 x the float solution's %.3f%%: %.3f%%", g.allowance * 100, g.scored * 100);
-            ImGui::TextColored(g.score >= g.points - 1e-9 ? kGreen : kRed, "grade of this image: %.2f of %.0f points", g.score, g.points);
-        } else if (view == View::DiffSolution) {
-            ImGui::TextColored(kGrey, "the grader's count: when the full frame is done");
+        const GradeRule& rule = session.gradeRule();
+        if (g.valid) {
+            const long objects = std::max<long>(g.foreground, g.total / 100);
+            ImGui::TextWrapped("as the grader counts (threshold %g, 3x3 rule), against %s:", rule.pixelThreshold(), g.truth.c_str());
+            if (g.graded && g.full())
+                ImGui::TextColored(kGreen, "within tolerance: full marks");
+            ImGui::Text("%ld pixels differ: %.3f%% of %ld object pixels", g.differing, g.share * 100, objects);
+            if (g.precision)
+                ImGui::TextWrapped("precision scene, against the solution in double: outline %.3f%% (float's own %.3f%%)",
+                                   g.outline * 100, g.floatOutline * 100);
+            if (g.graded)
+                ImGui::TextColored(g.full() ? kGreen : kRed, "grade of this image: %.2f of %g points%s", g.score, g.points,
+                                   g.bonus > 0 ? format(" (bonus %.2f)", g.bonus).c_str() : "");
+            if (!g.note.empty()) {
+                ImGui::PushStyleColor(ImGuiCol_Text, kGrey);
+                ImGui::TextWrapped("%s", g.note.c_str());
+                ImGui::PopStyleColor();
+            }
+            if (!rule.kit()) {
+                ImGui::PushStyleColor(ImGuiCol_Text, kGrey);
+                ImGui::TextWrapped("the threshold and the points: %s", fs::path(rule.source()).filename().string().c_str());
+                ImGui::PopStyleColor();
+            }
+        } else if (!rule.available()) {
+            ImGui::TextColored(kGrey, "no count: %s", rule.why().c_str());
         } else {
-            ImGui::TextColored(kGrey, "the grade compares with the solution (view 4)");
+            ImGui::TextColored(kGrey, "the grader's count: when the full frame is done");
         }
     }
 
@@ -362,7 +380,7 @@ Actions Interface::build(const Session& session, const BuildState& build, const 
                 ImGui::TableNextColumn();
                 ImGui::TextWrapped("%s", c.name.c_str());
             }
-            auto row = [&](const char* name, auto f) {
+            auto row = [&](const char* name, auto f, bool colour = false) {
                 ImGui::TableNextRow();
                 ImGui::TableNextColumn();
                 ImGui::TextUnformatted(name);
@@ -372,6 +390,8 @@ Actions Interface::build(const Session& session, const BuildState& build, const 
                         ImGui::TextColored(kGrey, "asking...");
                     else if (!c.ok)
                         ImGui::TextColored(kRed, "-");
+                    else if (c.imageOnly && !colour)
+                        ImGui::TextColored(kGrey, "-");
                     else
                         ImGui::TextWrapped("%s", f(c.probe).c_str());
                 }
@@ -380,7 +400,7 @@ Actions Interface::build(const Session& session, const BuildState& build, const 
             row("direction", [](const RtPixelProbe& p) { return vec(p.direction); });
             row("hit", hitText);
             row("t", tText);
-            row("colour", colorText);
+            row("colour", colorText, true);
             ImGui::EndTable();
         }
         for (const auto& c : in.columns)
