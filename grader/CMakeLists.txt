@@ -40,7 +40,7 @@ add_executable(rt-grade
   src/stage_speed.cpp src/stage_totals.cpp src/stage_diagnosis.cpp
   ${RT_GRADE_PUBLIC_TESTS} ${RT_GRADE_HIDDEN_TESTS})
 target_include_directories(rt-grade PRIVATE src ${CMAKE_SOURCE_DIR}/tests/public)
-target_link_libraries(rt-grade PRIVATE rt::grading rt::grade_text rt::framework_float rt::imageio rt::oracle rt_grade_catch nlohmann_json::nlohmann_json)
+target_link_libraries(rt-grade PRIVATE rt::grading rt::grade_text rt::framework_float rt::imageio rt::oracle rt_grade_catch nlohmann_json::nlohmann_json CLI11::CLI11)
 if(RT_GRADE_HAVE_MISTAKES)
   target_link_libraries(rt-grade PRIVATE rt::mistakes)
   target_compile_definitions(rt-grade PRIVATE RT_GRADE_HAVE_MISTAKES)

@@ -1,20 +1,20 @@
 // rt-grade: grades a submission (a tree like starter/) against the solution; see docs/grading.md.
 //
-//   rt-grade [TREE] [--out DIR] [--seed N] [--jobs N] [--solution DIR] [--precision float|double]
-//            [--isolation auto|namespaces|fallback] [--uid N] [--bwrap PATH] [--trusted-submissions]
-//            [--memory MIB]
-//   rt-grade --batch FOLDER --out DIR [--seed N] [--jobs N]
-//   rt-grade prepare                     fill the cache with all that does not depend on a submission
-//   rt-grade gradescope [--out FILE]     rt-grade handout [--out FILE]
-//   rt-grade seeds TREE [--seeds N] [--seed FIRST] [--max-spread P] [--out DIR]
-//       only what a run's seed changes (variations, differential tests), for N seeds; prints the
-//       points per seed and their spread; exit status 3 when the spread exceeds P. With --out, the
-//       first seed is graded in full and its reports written to DIR
+//   rt-grade grade [TREE] [options]     grade one tree (default starter/); "rt-grade TREE" is short for it
+//   rt-grade batch FOLDER --out DIR     grade every sub-folder, in parallel, into DIR/grades.csv
+//   rt-grade seeds TREE [--seeds N]     only what a run's seed changes (variations, differential
+//       tests), for N seeds; prints the points per seed and their spread; exit status 3 when the
+//       spread exceeds --max-spread. With --out, the first seed is graded in full into DIR
+//   rt-grade prepare                    fill the cache with all that does not depend on a submission
+//   rt-grade gradescope [--out FILE]    the Gradescope autograder zip (grader/package/)
+//   rt-grade handout [--out FILE]       the students' handout zip
+// `rt-grade SUBCOMMAND --help` lists each one's options. "--batch FOLDER" stands for "batch FOLDER".
 //
 // Exit status: 0 when grading completed, whatever the score; 1 on a bad command line; 2 when the
 // grader could not grade (a fault of the grader or the kit, never the submission's: the reason on
 // stderr, and, once the output folder is known, in summary.txt, results.json and report.html,
 // which then hold no score). A batch exits 2 when any of its gradings did.
+#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
 #include <csignal>
@@ -40,19 +40,6 @@ using namespace rt::grading;
 
 namespace {
 
-int usage(const std::string& problem)
-{
-    if (!problem.empty()) std::cerr << "rt-grade: " << problem << "\n";
-    std::cerr << "usage: rt-grade [TREE] [--out DIR] [--seed N] [--jobs N] [--solution DIR] [--precision float|double]\n"
-                 "                [--isolation auto|namespaces|fallback] [--uid N] [--bwrap PATH] [--trusted-submissions]\n"
-                 "                [--memory MIB]\n"
-                 "       rt-grade --batch FOLDER --out DIR [--seed N] [--jobs N]\n"
-                 "       rt-grade prepare\n"
-                 "       rt-grade gradescope [--out FILE] | rt-grade handout [--out FILE]\n"
-                 "       rt-grade seeds TREE [--seeds N] [--seed FIRST] [--max-spread P] [--out DIR]\n";
-    return 1;
-}
-
 std::string selfPath()
 {
     std::error_code ec;
@@ -62,7 +49,7 @@ std::string selfPath()
 
 // The packaging scripts (grader/package/): rt-grade only hands over, naming its own build folder
 // (where the handout's script finds rt-make-starter) unless RT_BUILD_DIR already names one.
-int package(const std::string& what, int argc, char** argv)
+int package(const std::string& what, const std::vector<std::string>& rest)
 {
     const std::string dir = repoRoot() + "/grader/package/";
     ::setenv("RT_BUILD_DIR", fs::path(selfPath()).parent_path().c_str(), 0);
@@ -71,7 +58,7 @@ int package(const std::string& what, int argc, char** argv)
         if (::access(path.c_str(), X_OK) != 0) continue;
         std::vector<char*> args;
         args.push_back(const_cast<char*>(path.c_str()));
-        for (int i = 2; i < argc; ++i) args.push_back(argv[i]);
+        for (const std::string& a : rest) args.push_back(const_cast<char*>(a.c_str()));
         args.push_back(nullptr);
         ::execv(path.c_str(), args.data());
         std::cerr << "rt-grade: cannot run " << path << ": " << std::strerror(errno) << "\n";
@@ -218,6 +205,98 @@ int batch(const std::string& folder, const std::string& out, const Options& base
     return failed ? 2 : 0;
 }
 
+// The options a grading takes, for `grade`, `seeds` and `prepare`; `batch` passes the ones that
+// concern its gradings on.
+void addGradeOptions(CLI::App& cmd, Options& opts, bool batchOnly = false)
+{
+    cmd.add_option("-o,--out", opts.out, batchOnly ? "the folder of grades.csv and each submission's reports (required)"
+                                                   : "the reports' folder (default: build/grades/TREE in the kit)");
+    cmd.add_option("--seed", opts.seed, "the seed of the variations and random rays (default: drawn anew)")
+        ->each([&opts](const std::string&) { opts.seedGiven = true; });
+    cmd.add_option("-j,--jobs", opts.jobs, batchOnly ? "gradings at once (default: the cores)" : "render threads (default: the cores)")
+        ->check(CLI::Range(1, 1024));
+    cmd.add_option_function<std::string>(
+           "--isolation", [&opts](const std::string& text) { opts.isolation = parseIsolation(text); },
+           "auto (namespaces where they work, else the fallback), namespaces or fallback")
+        ->check(CLI::IsMember({"auto", "namespaces", "fallback"}));
+    cmd.add_option("--bwrap", opts.bwrap, "the bubblewrap to run (default: $RT_GRADE_BWRAP, else bwrap on PATH)");
+    cmd.add_flag("--trusted-submissions", opts.trustedSubmissions,
+                 "grade where nothing separates a submission from the grader's user (no namespaces, no uid of its own)");
+    cmd.add_option("--memory", opts.memoryMiB, "MiB every child of the submission may hold, all its processes together")
+        ->check(CLI::Range(std::size_t(64), std::size_t(1) << 30));
+    if (batchOnly) return;
+    cmd.add_option("--solution", opts.solution, "the solution to compare with (default: the kit's solution/)");
+    cmd.add_option("--precision", opts.precision, "the submission's rt::real")->check(CLI::IsMember({"float", "double"}));
+    cmd.add_option("--uid", opts.uid, "run the submission as exactly this uid (root only; default: lease one)")
+        ->check(CLI::Range(1, 1 << 30));
+    cmd.add_flag("-q,--quiet", opts.quiet, "print no summary");
+}
+
+// `rt-grade TREE ...` is `rt-grade grade TREE ...`, and `--batch FOLDER` is `batch FOLDER`.
+std::vector<std::string> withSubcommand(int argc, char** argv)
+{
+    std::vector<std::string> args(argv + 1, argv + argc);
+    static const std::vector<std::string> names = {"grade", "batch", "seeds", "prepare", "gradescope", "handout"};
+    const auto batchFlag = std::find(args.begin(), args.end(), "--batch");
+    if (batchFlag != args.end() && (args.empty() || std::find(names.begin(), names.end(), args[0]) == names.end())) {
+        args.erase(batchFlag);
+        args.insert(args.begin(), "batch");
+    } else if (args.empty() || (std::find(names.begin(), names.end(), args[0]) == names.end() && args[0] != "--help" &&
+                                args[0] != "-h" && args[0] != "--help-all")) {
+        args.insert(args.begin(), "grade");
+    }
+    return args;
+}
+
+int prepare(const Options& opts)
+{
+    const auto start = std::chrono::steady_clock::now();
+    prepareCache(opts);
+    std::cerr << "rt-grade: the cache holds the solution's builds and renders and the starter's outcomes ("
+              << std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() << " s)\n";
+    return 0;
+}
+
+int seeds(Options opts, double maxSpread)
+{
+    if (!opts.seedGiven) {
+        opts.seed = 1;
+        opts.seedGiven = true;
+    }
+    opts.quiet = true;
+    opts.fullFirstSeed = !opts.out.empty();
+    const GradeResult result = grade(opts);
+    if (opts.fullFirstSeed) writeReports(result);
+    if (!result.graderFault.empty()) {
+        std::cerr << "rt-grade: " << graderFaultText(result.graderFault) << "\n";
+        return 2;
+    }
+    double lo = 1e300, hi = -1e300;
+    for (const auto& [seed, points] : result.seedScores) {
+        std::printf("seed %llu: %.2f of %.0f points\n", static_cast<unsigned long long>(seed), points, result.seededMaxScore);
+        lo = std::min(lo, points);
+        hi = std::max(hi, points);
+    }
+    std::printf("%s: spread %.2f points over %d seeds (%.2f to %.2f)\n", result.treeName.c_str(), hi - lo, opts.seeds, lo, hi);
+    if (opts.fullFirstSeed)
+        std::printf("seed %llu graded in full: %.1f/%.1f; report: %s/report.html\n", static_cast<unsigned long long>(opts.seed),
+                    result.score, result.maxScore, result.outDir.c_str());
+    return maxSpread >= 0 && hi - lo > maxSpread ? 3 : 0;
+}
+
+int gradeOne(const Options& opts)
+{
+    const GradeResult result = grade(opts);
+    writeReports(result);
+    if (!result.graderFault.empty()) {
+        std::cerr << "rt-grade: " << graderFaultText(result.graderFault) << "\n"
+                  << "rt-grade: no score was given (written to " << cleanLine(result.outDir) << "/summary.txt)\n";
+        return 2;
+    }
+    if (!opts.quiet) std::cout << summaryText(result);
+    return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv)
@@ -228,121 +307,78 @@ int main(int argc, char** argv)
     // time: a sixth of rt-grade's own CPU. Kept in the heap instead, they are reused.
     ::mallopt(M_MMAP_THRESHOLD, 64 << 20);
     ::mallopt(M_TRIM_THRESHOLD, 512 << 20);
-    if (argc >= 2 && (std::strcmp(argv[1], "gradescope") == 0 || std::strcmp(argv[1], "handout") == 0))
-        return package(argv[1], argc, argv);
-    const bool warm = argc >= 2 && std::strcmp(argv[1], "prepare") == 0;
 
     Options opts;
-    std::string batchFolder;
-    bool treeGiven = false;
-    const bool seedsMode = argc >= 2 && std::strcmp(argv[1], "seeds") == 0;
-    double maxSpread = -1;
-    if (seedsMode) opts.seeds = 10;
     if (const char* env = std::getenv("RT_GRADE_ISOLATION"); env && *env) {
         try {
             opts.isolation = parseIsolation(env);
         } catch (const std::exception& e) {
-            return usage(std::string("RT_GRADE_ISOLATION") + e.what());
+            std::cerr << "rt-grade: RT_GRADE_ISOLATION" << e.what() << "\n";
+            return 1;
         }
     }
+    CLI::App app{"Grades a submission (a tree like starter/) against the solution: docs/grading.md", "rt-grade"};
+    app.require_subcommand(1);
+    std::string tree, folder;
+    double maxSpread = -1;
+
+    CLI::App* gradeCmd = app.add_subcommand("grade", "grade one tree (\"rt-grade TREE\" is short for \"rt-grade grade TREE\")");
+    gradeCmd->add_option("TREE", tree, "the submission: a folder holding intersect.cpp and trace.cpp (default: starter/)");
+    addGradeOptions(*gradeCmd, opts);
+
+    CLI::App* batchCmd = app.add_subcommand("batch", "grade every sub-folder of FOLDER, in parallel, into DIR/grades.csv");
+    batchCmd->add_option("FOLDER", folder, "a folder of submissions, one sub-folder each")->required();
+    addGradeOptions(*batchCmd, opts, true);
+    batchCmd->get_option("--out")->required();
+
+    CLI::App* seedsCmd = app.add_subcommand("seeds", "grade what a run's seed changes, for several seeds, and print the spread");
+    seedsCmd->add_option("TREE", tree, "the submission (default: starter/)");
+    opts.seeds = 10;
+    seedsCmd->add_option("--seeds", opts.seeds, "how many seeds, from --seed on (default 10)")->check(CLI::Range(1, 1000));
+    seedsCmd->add_option("--max-spread", maxSpread, "exit 3 when the points spread by more than this");
+    addGradeOptions(*seedsCmd, opts);
+
+    CLI::App* prepareCmd = app.add_subcommand("prepare", "fill the cache with all that does not depend on a submission");
+    addGradeOptions(*prepareCmd, opts);
+
+    std::vector<std::string> packageArgs;
+    for (const char* name : {"gradescope", "handout"}) {
+        CLI::App* cmd = app.add_subcommand(name, std::string(name) == "gradescope" ? "write the Gradescope autograder zip "
+                                                                                   "([--out FILE], grader/package/)"
+                                                                                 : "write the students' handout zip ([--out FILE])");
+        cmd->prefix_command();  // what follows is the packaging script's
+    }
+
+    std::vector<std::string> args = withSubcommand(argc, argv);
     try {
-        for (int i = warm || seedsMode ? 2 : 1; i < argc; ++i) {
-            const std::string a = argv[i];
-            auto value = [&]() -> std::string {
-                if (i + 1 >= argc) throw std::invalid_argument(a + " needs a value");
-                return argv[++i];
-            };
-            if (a == "--out" || a == "-o") opts.out = value();
-            else if (a == "--seed") {
-                opts.seed = std::stoull(value());
-                opts.seedGiven = true;
-            } else if (a == "--jobs" || a == "-j") opts.jobs = std::stoi(value());
-            else if (a == "--solution") opts.solution = value();
-            else if (a == "--precision") {
-                opts.precision = value();
-                if (opts.precision != "float" && opts.precision != "double")
-                    throw std::invalid_argument("--precision: expected float or double, got " + opts.precision);
-            } else if (a == "--uid") {
-                opts.uid = std::stoi(value());
-                if (opts.uid <= 0) throw std::invalid_argument("--uid: expected a uid above 0 (not root's)");
-            }
-            else if (a == "--isolation") opts.isolation = parseIsolation(value());
-            else if (a == "--bwrap") opts.bwrap = value();
-            else if (a == "--trusted-submissions") opts.trustedSubmissions = true;
-            else if (a == "--memory") {
-                const long mib = std::stol(value());
-                if (mib < 64) throw std::invalid_argument("--memory: expected MiB, at least 64");
-                opts.memoryMiB = std::size_t(mib);
-            }
-            else if (a == "--batch") batchFolder = value();
-            else if (seedsMode && a == "--seeds") opts.seeds = std::max(1, std::stoi(value()));
-            else if (seedsMode && a == "--max-spread") maxSpread = std::stod(value());
-            else if (a == "--quiet" || a == "-q") opts.quiet = true;
-            else if (a == "--help" || a == "-h") return usage(""), 0;
-            else if (!a.empty() && a[0] == '-') throw std::invalid_argument("unknown option " + a);
-            else if (treeGiven) throw std::invalid_argument("more than one tree given (" + opts.tree + ", " + a + ")");
-            else {
-                opts.tree = a;
-                treeGiven = true;
-            }
-        }
-    } catch (const std::exception& e) {
-        return usage(e.what());
+        std::vector<std::string> reversed(args.rbegin(), args.rend());
+        app.parse(reversed);
+    } catch (const CLI::CallForHelp& e) {
+        return app.exit(e);
+    } catch (const CLI::CallForAllHelp& e) {
+        return app.exit(e);
+    } catch (const CLI::ParseError& e) {
+        std::cerr << "rt-grade: " << e.what() << "\nrun rt-grade --help, or rt-grade SUBCOMMAND --help\n";
+        return 1;
+    } catch (const std::exception& e) {  // an option's own check (parseIsolation) names what was expected
+        std::cerr << "rt-grade: " << e.what() << "\nrun rt-grade --help, or rt-grade SUBCOMMAND --help\n";
+        return 1;
     }
-    if (!treeGiven && batchFolder.empty()) {
+    for (const char* name : {"gradescope", "handout"})
+        if (app.got_subcommand(name)) return package(name, app.get_subcommand(name)->remaining());
+    if (tree.empty()) {
         std::error_code ec;  // a folder the user may not search holds no starter of theirs
         opts.tree = fs::exists("starter", ec) ? "starter" : repoRoot() + "/starter";
+    } else {
+        opts.tree = tree;
     }
-    if (opts.jobs < 0) return usage("--jobs must be at least 1");
 
     try {
-        if (warm) {
-            const auto start = std::chrono::steady_clock::now();
-            prepareCache(opts);
-            std::cerr << "rt-grade: the cache holds the solution's builds and renders and the starter's outcomes ("
-                      << std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() << " s)\n";
-            return 0;
-        }
-        if (!batchFolder.empty()) {
-            if (opts.out.empty()) return usage("--batch needs --out DIR");
-            return batch(batchFolder, opts.out, opts);
-        }
-        if (seedsMode) {
-            if (!opts.seedGiven) {
-                opts.seed = 1;
-                opts.seedGiven = true;
-            }
-            opts.quiet = true;
-            opts.fullFirstSeed = !opts.out.empty();
-            const GradeResult result = grade(opts);
-            if (opts.fullFirstSeed) writeReports(result);
-            if (!result.graderFault.empty()) {
-                std::cerr << "rt-grade: " << graderFaultText(result.graderFault) << "\n";
-                return 2;
-            }
-            double lo = 1e300, hi = -1e300;
-            for (const auto& [seed, points] : result.seedScores) {
-                std::printf("seed %llu: %.2f of %.0f points\n", static_cast<unsigned long long>(seed), points,
-                            result.seededMaxScore);
-                lo = std::min(lo, points);
-                hi = std::max(hi, points);
-            }
-            std::printf("%s: spread %.2f points over %d seeds (%.2f to %.2f)\n", result.treeName.c_str(), hi - lo,
-                        opts.seeds, lo, hi);
-            if (opts.fullFirstSeed)
-                std::printf("seed %llu graded in full: %.1f/%.1f; report: %s/report.html\n",
-                            static_cast<unsigned long long>(opts.seed), result.score, result.maxScore, result.outDir.c_str());
-            return maxSpread >= 0 && hi - lo > maxSpread ? 3 : 0;
-        }
-        const GradeResult result = grade(opts);
-        writeReports(result);
-        if (!result.graderFault.empty()) {
-            std::cerr << "rt-grade: " << graderFaultText(result.graderFault) << "\n"
-                      << "rt-grade: no score was given (written to " << cleanLine(result.outDir) << "/summary.txt)\n";
-            return 2;
-        }
-        if (!opts.quiet) std::cout << summaryText(result);
-        return 0;
+        if (app.got_subcommand(prepareCmd)) return prepare(opts);
+        if (app.got_subcommand(batchCmd)) return batch(folder, opts.out, opts);
+        if (app.got_subcommand(seedsCmd)) return seeds(opts, maxSpread);
+        opts.seeds = 0;
+        return gradeOne(opts);
     } catch (const GraderFault& fault) {
         std::cerr << "rt-grade: " << graderFaultText(fault.what()) << "\n";
         return 2;

@@ -6,7 +6,9 @@ Graded: a sub-folder named with an escape sequence and a second "total:" line, o
 spreadsheet formula, ones named grades.csv and alice.log beside alice, and a link to the kit's
 solution/. Checked: grades.csv has one row each, the
 link's refused with no score, the formula kept as text, and no control byte in grades.csv or any
-report.
+report. Then the command line a batch is started with: `rt-grade batch` without --out, an
+unknown option and a value out of range exit 1 with a message that names them; --help lists
+the subcommands and exits 0.
 """
 import argparse
 import csv
@@ -37,7 +39,7 @@ def main():
     for name in (escape, formula, "grades.csv", "alice.log", "alice"):
         shutil.copytree(root / "starter", batch / name)
     (batch / "neighbour").symlink_to(root / "solution")
-    r = subprocess.run([args.rt_grade, "--batch", str(batch), "--out", str(out), "--seed", "1", "--jobs", "2"],
+    r = subprocess.run([args.rt_grade, "batch", str(batch), "--out", str(out), "--seed", "1", "--jobs", "2"],
                        capture_output=True, text=True, timeout=900)
     check(r.returncode == 0, f"the batch exited {r.returncode}:\n{r.stderr[-1500:]}")
     text = (out / "grades.csv").read_text() if (out / "grades.csv").is_file() else ""
@@ -59,6 +61,13 @@ def main():
     for s in summaries:
         totals = [line for line in s.read_text().splitlines() if line.startswith("total:")]
         check(len(totals) == 1, f"{s.parent.name!r}'s summary has {len(totals)} 'total:' lines")
+    for argv, words in ((["batch", str(batch)], "--out is required"), (["batch", str(batch), "--out", str(work / "x"), "--frob"], "--frob"),
+                        (["grade", "--memory", "10"], "--memory"), (["--isolation", "bogus"], "bogus")):
+        r = subprocess.run([args.rt_grade, *argv], capture_output=True, text=True, timeout=60)
+        check(r.returncode == 1 and words in r.stderr, f"rt-grade {' '.join(argv[:1] + argv[2:])} exited {r.returncode}: {r.stderr[-300:]}")
+    r = subprocess.run([args.rt_grade, "--help"], capture_output=True, text=True, timeout=60)
+    check(r.returncode == 0 and all(c in r.stdout for c in ("grade", "batch", "seeds", "prepare", "gradescope", "handout")),
+          f"rt-grade --help exited {r.returncode}: {r.stdout[-500:]}")
     for f in failures:
         print(f"FAILED: {f}")
     print(f"{'all held' if not failures else str(len(failures)) + ' failures'}: a batch's hostile names and links")
