@@ -27,25 +27,26 @@ bool neighbourMatches(const Image& other, int x, int y, Color c, float threshold
     return false;
 }
 
-// A pixel's verdict (0 same, 1 forgiven, 2 differs), its largest channel difference in `d`, and
-// whether the first image's pixel is NaN or infinite.
-inline std::uint8_t verdictAt(const Image& image, const Image& truth, int x, int y, float threshold, float& d,
+// A pixel's verdict, its largest channel difference in `d`, and whether the first image's pixel
+// is NaN or infinite.
+inline PixelVerdict verdictAt(const Image& image, const Image& truth, int x, int y, float threshold, float& d,
                               bool& nonFinite)
 {
     const Color a = image.pixel(x, y), b = truth.pixel(x, y);
     nonFinite = !finite(a);
     if (nonFinite) {
         d = INFINITY;
-        return 2;
+        return PixelVerdict::Differs;
     }
     d = channelDifference(a, b);
-    if (d <= threshold) return 0;
-    return neighbourMatches(truth, x, y, a, threshold) && neighbourMatches(image, x, y, b, threshold) ? 1 : 2;
+    if (d <= threshold) return PixelVerdict::Same;
+    return neighbourMatches(truth, x, y, a, threshold) && neighbourMatches(image, x, y, b, threshold) ? PixelVerdict::Forgiven
+                                                                                                    : PixelVerdict::Differs;
 }
 
 }  // namespace
 
-std::uint8_t pixelVerdict(const Image& image, const Image& truth, int x, int y, float threshold)
+PixelVerdict pixelVerdict(const Image& image, const Image& truth, int x, int y, float threshold)
 {
     float d = 0;
     bool nonFinite = false;
@@ -61,17 +62,17 @@ Comparison compareImages(const Image& image, const Image& truth, float threshold
         result.differing = result.total;
         return result;
     }
-    result.mask.assign(std::size_t(result.total), 0);
+    result.mask.assign(std::size_t(result.total), PixelVerdict::Same);
     for (int y = 0; y < truth.height(); ++y)
         for (int x = 0; x < truth.width(); ++x) {
             const std::size_t i = std::size_t(y) * std::size_t(truth.width()) + std::size_t(x);
             float d = 0;
             bool nonFinite = false;
-            const std::uint8_t v = verdictAt(image, truth, x, y, threshold, d, nonFinite);
+            const PixelVerdict v = verdictAt(image, truth, x, y, threshold, d, nonFinite);
             result.maxDifference = std::max(result.maxDifference, double(d));
             if (nonFinite) ++result.nonFinite;
-            if (v == 1) ++result.forgiven;
-            if (v == 2) ++result.differing;
+            if (v == PixelVerdict::Forgiven) ++result.forgiven;
+            if (v == PixelVerdict::Differs) ++result.differing;
             result.mask[i] = v;
         }
     return result;
@@ -119,8 +120,8 @@ Image heatMap(const Image& truth, const Comparison& comparison, const Image& ima
             const Color t = truth.pixel(x, y);
             const float grey = 0.25f * std::clamp((t.r + t.g + t.b) / 3.0f, 0.0f, 1.0f);
             Color c(grey);
-            if (comparison.mask[i] == 1) c = Color(0.1f, 0.3f, 0.9f);
-            if (comparison.mask[i] == 2) {
+            if (comparison.mask[i] == PixelVerdict::Forgiven) c = Color(0.1f, 0.3f, 0.9f);
+            if (comparison.mask[i] == PixelVerdict::Differs) {
                 const float d = std::min(1.0f, channelDifference(image.pixel(x, y), t));
                 c = Color(1.0f, d, 0.0f);  // red when barely off, yellow when far off (or NaN)
             }

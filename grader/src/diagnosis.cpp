@@ -146,12 +146,12 @@ struct SubmissionScene {
 // ascending, with their verdicts.
 struct Verdicts {
     std::vector<std::uint32_t> pixels;
-    std::vector<std::uint8_t> verdicts;
+    std::vector<PixelVerdict> verdicts;
 
-    std::uint8_t at(std::uint32_t i) const
+    PixelVerdict at(std::uint32_t i) const
     {
         const auto it = std::lower_bound(pixels.begin(), pixels.end(), i);
-        return it != pixels.end() && *it == i ? verdicts[std::size_t(it - pixels.begin())] : 0;
+        return it != pixels.end() && *it == i ? verdicts[std::size_t(it - pixels.begin())] : PixelVerdict::Same;
     }
 };
 
@@ -231,7 +231,7 @@ bool sceneEvidence(const DiagnosisInput& in, const SubmissionScene& scene, const
         misSol = {};
         const Comparison c = compareImages(*m, *scene.sol, in.threshold);
         for (std::size_t i = 0; i < c.mask.size(); ++i)
-            if (c.mask[i] != 0) {
+            if (c.mask[i] != PixelVerdict::Same) {
                 misSol.pixels.push_back(std::uint32_t(i));
                 misSol.verdicts.push_back(c.mask[i]);
             }
@@ -239,15 +239,15 @@ bool sceneEvidence(const DiagnosisInput& in, const SubmissionScene& scene, const
     }
     std::vector<std::uint32_t> misDiffers;
     for (std::size_t k = 0; k < misSol.pixels.size(); ++k)
-        if (misSol.verdicts[k] == 2) misDiffers.push_back(misSol.pixels[k]);
+        if (misSol.verdicts[k] == PixelVerdict::Differs) misDiffers.push_back(misSol.pixels[k]);
     std::vector<std::uint32_t> relevant;
     std::set_union(scene.differs.begin(), scene.differs.end(), misDiffers.begin(), misDiffers.end(), std::back_inserter(relevant));
 
     ObjectKinds misKinds;
     bool kindsRead = false;
     for (const std::uint32_t i : relevant) {
-        const bool differs = misSol.at(i) == 2;
-        std::uint8_t subMis = 0;
+        const bool differs = misSol.at(i) == PixelVerdict::Differs;
+        PixelVerdict subMis = PixelVerdict::Same;
         if (scene.solutionAround(i)) {
             subMis = misSol.at(i);  // pixelVerdict is the same either way round
         } else {
@@ -255,7 +255,7 @@ bool sceneEvidence(const DiagnosisInput& in, const SubmissionScene& scene, const
             if (!m) return false;
             subMis = pixelVerdict(*scene.sub, *m, int(i % std::uint32_t(job.width)), int(i / std::uint32_t(job.width)), in.threshold);
         }
-        const bool agrees = subMis != 2;
+        const bool agrees = subMis != PixelVerdict::Differs;
         if (differs && agrees) ev.explains.push_back(i);
         // Left out when some image says what the pixel shows and none shows the group's kind.
         bool known = false, mine = false;
@@ -374,7 +374,7 @@ std::vector<DiagnosisEntry> diagnose(const DiagnosisInput& in)
         const auto& a = scene.sub->pixels();
         const auto& b = scene.sol->pixels();
         for (std::size_t i = 0; i < c.mask.size(); ++i) {
-            if (c.mask[i] == 2) scene.differs.push_back(std::uint32_t(i));
+            if (c.mask[i] == PixelVerdict::Differs) scene.differs.push_back(std::uint32_t(i));
             scene.same[i] = std::memcmp(&a[i], &b[i], sizeof(Color)) == 0;
         }
     }

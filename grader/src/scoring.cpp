@@ -21,11 +21,11 @@ PrecisionScore precisionScore(const Comparison& imageVsTruth, const Comparison& 
         ++objects;
         if (mine != truths) ++outline;
         if (theirs != truths) ++floatOutline;
-        if (imageVsTruth.mask[i] == 2) ++differ;
-        if (floatVsTruth.mask[i] == 2) {
+        if (imageVsTruth.mask[i] == PixelVerdict::Differs) ++differ;
+        if (floatVsTruth.mask[i] == PixelVerdict::Differs) {
             ++floatDiffer;
             ++wrong;
-            if (imageVsTruth.mask[i] != 2) ++mended;
+            if (imageVsTruth.mask[i] != PixelVerdict::Differs) ++mended;
         }
     }
     const double denominator = std::max(double(objects), 0.01 * double(imageVsTruth.total));

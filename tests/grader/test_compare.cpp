@@ -89,11 +89,11 @@ TEST_CASE("pixelVerdict: each pixel's verdict is compareImages's, whichever imag
     for (int y = 0; y < 48; ++y)
         for (int x = 0; x < 48; ++x) {
             const std::size_t i = std::size_t(y) * 48 + std::size_t(x);
-            const std::uint8_t v = rt::grading::pixelVerdict(a, b, x, y, 0.02f);
+            const rt::grading::PixelVerdict v = rt::grading::pixelVerdict(a, b, x, y, 0.02f);
             CHECK(v == ab.mask[i]);
             CHECK(v == ba.mask[i]);
             CHECK(v == rt::grading::pixelVerdict(b, a, x, y, 0.02f));
-            ++checked[v];
+            ++checked[std::size_t(v)];
         }
     CHECK(checked[1] > 0);  // forgiven pixels (the moved silhouette)
     CHECK(checked[2] > 0);  // differing ones (the line, NaN, infinity)

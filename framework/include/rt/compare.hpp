@@ -13,6 +13,10 @@
 
 namespace rt::grading {
 
+// What the comparison says of one pixel. Stored a byte each (a verdicts file of the grader's cache
+// holds them as such).
+enum class PixelVerdict : std::uint8_t { Same = 0, Forgiven = 1, Differs = 2 };
+
 struct Comparison {
     bool sizesMatch = false;
     long differing = 0;  // pixels
@@ -20,17 +24,16 @@ struct Comparison {
     long nonFinite = 0;  // NaN or infinity in the first image
     long total = 0;
     double maxDifference = 0;  // the largest channel difference, before forgiveness
-    std::vector<std::uint8_t> mask;  // per pixel: 0 same, 1 forgiven, 2 differs
+    std::vector<PixelVerdict> mask;  // per pixel
 
     double fraction() const { return total > 0 ? double(differing) / double(total) : 1.0; }
 };
 
 Comparison compareImages(const Image& image, const Image& truth, float threshold);
 
-// One pixel of compareImages's mask (0 same, 1 forgiven, 2 differs), which depends on the two
-// images' 3x3 neighbourhoods of it alone. The same either way round: pixelVerdict(a, b) ==
-// pixelVerdict(b, a).
-std::uint8_t pixelVerdict(const Image& image, const Image& truth, int x, int y, float threshold);
+// One pixel of compareImages's mask, which depends on the two images' 3x3 neighbourhoods of it
+// alone. The same either way round: pixelVerdict(a, b) == pixelVerdict(b, a).
+PixelVerdict pixelVerdict(const Image& image, const Image& truth, int x, int y, float threshold);
 
 // Whether a colour is something other than the background (some channel off by more than threshold).
 bool offBackground(Color c, Color background, float threshold);
