@@ -12,7 +12,7 @@ set(RT_GRADING_DIR ${CMAKE_CURRENT_LIST_DIR}/src)
 # kinds of rays the tests ask about (ray_kinds.hpp).
 # rt-grade, its self-tests and the preview grade with it.
 add_library(rt_grading STATIC ${RT_GRADING_DIR}/compare.cpp ${RT_GRADING_DIR}/rubric.cpp ${RT_GRADING_DIR}/scoring.cpp
-                              ${RT_GRADING_DIR}/ray_kinds.cpp)
+                              ${RT_GRADING_DIR}/ray_kinds.cpp ${RT_GRADING_DIR}/vocabulary.cpp)
 add_library(rt::grading ALIAS rt_grading)
 target_include_directories(rt_grading PUBLIC ${RT_GRADING_DIR})
 target_link_libraries(rt_grading PUBLIC rt::compare PRIVATE nlohmann_json::nlohmann_json)

@@ -13,8 +13,6 @@ namespace {
 constexpr double kFailingShare = 0.02;
 constexpr long kFailingRays = 3;
 
-std::string shapeOf(const std::string& routine) { return routine == "intersectSphere" ? "sphere" : "triangle"; }
-
 std::string outcomes(const RayTally& t)
 {
     std::vector<std::string> parts;
@@ -38,15 +36,16 @@ void addKind(std::vector<RayKind>& kinds, RayKind kind)
     if (std::find(kinds.begin(), kinds.end(), kind) == kinds.end()) kinds.push_back(kind);
 }
 
-// The scenes of a shape that lost points, as a student may see them named.
-std::vector<std::string> lostScenes(const GradeResult& result, const std::vector<SceneJob>& jobs, const std::string& shape)
+// The scenes with a routine's shape (none: any scene) that lost points, as a student may see them named.
+std::vector<std::string> lostScenes(const GradeResult& result, const std::vector<SceneJob>& jobs,
+                                    std::optional<Routine> shape)
 {
     std::vector<std::string> names;
     for (const SceneEntry& s : result.scenes) {
         if (!(s.score < s.maxScore - 1e-9) || s.kind == SceneKind::Variation) continue;
         for (const SceneJob& j : jobs)
             if (j.name == s.name && j.kind == s.kind &&
-                (shape.empty() || (shape == "sphere" ? j.hasSpheres : j.hasTriangles))) {
+                (!shape || (*shape == Routine::Sphere ? j.hasSpheres : j.hasTriangles))) {
                 names.push_back(s.kind == SceneKind::Hidden ? "hidden scene " + std::to_string(s.hiddenNumber)
                                                             : s.name + " (" + percent(s.fraction) + " of its object pixels differ)");
                 break;
@@ -72,7 +71,7 @@ std::string kindsInWords(const std::vector<RayKind>& kinds)
 
 // The account of one routine, or nothing when none of its tests fails.
 std::optional<DiagnosisEntry> routineAccount(const GradeResult& result, const std::vector<TestCaseResult>& cases,
-                                             const std::vector<SceneJob>& jobs, const std::string& routine)
+                                             const std::vector<SceneJob>& jobs, Routine routine)
 {
     std::vector<std::string> failedTests;
     int hiddenFailed = 0;
@@ -100,7 +99,7 @@ std::optional<DiagnosisEntry> routineAccount(const GradeResult& result, const st
 
     DiagnosisEntry e;
     e.routine = routine;
-    e.group = shapeOf(routine);
+    e.group = groupOf(routine);
     std::ostringstream why;
     // The title names what explains the failures best: a trait that explains them alone, else the
     // differential test's worst kinds, else the kinds of the failing unit tests.
@@ -152,15 +151,15 @@ std::optional<DiagnosisEntry> routineAccount(const GradeResult& result, const st
         }
         why << "\n";
     }
-    const std::vector<std::string> scenes = lostScenes(result, jobs, e.group);
-    if (!scenes.empty()) why << "Scenes with " << e.group << "s that lost points: " << listed(scenes) << ".\n";
+    const std::vector<std::string> scenes = lostScenes(result, jobs, routine);
+    if (!scenes.empty()) why << "Scenes with " << shapesOf(routine) << " that lost points: " << listed(scenes) << ".\n";
     std::vector<std::string> slides;
     for (RayKind k : titleKinds.empty() ? e.rayKinds : titleKinds)
         if (!slideOf(k).empty() && slides.size() < 2) slides.push_back(slideOf(k));
     if (!slides.empty()) why << "Read again the slides " << listed(slides) << ".\n";
     else if (!e.rayKinds.empty())
         why << "The slides do not cover these inputs: docs/student-guide.md (\"Beyond the slides\") says what to write.\n";
-    e.title = routine + (titleKinds.empty() ? std::string(" fails its tests") : " is wrong on rays " + kindsInWords(titleKinds));
+    e.title = toText(routine) + (titleKinds.empty() ? std::string(" fails its tests") : " is wrong on rays " + kindsInWords(titleKinds));
     e.explanation = why.str();
     return e;
 }
@@ -171,13 +170,13 @@ std::vector<DiagnosisEntry> accountsOf(const GradeResult& result, const std::vec
                                        const std::vector<SceneJob>& jobs)
 {
     std::vector<DiagnosisEntry> out;
-    for (const char* routine : {"intersectSphere", "intersectTriangle"})
+    for (const Routine routine : kRoutines)
         if (auto e = routineAccount(result, cases, jobs, routine)) out.push_back(*e);
-    const std::vector<std::string> scenes = lostScenes(result, jobs, "");
+    const std::vector<std::string> scenes = lostScenes(result, jobs, std::nullopt);
     if (result.traceChanged && !scenes.empty()) {
         DiagnosisEntry e;
-        e.routine = "trace.cpp";
-        e.group = "scenes";
+        e.trace = true;
+        e.group = Group::Scenes;
         e.title = out.empty() ? "trace.cpp differs from the kit's, and your images differ while your routines pass every test"
                               : "trace.cpp differs from the kit's";
         e.explanation = "trace.cpp is the framework every student is given (render(), traceRay(), shadePixel(): the "
@@ -186,7 +185,7 @@ std::vector<DiagnosisEntry> accountsOf(const GradeResult& result, const std::vec
         out.push_back(e);
     } else if (out.empty() && !scenes.empty()) {
         DiagnosisEntry e;
-        e.group = "scenes";
+        e.group = Group::Scenes;
         e.title = "your images differ, though your routines pass every test";
         e.explanation = "Scenes that lost points: " + listed(scenes) +
                         ". The heat maps below show where: a ray there meets the object differently than in the "

@@ -118,10 +118,10 @@ private:
     int fd_;
 };
 
-std::string joined(const std::vector<std::string>& items, const char* separator)
+std::string joined(const std::vector<Precision>& items, const char* separator)
 {
     std::string out;
-    for (const std::string& item : items) out += (out.empty() ? "" : separator) + item;
+    for (const Precision item : items) out += (out.empty() ? "" : separator) + toText(item);
     return out;
 }
 
@@ -193,9 +193,9 @@ TreeBuild buildTrusted(const BuildRequest& request)
         if (compiled.timedOut) build.log = "the compiler ran past its time limit\n" + build.log;
         return build;
     }
-    build.worker = request.buildDir + "/rt-grade-worker-" + request.precisions.front();
-    for (const std::string& p : request.precisions)
-        if (p == "double") build.workerDouble = request.buildDir + "/rt-grade-worker-double";
+    build.worker = request.buildDir + "/rt-grade-worker-" + toText(request.precisions.front());
+    for (const Precision p : request.precisions)
+        if (p == Precision::Double) build.workerDouble = request.buildDir + "/rt-grade-worker-" + toText(p);
     build.ok = fs::exists(build.worker) && (build.workerDouble.empty() || fs::exists(build.workerDouble));
     if (!build.ok) build.log += "\nthe build finished without making the worker";
     return build;
@@ -229,7 +229,7 @@ ChildSpec sandboxedChild(const BuildRequest& request, const std::string& script,
     else child.readOnly.push_back(request.sdkDir);
     child.writable = {out};
     child.env = {std::string("RT_SDK=") + (namespaces ? kSdkInside : request.sdkDir), "RT_SRC=" + request.sourceDir,
-                 "RT_OUT=" + out, "RT_PRECISIONS=" + request.precisions.front(), "RT_CXX=" + treeCompiler()};
+                 "RT_OUT=" + out, "RT_PRECISIONS=" + toText(request.precisions.front()), "RT_CXX=" + treeCompiler()};
     child.limits.wallSeconds = request.seconds;
     child.limits.cpuSeconds = request.seconds * 2;
     child.limits.addressSpace = std::size_t(4) << 30;
@@ -544,7 +544,7 @@ TreeBuild buildSandboxed(const BuildRequest& request)
 bool resetTrustedFolder(const BuildRequest& request, const std::string& folder)
 {
     BuildRequest empty = request;
-    empty.precisions = {"float"};
+    empty.precisions = {Precision::Float};
     const std::string kept = folder + ".configured-" + configuredKey(empty);
     std::error_code ec;
     if (!fs::exists(kept + "/CMakeCache.txt")) {
@@ -670,20 +670,21 @@ TreeBuild buildCachedTree(const BuildRequest& request, const std::string& cacheD
         fs::copy_file(build.worker, worker, fs::copy_options::overwrite_existing);
         if (withDouble) fs::copy_file(build.workerDouble, workerDouble, fs::copy_options::overwrite_existing);
         // The objects of its trace.cpp, for the submissions whose trace.cpp is the same file.
-        for (const std::string& p : request.precisions)
-            for (const auto& entry : fs::recursive_directory_iterator(here.buildDir + "/CMakeFiles/rt-grade-worker-" + p + ".dir", ec))
+        for (const Precision p : request.precisions)
+            for (const auto& entry :
+                 fs::recursive_directory_iterator(here.buildDir + "/CMakeFiles/rt-grade-worker-" + toText(p) + ".dir", ec))
                 if (entry.path().filename() == "trace.cpp.o") {
                     // With its hash, which every use checks: a damaged or half-copied object is
                     // compiled afresh, never linked into every later submission.
-                    const std::string object = dir + "/trace-" + p + ".o", bytes = readFile(entry.path().string());
+                    const std::string object = dir + "/trace-" + toText(p) + ".o", bytes = readFile(entry.path().string());
                     writeFile(object + ".hash", hashText(bytes));
                     writeFile(object, bytes);
                 }
         fs::remove_all(here.buildDir, ec);
     }
     build.trace.source = readFile(request.sourceDir + "/trace.cpp");
-    for (const std::string& p : request.precisions) {
-        const std::string object = dir + "/trace-" + p + ".o";
+    for (const Precision p : request.precisions) {
+        const std::string object = dir + "/trace-" + toText(p) + ".o";
         if (fs::exists(object) && fs::exists(object + ".hash") && hashText(readFile(object)) == readFile(object + ".hash"))
             build.trace.byPrecision[p] = object;
     }

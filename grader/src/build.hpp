@@ -8,6 +8,7 @@
 
 #include "rt/files.hpp"  // readFile, writeFile: the grader's own files (never a child's: see writeNewFile)
 #include "sandbox.hpp"
+#include "vocabulary.hpp"
 
 namespace rt::grading {
 
@@ -17,7 +18,7 @@ namespace rt::grading {
 // the kit's trace.cpp: the submissions and the catalogue of mistakes.
 struct TraceObjects {
     std::string source;
-    std::map<std::string, std::string> byPrecision;
+    std::map<Precision, std::string> byPrecision;
 };
 
 struct BuildRequest {
@@ -25,7 +26,7 @@ struct BuildRequest {
     std::string sourceDir;     // a folder holding intersect.cpp and trace.cpp (already a private copy)
     std::string buildDir;      // a trusted build's folder, made here (a sandboxed one builds in its /tmp)
     std::string sdkDir;        // the framework SDK
-    std::vector<std::string> precisions = {"float"};  // a worker per precision
+    std::vector<Precision> precisions = {Precision::Float};  // a worker per precision
     const Sandbox* sandbox = nullptr;  // who compiles: the submission in its sandbox, trusted trees not
     std::string jobDir;        // with a sandbox: the compile's own folder (root's, with tmp/ given to it)
     std::string logsDir;       // with a sandbox: where its log goes

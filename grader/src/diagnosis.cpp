@@ -57,9 +57,9 @@ std::string mistakeRender(const DiagnosisInput& in, const std::string& worker, c
     return cached;
 }
 
-bool shows(std::uint8_t kind, const std::string& group)
+bool shows(std::uint8_t kind, Routine routine)
 {
-    if (group == "sphere") return kind == protocol::kSphereKind;
+    if (routine == Routine::Sphere) return kind == protocol::kSphereKind;
     return kind == protocol::kTriangleKind || kind == protocol::kMeshKind;
 }
 
@@ -208,7 +208,7 @@ constexpr std::uint8_t kMistakeDiffers = 1, kAgrees = 2;
 // differs from the solution, and whether the two agree there. False when the mistake's image
 // cannot be read. It is read only where the submission is not the solution.
 bool sceneEvidence(const DiagnosisInput& in, const SubmissionScene& scene, const std::string& render, const SceneJob& job,
-                   const std::string& group, SceneEvidence& ev)
+                   Routine routine, SceneEvidence& ev)
 {
     const std::size_t count = std::size_t(job.width) * std::size_t(job.height);
     std::optional<Image> mistake;
@@ -262,14 +262,14 @@ bool sceneEvidence(const DiagnosisInput& in, const SubmissionScene& scene, const
         for (const ObjectKinds* k : {scene.solKinds, scene.subKinds})
             if (k && k->size() == count) {
                 known = true;
-                mine = mine || shows((*k)[i], group);
+                mine = mine || shows((*k)[i], routine);
             }
         if (!mine) {
             if (!kindsRead) misKinds = readObjectKinds(render + ".ids", job.width, job.height);
             kindsRead = true;
             if (misKinds.size() == count) {
                 known = true;
-                mine = shows(misKinds[i], group);
+                mine = shows(misKinds[i], routine);
             }
         }
         if (known && !mine) continue;
@@ -283,7 +283,7 @@ bool sceneEvidence(const DiagnosisInput& in, const SubmissionScene& scene, const
 // nor the mistake differs from the solution has none).
 struct Candidate {
     const Mistake* mistake = nullptr;
-    std::string group;
+    Routine routine = Routine::Sphere;
     std::map<std::string, SceneEvidence> scenes;
     int testsRelevant = 0, testsAgreeing = 0;
 };
@@ -312,7 +312,8 @@ void imageEvidence(const Candidate& c, const Candidate* other, long& relevant, l
 DiagnosisEntry entryOf(const Candidate& c, long relevant, long agreeing)
 {
     DiagnosisEntry e;
-    e.group = c.group;
+    e.group = groupOf(c.routine);
+    e.routine = c.routine;
     e.mistake = c.mistake->id;
     e.title = c.mistake->title;
     e.explanation = c.mistake->explanation;
@@ -325,21 +326,21 @@ DiagnosisEntry entryOf(const Candidate& c, long relevant, long agreeing)
     return e;
 }
 
-// The best candidate per group; with `others`, each group's evidence leaves out what the other
-// group's best explains.
-std::map<std::string, std::pair<DiagnosisEntry, const Candidate*>> bestPerGroup(
-    const std::vector<Candidate>& candidates, const std::map<std::string, const Candidate*>& others)
+// The best candidate per routine; with `others`, each routine's evidence leaves out what the other
+// routine's best explains.
+std::map<Routine, std::pair<DiagnosisEntry, const Candidate*>> bestPerRoutine(
+    const std::vector<Candidate>& candidates, const std::map<Routine, const Candidate*>& others)
 {
-    std::map<std::string, std::pair<DiagnosisEntry, const Candidate*>> best;
+    std::map<Routine, std::pair<DiagnosisEntry, const Candidate*>> best;
     for (const Candidate& c : candidates) {
         const Candidate* other = nullptr;
-        for (const auto& [group, o] : others)
-            if (group != c.group) other = o;
+        for (const auto& [routine, o] : others)
+            if (routine != c.routine) other = o;
         long relevant = 0, agreeing = 0;
         imageEvidence(c, other, relevant, agreeing);
         const DiagnosisEntry e = entryOf(c, relevant, agreeing);
         if (e.agreement < 0) continue;
-        if (!best.count(c.group) || e.agreement > best[c.group].first.agreement) best[c.group] = {e, &c};
+        if (!best.count(c.routine) || e.agreement > best[c.routine].first.agreement) best[c.routine] = {e, &c};
     }
     return best;
 }
@@ -349,7 +350,7 @@ std::map<std::string, std::pair<DiagnosisEntry, const Candidate*>> bestPerGroup(
 std::vector<DiagnosisEntry> diagnose(const DiagnosisInput& in)
 {
     const std::string mistakesDir = in.root + "/grader/mistakes";
-    if (!fs::exists(mistakesDir) || in.groupsLost.empty()) return {};
+    if (!fs::exists(mistakesDir) || in.routinesLost.empty()) return {};
     const std::vector<Mistake> mistakes = loadMistakes(mistakesDir);
 
     std::map<std::string, SubmissionScene> scenes;  // by scene tag
@@ -382,10 +383,13 @@ std::vector<DiagnosisEntry> diagnose(const DiagnosisInput& in)
     std::vector<Candidate> candidates;
     candidates.reserve(mistakes.size());
     for (const Mistake& m : mistakes) {
-        std::string group;
+        // The catalogue names its groups as rubric.json does.
+        std::optional<Routine> routine;
         for (const std::string& g : m.groups)
-            if (std::find(in.groupsLost.begin(), in.groupsLost.end(), g) != in.groupsLost.end()) group = g;
-        if (group.empty()) continue;
+            if (const auto group = groupFromText(g); group && routineOf(*group))
+                if (std::find(in.routinesLost.begin(), in.routinesLost.end(), *routineOf(*group)) != in.routinesLost.end())
+                    routine = routineOf(*group);
+        if (!routine) continue;
 
         const std::string treeDir = in.trustedDir + "/mistake-" + m.id;
         writeMistakeTree(m, mistakesDir, in.root + "/solution", treeDir);
@@ -401,21 +405,20 @@ std::vector<DiagnosisEntry> diagnose(const DiagnosisInput& in)
 
         Candidate c;
         c.mistake = &m;
-        c.group = group;
+        c.routine = *routine;
         for (const SceneJob& job : in.scenes) {
             const std::string tag = (job.kind == SceneKind::Hidden ? "hidden_" : "") + job.name;
             if (!scenes.count(tag)) continue;
             const std::string render = mistakeRender(in, build.worker, key, job);
             if (render.empty()) continue;
             SceneEvidence ev;
-            if (sceneEvidence(in, scenes.at(tag), render, job, group, ev) && !(ev.pixels.empty() && ev.explains.empty()))
+            if (sceneEvidence(in, scenes.at(tag), render, job, *routine, ev) && !(ev.pixels.empty() && ev.explains.empty()))
                 c.scenes[tag] = std::move(ev);
         }
         // Tests of the same routine: of those either fails, the share with the same outcome.
-        const std::string routine = group == "sphere" ? "intersectSphere" : "intersectTriangle";
         const auto mistakePassed = cachedTestOutcomes(in, build.worker, m.id);
         for (const TestCaseResult& t : *in.subTests) {
-            if (t.name.rfind(routine, 0) != 0 || !mistakePassed.count(t.name)) continue;
+            if (t.name.rfind(toText(*routine), 0) != 0 || !mistakePassed.count(t.name)) continue;
             const bool mine = t.passed, theirs = mistakePassed.at(t.name);
             if (mine && theirs) continue;
             ++c.testsRelevant;
@@ -427,14 +430,14 @@ std::vector<DiagnosisEntry> diagnose(const DiagnosisInput& in)
     // First each routine on all its pixels; then again without the pixels that the other
     // routine's best match explains (a sphere drawn at its far side lets a triangle behind it
     // show: those pixels show a triangle, but are the sphere's doing).
-    auto best = bestPerGroup(candidates, {});
-    std::map<std::string, const Candidate*> others;
-    for (const auto& [group, b] : best)
-        if (b.first.agreement >= in.minAgreement) others[group] = b.second;
-    if (!others.empty()) best = bestPerGroup(candidates, others);
+    auto best = bestPerRoutine(candidates, {});
+    std::map<Routine, const Candidate*> others;
+    for (const auto& [routine, b] : best)
+        if (b.first.agreement >= in.minAgreement) others[routine] = b.second;
+    if (!others.empty()) best = bestPerRoutine(candidates, others);
 
     std::vector<DiagnosisEntry> out;
-    for (const auto& [group, b] : best)
+    for (const auto& [routine, b] : best)
         if (b.first.agreement >= in.minAgreement) out.push_back(b.first);
     std::sort(out.begin(), out.end(), [](const auto& a, const auto& b) { return a.agreement > b.agreement; });
     return out;

@@ -44,14 +44,14 @@ struct DiagnosisInput {
     const std::map<std::string, std::string>* solRenders = nullptr;  // by scene tag, the solution's in the cache
     const std::map<std::string, Comparison>* subVsSol = nullptr;     // by scene tag, as the scenes were scored
     const std::vector<TestCaseResult>* subTests;
-    std::vector<std::string> groupsLost;            // sphere and/or triangle
+    std::vector<Routine> routinesLost;              // the routines whose groups or scenes lost points
 };
 
 // Which unit tests a trusted tree's worker passes, by test case name: run once, then cached
 // under cacheDir by the worker's content.
 std::map<std::string, bool> cachedTestOutcomes(const DiagnosisInput& in, const std::string& worker, const std::string& id);
 
-// The best match per group lost, best first; empty when the catalogue is absent.
+// The best match per routine that lost points, best first; empty when the catalogue is absent.
 std::vector<DiagnosisEntry> diagnose(const DiagnosisInput& in);
 
 }  // namespace rt::grading

@@ -331,7 +331,7 @@ bool unitDirection(const double* ray)
 }
 
 template <typename Query, typename Make, typename TruthOf, typename Ask, typename Describe, typename Traits>
-DifferentialResult differential(const std::string& routine, const std::string& tag, RemoteTree& submission,
+DifferentialResult differential(Routine routine, RemoteTree& submission,
                                 RemoteTree& solution, std::uint64_t seed, int count, const std::vector<RayKind>& kinds,
                                 int edgeCount, RayKind edgeKind, Make make, TruthOf truthOf, Ask ask, Describe describe,
                                 Traits traitsOf)
@@ -419,7 +419,7 @@ DifferentialResult differential(const std::string& routine, const std::string& t
         const auto [shape, what] = describe(queries[i]);
         result.firstDisagreement = "on the ray " + describeRay(queries[i].ray) + " and " + what + ", the solution gives " +
                                    describeAnswer(expected[i]) + " and yours gives " + describeAnswer(got[i]);
-        result.regressionTest = regression(routine, tag, queries[i].ray, shape, what, expected[i], got[i]);
+        result.regressionTest = regression(toText(routine), shapeOf(routine), queries[i].ray, shape, what, expected[i], got[i]);
     }
     return result;
 }
@@ -430,7 +430,7 @@ DifferentialResult differentialSpheres(RemoteTree& submission, RemoteTree& solut
                                        const Rubric& rubric)
 {
     return differential<SphereQuery>(
-        "intersectSphere", "sphere", submission, solution, seed, rubric.differentialRays,
+        Routine::Sphere, submission, solution, seed, rubric.differentialRays,
         std::vector<RayKind>(std::begin(kSphereKinds), std::end(kSphereKinds)), 0, RayKind::FromOutside, sphereRay,
         sphereTruth,
         [](RemoteTree& t, const std::vector<SphereQuery>& q) { return t.spheres(q); },
@@ -448,7 +448,7 @@ DifferentialResult differentialTriangles(RemoteTree& submission, RemoteTree& sol
                                          const Rubric& rubric)
 {
     return differential<TriangleQuery>(
-        "intersectTriangle", "triangle", submission, solution, seed, rubric.differentialRays,
+        Routine::Triangle, submission, solution, seed, rubric.differentialRays,
         std::vector<RayKind>(std::begin(kTriangleKinds), std::end(kTriangleKinds)), rubric.edgeRays,
         RayKind::JustOutsideEdge, triangleRay, triangleTruth,
         [](RemoteTree& t, const std::vector<TriangleQuery>& q) { return t.triangles(q); },
@@ -471,12 +471,13 @@ DifferentialResult differentialTriangles(RemoteTree& submission, RemoteTree& sol
         });
 }
 
-TestEntry differentialEntry(const DifferentialResult& d, const std::string& group, const Rubric& rubric)
+TestEntry differentialEntry(const DifferentialResult& d, const Rubric& rubric)
 {
     TestEntry e;
-    e.group = group;
-    e.name = group + ": " + d.routine + ": differential test against the solution on " + std::to_string(d.rays) + " rays";
-    e.maxScore = rubric.differentialPoints.count(group) ? rubric.differentialPoints.at(group) : 0;
+    e.group = groupOf(d.routine);
+    e.name = toText(e.group) + ": " + toText(d.routine) + ": differential test against the solution on " +
+             std::to_string(d.rays) + " rays";
+    e.maxScore = rubric.differentialPoints.count(e.group) ? rubric.differentialPoints.at(e.group) : 0;
     e.score = d.failure.empty() && d.counted > 0 ? rubric.differential.score(d.share(), e.maxScore) : 0;
     e.passed = e.score >= e.maxScore - 1e-9;
     e.routine = d.routine;

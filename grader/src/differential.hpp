@@ -20,7 +20,7 @@
 namespace rt::grading {
 
 struct DifferentialResult {
-    std::string routine;  // intersectSphere or intersectTriangle
+    Routine routine = Routine::Sphere;
     long rays = 0;        // sent
     long edgeRays = 0;    // of them, the fixed rays just outside an edge
     long counted = 0;     // clear-cut, where the solution agrees with the exact answer
@@ -43,6 +43,7 @@ DifferentialResult differentialTriangles(RemoteTree& submission, RemoteTree& sol
                                          const Rubric& rubric);
 
 // The test's line in the results: points by the rubric's band on the share of disagreeing rays.
-TestEntry differentialEntry(const DifferentialResult& d, const std::string& group, const Rubric& rubric);
+// In the routine's group.
+TestEntry differentialEntry(const DifferentialResult& d, const Rubric& rubric);
 
 }  // namespace rt::grading

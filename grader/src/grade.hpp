@@ -2,6 +2,7 @@
 // One grading run: build the submission and the solution, render and compare every scene, run
 // the unit and differential tests, diagnose, score by the rubric. report.cpp writes it out.
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -19,7 +20,7 @@ struct Options {
     std::uint64_t seed = 0;
     bool seedGiven = false;
     int jobs = 0;                   // render threads; 0: the cores
-    std::string precision = "float";
+    Precision precision = Precision::Float;
     int uid = 0;                    // run the submission as exactly this uid (root only); 0: lease one
     IsolationRequest isolation = IsolationRequest::Auto;
     std::string bwrap;              // the bubblewrap to run ("": $RT_GRADE_BWRAP, else bwrap on PATH)
@@ -49,12 +50,12 @@ struct Event {
 
 struct TestEntry {           // one line of results.json's tests[]
     std::string name;        // "sphere: intersectSphere: ..."
-    std::string group;       // sphere, triangle, scenes, stability, speed
+    Group group = Group::Sphere;
     double score = 0, maxScore = 0;
     bool passed = false;
     bool hidden = false;
     bool gated = false;      // passes, but a do-nothing stub would too: scored by the routine's other tests
-    std::string routine;     // intersectSphere or intersectTriangle ("" for neither: a scene, the speed)
+    std::optional<Routine> routine;  // the routine it asks (none: the speed)
     int assertions = 0, assertionsPassed = 0;  // a unit test's (0 for the differential tests)
     std::string output;
     std::string reduction;   // why it earns less than its points, in words ("" when it earns them all)
@@ -63,7 +64,8 @@ struct TestEntry {           // one line of results.json's tests[]
 struct SceneEntry {
     std::string name;
     SceneKind kind = SceneKind::Public;
-    std::string group, description;
+    Group group = Group::Scenes;
+    std::string description;
     int hiddenNumber = 0;       // hidden scenes are "hidden scene: N" in what a student sees
     double score = 0, maxScore = 0;
     double imageScore = -1;     // the image's own score, before a public scene is held to its variation (-1: not scored)
@@ -84,11 +86,15 @@ struct SceneEntry {
 };
 
 struct DiagnosisEntry {
-    std::string group, mistake, title, explanation;  // mistake: the catalogue's id ("" for an account)
+    Group group = Group::Scenes;  // the routine's group, or the scenes for trace.cpp and images alone
+    std::string mistake, title, explanation;  // mistake: the catalogue's id ("" for an account)
     double agreement = 0;
     double imageAgreement = -1, testAgreement = -1;
-    // intersectSphere, intersectTriangle or trace.cpp: where the lost points come from.
-    std::string routine;
+    // Where the lost points come from: a routine, or trace.cpp (trace), or neither said (images
+    // that differ while the routines pass every test and trace.cpp is the kit's).
+    std::optional<Routine> routine;
+    bool trace = false;
+    std::string culprit() const { return routine ? toText(*routine) : trace ? "trace.cpp" : ""; }
     // The kinds of rays it gets wrong, most often wrong first (an account built from the tests'
     // evidence names them; a catalogued mistake may too).
     std::vector<RayKind> rayKinds;
@@ -96,7 +102,8 @@ struct DiagnosisEntry {
 };
 
 struct GroupTotal {
-    std::string name, title;
+    Group group = Group::Sphere;
+    std::string title;
     double score = 0, maxScore = 0;
 };
 

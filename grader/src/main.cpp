@@ -175,7 +175,10 @@ int batch(const std::string& folder, const std::string& out, const Options& base
             continue;
         }
         const auto& x = j["extra_data"];
-        auto group = [&](const char* g) { return x["groups"].contains(g) ? x["groups"][g]["score"].dump() : std::string(); };
+        auto group = [&](Group g) {
+            const std::string key = toText(g);
+            return x["groups"].contains(key) ? x["groups"][key]["score"].dump() : std::string();
+        };
         std::string diag;
         // A catalogued mistake by its id; an account by its routine and the kinds of rays it gets
         // wrong: "intersectSphere:from-inside,far".
@@ -189,8 +192,9 @@ int batch(const std::string& folder, const std::string& out, const Options& base
             }
             if (!item.empty()) diag += (diag.empty() ? "" : " ") + item;
         }
-        csv << csvField(name) << "," << j["score"].dump() << "," << x["max_score"].dump() << "," << group("sphere") << ","
-            << group("triangle") << "," << group("scenes") << "," << group("stability") << ","
+        csv << csvField(name) << "," << j["score"].dump() << "," << x["max_score"].dump() << ","
+            << group(Group::Sphere) << "," << group(Group::Triangle) << "," << group(Group::Scenes) << ","
+            << group(Group::Stability) << ","
             << (x["build"]["ok"].get<bool>() ? "yes" : "no") << "," << x["speed_ratio"].dump() << "," << csvField(diag) << ",\n";
     }
     for (const fs::path& link : links)
@@ -226,7 +230,10 @@ void addGradeOptions(CLI::App& cmd, Options& opts, bool batchOnly = false)
         ->check(CLI::Range(std::size_t(64), std::size_t(1) << 30));
     if (batchOnly) return;
     cmd.add_option("--solution", opts.solution, "the solution to compare with (default: the kit's solution/)");
-    cmd.add_option("--precision", opts.precision, "the submission's rt::real")->check(CLI::IsMember({"float", "double"}));
+    cmd.add_option_function<std::string>(
+           "--precision", [&opts](const std::string& text) { opts.precision = *precisionFromText(text); },
+           "the submission's rt::real: float or double")
+        ->check(CLI::IsMember({toText(Precision::Float), toText(Precision::Double)}));
     cmd.add_option("--uid", opts.uid, "run the submission as exactly this uid (root only; default: lease one)")
         ->check(CLI::Range(1, 1 << 30));
     cmd.add_flag("-q,--quiet", opts.quiet, "print no summary");

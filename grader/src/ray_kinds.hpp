@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "vocabulary.hpp"
+
 namespace rt::grading {
 
 enum class RayKind {
@@ -46,7 +48,7 @@ struct RayTally {
 // A routine's differential test, by the kind of ray the generator drew and by trait (a direction
 // not of length 1, a triangle's back side): what the diagnosis reads.
 struct RoutineRays {
-    std::string routine;
+    Routine routine = Routine::Sphere;
     std::vector<RayTally> kinds;
     std::vector<RayTally> withTrait, withoutTrait;
 };

@@ -4,6 +4,7 @@
 #include <cstring>
 
 #include "rt/student.hpp"
+#include "vocabulary.hpp"
 
 namespace rt::grading {
 
@@ -144,13 +145,13 @@ std::vector<protocol::Answer> RemoteTree::askOnce(std::uint32_t kind, const void
 std::vector<protocol::Answer> RemoteTree::spheres(const std::vector<SphereQuery>& queries)
 {
     static_assert(sizeof(SphereQuery) == protocol::kSphereDoubles * sizeof(double));
-    return ask(protocol::kSphere, queries.data(), protocol::kSphereDoubles, queries.size(), "intersectSphere");
+    return ask(protocol::kSphere, queries.data(), protocol::kSphereDoubles, queries.size(), toText(Routine::Sphere));
 }
 
 std::vector<protocol::Answer> RemoteTree::triangles(const std::vector<TriangleQuery>& queries)
 {
     static_assert(sizeof(TriangleQuery) == protocol::kTriangleDoubles * sizeof(double));
-    return ask(protocol::kTriangle, queries.data(), protocol::kTriangleDoubles, queries.size(), "intersectTriangle");
+    return ask(protocol::kTriangle, queries.data(), protocol::kTriangleDoubles, queries.size(), toText(Routine::Triangle));
 }
 
 }  // namespace rt::grading

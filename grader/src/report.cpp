@@ -23,7 +23,7 @@ std::string pct(double fraction) { return percent(fraction); }
 std::string sceneLabel(const SceneEntry& s)
 {
     if (s.kind == SceneKind::Variation) return "variation: " + s.name;
-    if (s.group == "stability") return "stability: " + s.name;
+    if (s.group == Group::Stability) return toText(Group::Stability) + ": " + s.name;
     // A hidden scene's name is part of what is hidden: it shows as a number.
     if (s.kind == SceneKind::Hidden) return "hidden scene: " + std::to_string(s.hiddenNumber);
     if (s.kind == SceneKind::Variation) return "variation: " + s.name;
@@ -53,7 +53,7 @@ std::string sceneLine(const SceneEntry& s)
 }
 
 // The counts of a group: its tests, and of its unit tests the assertions, that pass.
-std::string groupCounts(const GradeResult& r, const std::string& group)
+std::string groupCounts(const GradeResult& r, Group group)
 {
     int passed = 0, total = 0, assertions = 0, assertionsPassed = 0;
     for (const TestEntry& t : r.tests)
@@ -109,7 +109,8 @@ std::string html(const std::string& text)
 std::string diagnosisLine(const DiagnosisEntry& d)
 {
     if (!d.catalogued()) return d.title;
-    std::string line = d.routine + ": your " + std::string(d.group == "sphere" ? "spheres" : "triangles") + " look like '" + d.title + "'";
+    std::string line = d.culprit() + ": your " + (d.routine ? shapesOf(*d.routine) : std::string("images")) + " look like '" +
+                       d.title + "'";
     if (d.imageAgreement >= 0) line += ": " + pct(d.imageAgreement) + " of the pixels that differ agree with it";
     if (d.testAgreement >= 0) line += (d.imageAgreement >= 0 ? ", and " : ": ") + pct(d.testAgreement) + " of the failing tests match";
     return line;
@@ -195,9 +196,9 @@ std::string summaryText(const GradeResult& r)
     }
     for (const GroupTotal& g : r.groups) {
         char buf[200];
-        std::snprintf(buf, sizeof buf, "group %-10s %9s", g.name.c_str(), points(g.score, g.maxScore).c_str());
+        std::snprintf(buf, sizeof buf, "group %-10s %9s", toText(g.group).c_str(), points(g.score, g.maxScore).c_str());
         out << buf;
-        if (const std::string counts = groupCounts(r, g.name); !counts.empty()) out << "  (" << counts << ")";
+        if (const std::string counts = groupCounts(r, g.group); !counts.empty()) out << "  (" << counts << ")";
         out << "  " << g.title << "\n";
     }
     for (const TestEntry& t : r.tests)
@@ -262,8 +263,8 @@ std::string gradescopeHtml(const GradeResult& r)
     std::ostringstream o;
     o << "<h2>" << points(r.score, r.maxScore) << "</h2>\n<table><tr><th>group</th><th>points</th><th></th></tr>\n";
     for (const GroupTotal& g : r.groups) {
-        const std::string counts = groupCounts(r, g.name);
-        o << "<tr><td>" << html(g.name) << "</td><td>" << points(g.score, g.maxScore) << "</td><td>" << html(g.title)
+        const std::string counts = groupCounts(r, g.group);
+        o << "<tr><td>" << html(toText(g.group)) << "</td><td>" << points(g.score, g.maxScore) << "</td><td>" << html(g.title)
           << (counts.empty() ? "" : " (" + html(counts) + ")") << "</td></tr>\n";
     }
     o << "</table>\n";
@@ -346,7 +347,7 @@ std::string resultsJson(const GradeResult& r)
     j["stdout_visibility"] = "hidden";
     json tests = json::array();
     int number = 0;
-    auto add = [&](const std::string& name, const std::string& group, double score, double max, bool passed,
+    auto add = [&](const std::string& name, Group group, double score, double max, bool passed,
                    const std::string& output, bool hidden) {
         json t;
         t["name"] = name;
@@ -357,7 +358,7 @@ std::string resultsJson(const GradeResult& r)
         t["output"] = cleanText(output);
         t["output_format"] = "text";
         t["visibility"] = hidden ? "after_published" : "visible";
-        t["tags"] = json::array({group});
+        t["tags"] = json::array({toText(group)});
         tests.push_back(t);
     };
     for (const SceneEntry& s : r.scenes) {
@@ -380,7 +381,7 @@ std::string resultsJson(const GradeResult& r)
         add(t.name, t.group, t.score, t.maxScore, t.passed, output, t.hidden);
         if (t.assertions > 0 || t.gated)
             tests.back()["extra_data"] = {{"assertions", t.assertions}, {"assertions_passed", t.assertionsPassed},
-                                          {"gated", t.gated}, {"routine", t.routine}};
+                                          {"gated", t.gated}, {"routine", t.routine ? toText(*t.routine) : ""}};
     }
     j["tests"] = tests;
     j["leaderboard"] = json::array({
@@ -394,9 +395,9 @@ std::string resultsJson(const GradeResult& r)
     for (const DiagnosisEntry& d : r.diagnosis) {
         json kinds = json::array();
         for (RayKind k : d.rayKinds) kinds.push_back(toText(k));
-        diagnosis.push_back({{"group", d.group}, {"mistake", d.mistake}, {"title", d.title}, {"agreement", d.agreement},
+        diagnosis.push_back({{"group", toText(d.group)}, {"mistake", d.mistake}, {"title", d.title}, {"agreement", d.agreement},
                              {"image_agreement", d.imageAgreement}, {"test_agreement", d.testAgreement},
-                             {"routine", d.routine}, {"ray_kinds", kinds}, {"catalogued", d.catalogued()},
+                             {"routine", d.culprit()}, {"ray_kinds", kinds}, {"catalogued", d.catalogued()},
                              {"explanation", cleanText(d.explanation, 4000)}});
     }
     json files = json::array();
@@ -405,7 +406,7 @@ std::string resultsJson(const GradeResult& r)
     for (const Event& e : r.events)
         if (!e.hidden) events.push_back({{"kind", toString(e.kind)}, {"where", e.where}, {"detail", cleanText(e.detail, 2000)}});
     json groups = json::object();
-    for (const GroupTotal& g : r.groups) groups[g.name] = {{"score", std::round(g.score * 1000) / 1000}, {"max_score", g.maxScore}};
+    for (const GroupTotal& g : r.groups) groups[toText(g.group)] = {{"score", std::round(g.score * 1000) / 1000}, {"max_score", g.maxScore}};
     j["extra_data"] = {
         {"diagnosis", diagnosis},
         {"files", files},
@@ -454,7 +455,7 @@ std::string reportFor(const GradeResult& r, bool instructor)
     // test cases to paste), what went wrong on the way, and only then the images.
     o << "<h2>Groups</h2><table><tr><th>group</th><th>points</th><th></th></tr>\n";
     for (const GroupTotal& g : r.groups)
-        o << "<tr><td>" << html(g.name) << "</td><td class=\"" << (g.score >= g.maxScore - 1e-9 ? "full" : "lost") << "\">"
+        o << "<tr><td>" << html(toText(g.group)) << "</td><td class=\"" << (g.score >= g.maxScore - 1e-9 ? "full" : "lost") << "\">"
           << points(g.score, g.maxScore) << "</td><td>" << html(g.title) << "</td></tr>\n";
     o << "</table>\n";
 
@@ -480,7 +481,7 @@ std::string reportFor(const GradeResult& r, bool instructor)
         const bool lost = t.score < t.maxScore - 1e-9;
         std::ostringstream& row = !t.passed ? failing : lost ? partly : passing;
         // A hidden test is a number and its group for the student: its name says what it tests.
-        const std::string name = t.hidden && !instructor ? t.group + ": hidden test " + std::to_string(++hiddenTests) : t.name;
+        const std::string name = t.hidden && !instructor ? toText(t.group) + ": hidden test " + std::to_string(++hiddenTests) : t.name;
         row << "<tr><td>" << html(name) << (t.hidden && instructor ? " <i>(hidden)</i>" : "") << "</td><td class=\""
             << (lost ? "lost" : "full") << "\">" << points(t.score, t.maxScore) << "</td><td>";
         if (!t.passed && (instructor || !t.hidden)) row << "<pre>" << html(cleanText(t.output)) << "</pre>";

@@ -22,7 +22,7 @@ double Rubric::publicScenePoints(const std::string& scene) const
     return scenePoints;
 }
 
-double Rubric::testCasePoints(const std::string& name, const std::string& group, bool hidden) const
+double Rubric::testCasePoints(const std::string& name, Group group, bool hidden) const
 {
     if (const auto it = testOverrides.find(name); it != testOverrides.end()) return it->second;
     const auto& table = hidden ? hiddenTestPoints : testPoints;
@@ -30,9 +30,9 @@ double Rubric::testCasePoints(const std::string& name, const std::string& group,
     return it != table.end() ? it->second : 0;
 }
 
-const std::vector<std::string>& testGroups()
+const std::vector<Group>& testGroups()
 {
-    static const std::vector<std::string> groups = {"sphere", "triangle", "robustness", "stability"};
+    static const std::vector<Group> groups = {Group::Sphere, Group::Triangle, Group::Robustness, Group::Stability};
     return groups;
 }
 
@@ -174,21 +174,21 @@ Rubric loadRubric(const std::string& path)
     cmp.finish();
 
     Object groups = top.object("groups");
-    for (const std::string& name : testGroups()) {
-        Object g = groups.object(name);
-        rubric.groupTitles[name] = g.text("title");
-        rubric.testPoints[name] = g.number("test", 0, 1000);
-        rubric.hiddenTestPoints[name] = g.number("hidden_test", 0, 1000);
-        if (name == "sphere" || name == "triangle") rubric.differentialPoints[name] = g.number("differential", 0, 1000);
-        if (name == "stability") {
+    for (const Group group : testGroups()) {
+        Object g = groups.object(toText(group));
+        rubric.groupTitles[group] = g.text("title");
+        rubric.testPoints[group] = g.number("test", 0, 1000);
+        rubric.hiddenTestPoints[group] = g.number("hidden_test", 0, 1000);
+        if (routineOf(group)) rubric.differentialPoints[group] = g.number("differential", 0, 1000);
+        if (group == Group::Stability) {
             rubric.stabilityScenePoints = g.number("scene", 0, 1000);
             rubric.stabilityBonus = g.number("bonus", 0, 1000);
             rubric.stabilityScenes = g.texts("scenes");
         }
         g.finish();
     }
-    Object scenes = groups.object("scenes");
-    rubric.groupTitles["scenes"] = scenes.text("title");
+    Object scenes = groups.object(toText(Group::Scenes));
+    rubric.groupTitles[Group::Scenes] = scenes.text("title");
     rubric.scenePoints = scenes.number("scene", 0, 1000);
     rubric.hiddenScenePoints = scenes.number("hidden_scene", 0, 1000);
     rubric.variationPoints = scenes.number("variation", 0, 1000);
@@ -205,8 +205,8 @@ Rubric loadRubric(const std::string& path)
     rubric.differential = band(diff, "the share of disagreeing rays");
     diff.finish();
 
-    Object speed = top.object("speed");
-    rubric.groupTitles["speed"] = speed.text("title");
+    Object speed = top.object(toText(Group::Speed));
+    rubric.groupTitles[Group::Speed] = speed.text("title");
     rubric.speedPoints = speed.number("points", 0, 1000);
     rubric.speedMaxRatio = speed.number("max_ratio", 0.01, 1000);
     rubric.speedScene = speed.text("scene");

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "rt/compare.hpp"  // Band
+#include "vocabulary.hpp"
 
 namespace rt::grading {
 
@@ -20,10 +21,10 @@ struct Rubric {
     float referenceThreshold = 0;
     double stabilityAllowance = 0;   // a precision scene's shading may differ this many times the float solution's share
 
-    // Per group ("sphere", "triangle", "robustness", "stability"): points of a public and of a
-    // hidden test case, and of the differential test (sphere and triangle).
-    std::map<std::string, std::string> groupTitles;  // every group, "scenes" and "speed" included
-    std::map<std::string, double> testPoints, hiddenTestPoints, differentialPoints;
+    // Per group of test cases (sphere, triangle, robustness, stability): points of a public and of
+    // a hidden test case, and of the differential test (sphere and triangle).
+    std::map<Group, std::string> groupTitles;  // every group, the scenes and the speed included
+    std::map<Group, double> testPoints, hiddenTestPoints, differentialPoints;
     double scenePoints = 0, hiddenScenePoints = 0, variationPoints = 0, stabilityScenePoints = 0;
     double stabilityBonus = 0;  // extra points per precision scene, by the share of float's wrong pixels made right
     std::vector<std::string> stabilityScenes;
@@ -48,11 +49,11 @@ struct Rubric {
     // The points of a fixed public scene: a precision scene's, else its entry of "scenes", else every scene's.
     double publicScenePoints(const std::string& scene) const;
     // The group's points for one test case (an entry of "tests" wins).
-    double testCasePoints(const std::string& name, const std::string& group, bool hidden) const;
+    double testCasePoints(const std::string& name, Group group, bool hidden) const;
 };
 
 // The groups whose test cases the rubric scores, in the order reports list them.
-const std::vector<std::string>& testGroups();
+const std::vector<Group>& testGroups();
 
 // Throws std::runtime_error "FILE: FIELD: what was expected".
 Rubric loadRubric(const std::string& path);

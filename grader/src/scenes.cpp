@@ -138,7 +138,7 @@ std::vector<SceneJob> prepareScenes(const std::string& repoRoot, const std::stri
         relocateMeshes(scene, file, dir);
         const std::string name = file.stem().string();
         SceneJob job = writeJob(scene, name, SceneKind::Public, dir, name + ".json");
-        job.group = isStability(name) ? "stability" : "scenes";
+        job.group = isStability(name) ? Group::Stability : Group::Scenes;
         const fs::path reference = fs::path(repoRoot) / "reference_images" / (name + ".png");
         if (fs::exists(reference)) job.reference = reference.string();
         jobs.push_back(job);
@@ -146,7 +146,7 @@ std::vector<SceneJob> prepareScenes(const std::string& repoRoot, const std::stri
         // about the target keeps its distance, so a far sphere stays as far and as small. A
         // precision scene's variation keeps its size: at half the size float's own rings cover
         // nearly all of small_sphere_far_away, and an empty image would be forgiven as rounding.
-        const int size = job.group == "stability" ? std::max(job.width, job.height) : variationSize;
+        const int size = job.group == Group::Stability ? std::max(job.width, job.height) : variationSize;
         SceneJob v = writeJob(varied(scene, rng, size), name, SceneKind::Variation, dir, "variation_" + name + ".json");
         v.group = job.group;
         variations.push_back(v);
@@ -156,7 +156,7 @@ std::vector<SceneJob> prepareScenes(const std::string& repoRoot, const std::stri
         relocateMeshes(scene, file, dir);
         const std::string name = file.stem().string();
         SceneJob job = writeJob(scene, name, SceneKind::Hidden, dir, "hidden_" + name + ".json");
-        job.group = isStability(name) ? "stability" : "scenes";
+        job.group = isStability(name) ? Group::Stability : Group::Scenes;
         jobs.push_back(job);
     }
     jobs.insert(jobs.end(), variations.begin(), variations.end());
@@ -187,7 +187,7 @@ std::vector<SceneJob> prepareSpeedVariations(const std::string& repoRoot, const 
         }
         scene = varied(scene, rng, size);
         SceneJob job = writeJob(scene, name, SceneKind::Variation, dir, "speed_" + name + "_" + std::to_string(k) + ".json");
-        job.group = "speed";
+        job.group = Group::Speed;
         jobs.push_back(job);
     }
     return jobs;

@@ -20,7 +20,7 @@ std::string toString(SceneKind kind);
 struct SceneJob {
     std::string name;       // the scene's stem ("one_sphere")
     SceneKind kind = SceneKind::Public;
-    std::string group;      // "scenes" or "stability"
+    Group group = Group::Scenes;  // Scenes or Stability (a precision scene); Speed for the timed ones
     std::string path;       // the copy the children read
     std::string reference;  // reference_images/<name>.png for a public scene, "" otherwise
     std::string description;

@@ -30,7 +30,7 @@ TreeBuild buildSolution(Run& run)
     if (const std::string err = copyTreeSources(run.solutionDir, solReq.sourceDir); !err.empty())
         throw std::runtime_error("the solution: " + err);
     solReq.sdkDir = run.fwBuild + "/sdk";
-    solReq.precisions = {"float", "double"};
+    solReq.precisions = {Precision::Float, Precision::Double};
     solReq.seconds = run.rubric.compileSeconds * 3;
     // The trusted workers live where the submission's uid cannot read or run them (it could
     // otherwise ask the solution for its answers).

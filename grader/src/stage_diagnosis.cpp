@@ -30,7 +30,7 @@ void diagnoseRun(Run& run, const Builds& builds, const SceneOutcome& scenes, con
         in.memoryBytes = rubric.memoryBytes;
         in.logsDir = run.folder->logsDir();
         for (const SceneJob& job : scenes.jobs)
-            if (job.kind != SceneKind::Variation && job.group == "scenes") in.scenes.push_back(job);
+            if (job.kind != SceneKind::Variation && job.group == Group::Scenes) in.scenes.push_back(job);
         in.subImages = &scenes.subImages;
         in.subKinds = &scenes.subKinds;
         in.solKinds = &scenes.solKinds;
@@ -39,17 +39,17 @@ void diagnoseRun(Run& run, const Builds& builds, const SceneOutcome& scenes, con
         in.subVsSol = &scenes.subVsSol;
         in.subTests = &cases;
         for (const GroupTotal& g : result.groups)
-            if ((g.name == "sphere" || g.name == "triangle") && g.score < g.maxScore - 1e-9) in.groupsLost.push_back(g.name);
+            if (routineOf(g.group) && g.score < g.maxScore - 1e-9) in.routinesLost.push_back(*routineOf(g.group));
         for (const SceneEntry& s : result.scenes)
-            if (s.score < s.maxScore - 1e-9 && s.group == "scenes") {
+            if (s.score < s.maxScore - 1e-9 && s.group == Group::Scenes) {
                 for (const SceneJob& job : scenes.jobs)
                     if (job.name == s.name && job.kind == s.kind) {
-                        if (job.hasSpheres) in.groupsLost.push_back("sphere");
-                        if (job.hasTriangles) in.groupsLost.push_back("triangle");
+                        if (job.hasSpheres) in.routinesLost.push_back(Routine::Sphere);
+                        if (job.hasTriangles) in.routinesLost.push_back(Routine::Triangle);
                     }
             }
-        std::sort(in.groupsLost.begin(), in.groupsLost.end());
-        in.groupsLost.erase(std::unique(in.groupsLost.begin(), in.groupsLost.end()), in.groupsLost.end());
+        std::sort(in.routinesLost.begin(), in.routinesLost.end());
+        in.routinesLost.erase(std::unique(in.routinesLost.begin(), in.routinesLost.end()), in.routinesLost.end());
         try {
             result.diagnosis = diagnose(in);
         } catch (const std::exception& ex) {
@@ -60,7 +60,6 @@ void diagnoseRun(Run& run, const Builds& builds, const SceneOutcome& scenes, con
     // evidence: each routine's catalogued mistake first, then its account.
     if (result.buildOk && result.score < result.maxScore - 1e-9) {
         std::vector<DiagnosisEntry> catalogued = std::move(result.diagnosis), ordered;
-        for (DiagnosisEntry& d : catalogued) d.routine = d.group == "sphere" ? "intersectSphere" : "intersectTriangle";
         const std::vector<DiagnosisEntry> accounts = accountsOf(result, cases, scenes.jobs);
         for (const DiagnosisEntry& a : accounts) {
             for (const DiagnosisEntry& d : catalogued)

@@ -216,7 +216,7 @@ std::string referenceNote(const Rendered& sol, const SceneJob& job, double thres
 double pointsFor(const Rubric& rubric, const SceneJob& job)
 {
     if (job.kind == SceneKind::Variation) return rubric.variationPoints;
-    if (job.group == "stability") return rubric.stabilityScenePoints;
+    if (job.group == Group::Stability) return rubric.stabilityScenePoints;
     if (job.kind == SceneKind::Public && rubric.sceneOverrides.count(job.name)) return rubric.sceneOverrides.at(job.name);
     return job.kind == SceneKind::Hidden ? rubric.hiddenScenePoints
            : job.kind == SceneKind::Variation ? rubric.variationPoints
@@ -289,7 +289,7 @@ void renderSolutionScenes(Run& run, const TreeBuild& solution)
     for (const SceneJob& job : writeScenes(run)) {
         if (job.kind == SceneKind::Variation) continue;
         solutionRender(run, solution.worker, job, 1);
-        if (job.group == "stability") solutionRender(run, solution.workerDouble, job, 1);
+        if (job.group == Group::Stability) solutionRender(run, solution.workerDouble, job, 1);
     }
 }
 
@@ -306,7 +306,7 @@ void renderJob(Run& run, const Builds& builds, const SceneJob& job, SceneOutcome
     e.description = job.description;
     if (job.kind == SceneKind::Hidden) e.hiddenNumber = ++hiddenCount;
     e.maxScore = pointsFor(rubric, job);
-    const bool stability = job.group == "stability";
+    const bool stability = job.group == Group::Stability;
     const std::string tag = sceneTag(job);
     const std::string where = job.kind == SceneKind::Hidden ? "hidden scene " + std::to_string(e.hiddenNumber)
                                                              : toString(job.kind) + " " + job.name;
@@ -464,7 +464,8 @@ void gradeSeeds(Run& run, const Builds& builds, const SceneOutcome* graded)
     const Rubric& rubric = run.rubric;
     GradeResult& result = run.result;
     const std::uint64_t first = result.seed;
-    double maxPoints = rubric.differentialPoints.at("sphere") + rubric.differentialPoints.at("triangle");
+    double maxPoints = 0;
+    for (const Routine r : kRoutines) maxPoints += rubric.differentialPoints.at(groupOf(r));
     std::vector<SceneEntry> fixed;
     int renderTimeouts = 0;
     // A full grading of the first seed keeps its scenes, events and images for the reports: the
@@ -510,10 +511,9 @@ void gradeSeeds(Run& run, const Builds& builds, const SceneOutcome* graded)
             for (const SceneEntry& e : result.scenes) maxPoints += e.maxScore;
         double differential = 0;
         if (subTree) {
-            differential += differentialEntry(differentialSpheres(*subTree, *solutionTree, result.seed, rubric), "sphere",
-                                              rubric).score;
-            differential += differentialEntry(differentialTriangles(*subTree, *solutionTree, result.seed + 1, rubric),
-                                              "triangle", rubric).score;
+            differential += differentialEntry(differentialSpheres(*subTree, *solutionTree, result.seed, rubric), rubric).score;
+            differential +=
+                differentialEntry(differentialTriangles(*subTree, *solutionTree, result.seed + 1, rubric), rubric).score;
         }
         result.seedScores.push_back({result.seed, seededPoints(result.scenes, differential)});
     }

@@ -76,13 +76,13 @@ void scoreSpeed(Run& run, const Builds& builds, const SceneOutcome& scenes)
             run.result.speedFromCgroup = t.fromCgroup;
         } else {
             run.result.speedProblem = t.problem;
-            run.event(t.problem.find("limit") != std::string::npos ? EventKind::Timeout : EventKind::Note, "speed",
+            run.event(t.problem.find("limit") != std::string::npos ? EventKind::Timeout : EventKind::Note, toText(Group::Speed),
                       run.result.speedProblem);
         }
     }
     if (rubric.speedPoints > 0) {
         TestEntry e;
-        e.group = "speed";
+        e.group = Group::Speed;
         e.name = "speed: render time against the solution";
         e.maxScore = rubric.speedPoints;
         e.passed = run.result.speedRatio > 0 && run.result.speedRatio <= rubric.speedMaxRatio;

@@ -25,25 +25,25 @@ void scoreUnitTests(Run& run, const std::vector<TestCaseResult>& cases, const st
         const auto it = stubPasses.find(c.name);
         return c.miss || (it != stubPasses.end() && it->second && !c.hit);
     };
-    std::map<std::string, std::pair<int, int>> hits;  // routine -> (passed, total); "" all routines
+    // By routine (none: a test that asks no routine, held to all of them): (passed, total).
+    std::map<std::optional<Routine>, std::pair<int, int>> hits;
     for (const TestCaseResult& c : cases)
         if (!missType(c)) {
-            auto count = [&](const std::string& key) {
+            auto count = [&](std::optional<Routine> key) {
                 hits[key].second += 1;
                 hits[key].first += c.passed ? 1 : 0;
             };
             count(c.routine);
-            if (!c.routine.empty()) count("");
+            if (c.routine) count(std::nullopt);
         }
     for (const TestCaseResult& c : cases) {
         TestEntry e;
-        std::string group = c.group;
-        if (group == "other") group = c.routine == "intersectTriangle" ? "triangle" : "sphere";
-        e.group = group;
+        e.group = c.group;
+        const std::string group = toText(c.group);
         // "stability: ..." test cases keep their name as it is rather than "stability: stability: ...".
         e.name = c.name.rfind(group + ": ", 0) == 0 ? c.name : group + ": " + c.name;
         e.hidden = c.hidden;
-        e.maxScore = run.rubric.testCasePoints(c.name, group, c.hidden);
+        e.maxScore = run.rubric.testCasePoints(c.name, c.group, c.hidden);
         e.passed = c.passed;
         e.output = c.output;
         e.routine = c.routine;
@@ -58,7 +58,7 @@ void scoreUnitTests(Run& run, const std::vector<TestCaseResult>& cases, const st
             if (share < 1) {
                 // It passes, and says so: only its points follow the routine's other tests.
                 e.gated = true;
-                const std::string who = c.routine.empty() ? std::string("the intersection routines") : c.routine;
+                const std::string who = c.routine ? toText(*c.routine) : std::string("the intersection routines");
                 e.reduction = "it passes, but routines that never report a hit pass it too: it earns its points in the "
                               "proportion of " + who + "'s tests that need a hit and pass (" + std::to_string(h.first) +
                               " of " + std::to_string(h.second) + ")";
@@ -72,9 +72,9 @@ void scoreUnitTests(Run& run, const std::vector<TestCaseResult>& cases, const st
     }
 }
 
-void addDifferential(Run& run, const DifferentialResult& d, const std::string& group, const ChildResult& process)
+void addDifferential(Run& run, const DifferentialResult& d, const ChildResult& process)
 {
-    const TestEntry e = differentialEntry(d, group, run.rubric);
+    const TestEntry e = differentialEntry(d, run.rubric);
     if (!d.failure.empty()) run.event(process.started ? eventKindOf(process) : EventKind::Note, e.name, d.failure);
     if (d.disagreements > 0) run.result.regressionTests.push_back(d.regressionTest);
     if (d.failure.empty()) run.result.rays.push_back(d.tallies);
@@ -137,7 +137,7 @@ std::map<std::string, bool> stubOutcomes(Run& run, const std::vector<TestCaseRes
 void sayStubs(Run& run, const std::vector<TestCaseResult>& cases, const std::map<std::string, bool>& stubPasses)
 {
     if (stubPasses.empty()) return;
-    for (const std::string routine : {"intersectSphere", "intersectTriangle"}) {
+    for (const Routine routine : kRoutines) {
         int tests = 0, failed = 0;
         bool asStub = true;
         for (const TestCaseResult& c : cases) {
@@ -152,7 +152,7 @@ void sayStubs(Run& run, const std::vector<TestCaseResult>& cases, const std::map
             asStub = asStub && stub->second == c.passed;
         }
         if (asStub && tests > 0 && failed > 0)
-            run.event(EventKind::Stub, routine,
+            run.event(EventKind::Stub, toText(routine),
                       "still the starter's stub: it never reports a hit, so every test that needs one fails (" +
                           std::to_string(failed) + " of " + std::to_string(tests) +
                           "). Fill it in as docs/student-guide.md explains");
@@ -173,10 +173,10 @@ std::vector<TestCaseResult> runTests(Run& run, const Builds& builds)
         scoreUnitTests(run, cases, stubPasses);
         sayStubs(run, cases, stubPasses);
         const DifferentialResult spheres = differentialSpheres(subTree, solutionTree, run.result.seed, rubric);
-        addDifferential(run, spheres, "sphere", subTree.lastResult());
+        addDifferential(run, spheres, subTree.lastResult());
         const DifferentialResult triangles =
             differentialTriangles(subTree, solutionTree, run.result.seed + 1, rubric);
-        addDifferential(run, triangles, "triangle", subTree.lastResult());
+        addDifferential(run, triangles, subTree.lastResult());
     } else {
         for (TestCaseResult c : listUnitTests()) {
             c.passed = false;
@@ -184,12 +184,12 @@ std::vector<TestCaseResult> runTests(Run& run, const Builds& builds)
             cases.push_back(c);
         }
         scoreUnitTests(run, cases, {});
-        for (const char* g : {"sphere", "triangle"}) {
+        for (const Routine routine : kRoutines) {
             DifferentialResult d;
-            d.routine = std::string(g) == "sphere" ? "intersectSphere" : "intersectTriangle";
-            d.rays = rubric.differentialRays + (std::string(g) == "triangle" ? rubric.edgeRays : 0);
+            d.routine = routine;
+            d.rays = rubric.differentialRays + (routine == Routine::Triangle ? rubric.edgeRays : 0);
             d.failure = "not run: " + run.result.buildProblem;
-            addDifferential(run, d, g, ChildResult{});
+            addDifferential(run, d, ChildResult{});
         }
     }
     run.result.testSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -9,10 +9,11 @@ void totalUp(Run& run)
 {
     const Rubric& rubric = run.rubric;
     GradeResult& result = run.result;
-    std::map<std::string, GroupTotal> totals;
-    std::vector<std::string> order = {"sphere", "triangle", "robustness", "scenes", "stability"};
-    if (rubric.speedPoints > 0) order.push_back("speed");
-    for (const std::string& g : order) totals[g] = GroupTotal{g, rubric.groupTitles.at(g)};
+    std::map<Group, GroupTotal> totals;
+    std::vector<Group> order;
+    for (const Group g : kGroups)
+        if (g != Group::Speed || rubric.speedPoints > 0) order.push_back(g);
+    for (const Group g : order) totals[g] = GroupTotal{g, rubric.groupTitles.at(g)};
     for (const TestEntry& t : result.tests) {
         totals[t.group].score += t.score;
         totals[t.group].maxScore += t.maxScore;
@@ -21,7 +22,7 @@ void totalUp(Run& run)
         totals[s.group].score += s.score;
         totals[s.group].maxScore += s.maxScore;
     }
-    for (const std::string& g : order) result.groups.push_back(totals[g]);
+    for (const Group g : order) result.groups.push_back(totals[g]);
     for (const GroupTotal& g : result.groups) {
         result.score += g.score;
         result.maxScore += g.maxScore;

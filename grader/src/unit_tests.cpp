@@ -35,19 +35,21 @@ TestCaseResult describeCase(const Catch::TestCaseInfo& info)
     TestCaseResult r;
     r.name = info.name;
     r.hidden = info.lineInfo.file && std::string(info.lineInfo.file).find("/hidden/") != std::string::npos;
-    r.group = "other";
+    // A shape's tag ([sphere]) names the routine, as does the name's prefix ("intersectSphere: ...");
+    // a test of stability or robustness scores in that group, else in its routine's.
+    std::optional<Group> own;
     for (const auto& t : info.tags) {
         const std::string tag = tagText(t);
-        if (tag == "sphere" || tag == "triangle") r.group = tag;
+        if (const auto group = groupFromText(tag)) {
+            if (routineOf(*group)) r.routine = routineOf(*group);
+            else if (*group == Group::Stability || *group == Group::Robustness) own = group;
+        }
         if (tag == "hit") r.hit = true;
         if (tag == "miss") r.miss = true;
         if (const auto kind = rayKindFromText(tag)) r.kinds.push_back(*kind);
     }
-    if (r.name.rfind("intersectSphere", 0) == 0 || r.group == "sphere") r.routine = "intersectSphere";
-    if (r.name.rfind("intersectTriangle", 0) == 0 || r.group == "triangle") r.routine = "intersectTriangle";
-    // Stability and robustness outrank the routine: those tests score in their own groups.
-    for (const auto& t : info.tags)
-        if (tagText(t) == "stability" || tagText(t) == "robustness") r.group = tagText(t);
+    if (const auto routine = routineFromText(r.name.substr(0, r.name.find(':')))) r.routine = routine;
+    r.group = own ? *own : r.routine ? groupOf(*r.routine) : Group::Sphere;
     return r;
 }
 

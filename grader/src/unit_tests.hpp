@@ -2,19 +2,21 @@
 // The intersection tests (tests/public and grader/hidden/tests, compiled into rt-grade), run by
 // Catch2 inside the grader against one tree's worker; a process that crashes or hangs is replaced
 // before the next test case.
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "ray_kinds.hpp"
 #include "remote.hpp"
+#include "vocabulary.hpp"
 
 namespace rt::grading {
 
 struct TestCaseResult {
     std::string name;    // the Catch2 test case name, "intersectSphere: ..."
-    std::string group;   // sphere, triangle or stability (from the tags)
+    Group group = Group::Sphere;  // sphere, triangle, robustness or stability (from the tags)
     bool hidden = false; // from grader/hidden/tests
-    std::string routine; // intersectSphere or intersectTriangle (name or tags), "" for both
+    std::optional<Routine> routine;  // the routine it asks (its name or tags)
     bool hit = false;    // tagged [hit]: a stub fails it
     bool miss = false;   // tagged [miss]: a stub passes it
     std::vector<RayKind> kinds;  // the kinds of rays it asks about (its tags: [from-inside], ...)

@@ -13,6 +13,7 @@
 
 using rt::grading::loadRubric;
 using rt::grading::Rubric;
+using rt::grading::Group;
 
 namespace {
 
@@ -61,9 +62,9 @@ TEST_CASE("rubric: the kit's rubric.json loads with the numbers it states", "[ru
     CHECK(r.differentialRays == j["differential"]["rays"].get<int>());
     CHECK(r.edgeRays == j["differential"]["edge_rays"].get<int>());
     CHECK(r.speedScene == j["speed"]["scene"].get<std::string>());
-    CHECK(r.testPoints.at("robustness") == j["groups"]["robustness"]["test"].get<double>());
-    CHECK(r.differentialPoints.at("triangle") == j["groups"]["triangle"]["differential"].get<double>());
-    CHECK(r.groupTitles.at("robustness") == j["groups"]["robustness"]["title"].get<std::string>());
+    CHECK(r.testPoints.at(Group::Robustness) == j["groups"]["robustness"]["test"].get<double>());
+    CHECK(r.differentialPoints.at(Group::Triangle) == j["groups"]["triangle"]["differential"].get<double>());
+    CHECK(r.groupTitles.at(Group::Robustness) == j["groups"]["robustness"]["title"].get<std::string>());
 }
 
 TEST_CASE("rubric: a misspelt field is refused with the file and the field", "[rubric]")
