@@ -62,7 +62,8 @@ TEST_CASE("intersectTriangle: an unnormalised direction scales t", "[triangle][h
 TEST_CASE("intersectTriangle: a point on an edge is inside (the 1.001 tolerance)", "[triangle][hit]")
 {
     // The midpoint of the hypotenuse from (2,0) to (0,2): one small triangle has no area, and
-    // the other two sum to the whole, up to rounding.
+    // the other two sum to the whole. Here every step is exact and the sum is exactly 1; the
+    // edge and the vertex below are points where rounding puts it above 1.
     const Ray ray{{1, 1, 4}, {0, 0, -1}};
     const auto t = intersectTriangle(ray, rightTriangle());
     INFO(describe(ray) << " through the midpoint of an edge: the areas sum to 1, which the slides accept; got " << describe(t));
@@ -77,6 +78,35 @@ TEST_CASE("intersectTriangle: a vertex is inside", "[triangle][hit]")
     INFO(describe(ray) << " through the vertex (2, 0, 0); got " << describe(t));
     REQUIRE(t);
     CHECK_THAT(double(*t), nearT(4.0));
+}
+
+TEST_CASE("intersectTriangle: a point on an edge whose rounded area sum exceeds 1 is inside (the 1.001 tolerance)", "[triangle][hit]")
+{
+    // The point 1/8 of the way from (1, 2, -1) to (2, 2, -5) lies exactly on that edge, and every
+    // input is exact in float. The areas sum to exactly the whole, but the slides' three lengths
+    // |q_i| and alpha = 1 / |N| are rounded: their sum comes out one unit in the last place above 1,
+    // in float and in double. A test of "<= 1" misses this point; 1.001 is there for it.
+    const Triangle tri{{vec3{-1, 0, -2}, vec3{1, 2, -1}, vec3{2, 2, -5}}};
+    const Ray ray{{0, 0, 0}, {real(1.125), 2, real(-1.5)}};
+    const auto t = intersectTriangle(ray, tri);
+    INFO(describe(ray) << " at the triangle (-1,0,-2), (1,2,-1), (2,2,-5) meets the edge from (1,2,-1) to (2,2,-5) at t = 1;"
+                          " rounded, the areas sum to a little over 1, which 1.001 accepts; got " << describe(t));
+    REQUIRE(t);
+    CHECK_THAT(double(*t), nearT(1.0));
+}
+
+TEST_CASE("intersectTriangle: a vertex whose rounded area sum exceeds 1 is inside (the 1.001 tolerance)", "[triangle][hit]")
+{
+    // The ray from the origin through the vertex (1, 1, -1). At a vertex one small triangle is the
+    // whole and the other two have no area; rounded (t, ip = s + t v, the lengths, alpha), the
+    // slides' sum comes out a few units in the last place above 1, in float and in double.
+    const Triangle tri{{vec3{real(1.8), real(-0.1), real(-1.7)}, vec3{1, 1, -1}, vec3{2, real(1.3), real(-1.4)}}};
+    const Ray ray{{0, 0, 0}, {1, 1, -1}};
+    const auto t = intersectTriangle(ray, tri);
+    INFO(describe(ray) << " at the triangle (1.8,-0.1,-1.7), (1,1,-1), (2,1.3,-1.4) meets its vertex (1, 1, -1) at t = 1;"
+                          " rounded, the areas sum to a little over 1, which 1.001 accepts; got " << describe(t));
+    REQUIRE(t);
+    CHECK_THAT(double(*t), nearT(1.0));
 }
 
 TEST_CASE("intersectTriangle: a point just outside an edge misses", "[triangle][miss]")
