@@ -78,9 +78,22 @@ std::string vecLiteral(const double* v)
 std::string regression(const std::string& routine, const std::string& tag, const double* ray, const std::string& shape,
                        const std::string& what, const protocol::Answer& expected, const protocol::Answer& got)
 {
+    // A file of its own: saved as tests/public/<any name>.cpp, it is one more public test. The
+    // query's hash in the name keeps two saved cases (the two routines, two gradings) apart in Catch2.
+    unsigned long hash = 2166136261ul;  // FNV-1a, 32 bits, of the ray's and the shape's literals
+    for (const char c : vecLiteral(ray) + vecLiteral(ray + 3) + shape)
+        hash = ((hash ^ (unsigned char)c) * 16777619ul) & 0xfffffffful;
+    std::string id(8, '0');
+    for (int i = 7; i >= 0; --i, hash >>= 4) id[i] = "0123456789abcdef"[hash & 15];
     std::ostringstream out;
     out.precision(17);
-    out << "TEST_CASE(\"" << routine << ": regression found by the grader's differential test\", \"[" << tag << "]\")\n"
+    out << "// Found by the grader's differential test. Save this as a file of its own in tests/public/,\n"
+        << "// e.g. tests/public/test_regression_" << tag << "_" << id << ".cpp, and ./rt test runs it.\n"
+        << "#include \"catch_compat.hpp\"\n"
+        << "#include \"test_support.hpp\"\n"
+        << "\n"
+        << "TEST_CASE(\"" << routine << ": regression found by the grader's differential test, query " << id
+        << "\", \"[" << tag << "]\")\n"
         << "{\n"
         << "    // " << what << "\n"
         << "    // the solution: " << describeAnswer(expected) << "; yours: " << describeAnswer(got) << "\n"

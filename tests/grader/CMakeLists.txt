@@ -188,12 +188,18 @@ endif()
 # /autograder.
 if(RT_HAVE_SOLUTION)
   # Unzipped into a fresh folder: ./rt setup, ./rt test, ./rt render, ./rt preview (its window on
-  # the suite's X display, hence the lock) and ./rt preview --headless --screenshot, as written.
+  # the suite's X display, hence the lock) and ./rt preview --headless --screenshot, as written;
+  # then the test cases rt-grade writes for a buggy tree, each saved in tests/public/ and run there.
   set(name "grader.package: the handout unzips, holds no solution code, and its README's commands work as written")
+  set(handout_grade)
+  if(EXISTS ${CMAKE_SOURCE_DIR}/grader/CMakeLists.txt)
+    set(handout_grade --rt-grade $<TARGET_FILE:rt-grade>)
+    set(name "${name}, and the grader's test cases run there")
+  endif()
   add_test(NAME "${name}"
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_packages.py handout
                    --root ${CMAKE_SOURCE_DIR} --work ${CMAKE_CURRENT_BINARY_DIR}/packages
-                   --make-starter $<TARGET_FILE:rt-make-starter>)
+                   --make-starter $<TARGET_FILE:rt-make-starter> ${handout_grade})
   set_tests_properties("${name}" PROPERTIES LABELS grader TIMEOUT 900 PROCESSORS 2 RESOURCE_LOCK x_display)
   if(EXISTS ${CMAKE_SOURCE_DIR}/grader/CMakeLists.txt)
     add_test(NAME "grader.package: the autograder zip holds setup.sh, run_autograder and the kit, not the project's tests"

@@ -12,6 +12,11 @@
               ./rt preview --headless --screenshot saves a PNG of that size; ./rt preview opens
               its window (under xvfb-run without a display), which Q closes (xdotool). --enter
               runs each command on another system (tools/ci-debian13: a Debian 13 root).
+              With --rt-grade (handout), a test case the grader writes is run there as a student
+              saves it: a tree with a bug in each routine (tests/fixtures/two_bugs) is graded, the
+              differential tests' cases are read from results.json (the same in report.html),
+              each saved as a file of its own in tests/public/; ./rt test -R regression fails both
+              with the buggy routines in starter/ and passes both with the solution's.
   gradescope  has setup.sh and an executable run_autograder at its root, the kit under kit/ with the
               solution, the rubric and the hidden scenes, and nothing of the project's own tests;
               with --end-to-end (as root), the zip is unzipped into a stand-in /autograder, setup.sh
@@ -131,6 +136,81 @@ def check_handout(args):
             fail(f"./rt help in the handout does not list '{command}'")
     print(f"handout: {len(files)} files, none with any of {len(secret)} solution lines")
     run_student_commands(kit, [], args.jobs)
+    if args.rt_grade:
+        check_regression_cases(args, kit)
+
+
+# --- A test case from the grader's report, saved in the handout as a student saves it -----------
+
+PASTE = "As a test case to paste into a test file:\n"
+
+
+def patched_solution(root, patch):
+    """solution/intersect.cpp with the exact replacements of a fixture's patch.json."""
+    text = (root / "solution/intersect.cpp").read_text()
+    for r in json.loads(patch.read_text())["replacements"]:
+        if text.count(r["from"]) != 1:
+            fail(f"{patch}: {r['from']!r} is not in solution/intersect.cpp exactly once")
+        text = text.replace(r["from"], r["to"])
+    return text
+
+
+def check_regression_cases(args, kit):
+    import html
+    work = args.work / "handout-regression"
+    shutil.rmtree(work, ignore_errors=True)
+    tree = work / "two_bugs"
+    tree.mkdir(parents=True)
+    buggy = patched_solution(args.root, args.root / "tests/fixtures/two_bugs/patch.json")
+    (tree / "intersect.cpp").write_text(buggy)
+    shutil.copy(args.root / "solution/trace.cpp", tree / "trace.cpp")
+    out = work / "grade"
+    run([str(args.rt_grade), str(tree), "--out", str(out), "--seed", "1", "--jobs", str(args.jobs)])
+    results = json.loads((out / "results.json").read_text())
+    report = html.unescape((out / "report.html").read_text())
+    cases = {}
+    for t in results.get("tests", []):
+        if "differential test" not in t["name"] or PASTE not in t.get("output", ""):
+            continue
+        case = t["output"].split(PASTE, 1)[1]
+        if case not in report:
+            fail(f"the test case of {t['name']!r} in results.json is not the one report.html shows:\n{case}")
+        tag = t["name"].split(":", 1)[0]
+        cases[tag] = case
+    if sorted(cases) != ["sphere", "triangle"]:
+        fail(f"grading {tree} gave test cases to paste for {sorted(cases)}, expected one for each routine: "
+             f"{[t['name'] for t in results.get('tests', [])]}")
+    starter = (kit / "starter/intersect.cpp").read_text()
+    saved = []
+    for tag, case in sorted(cases.items()):
+        path = kit / f"tests/public/test_regression_{tag}.cpp"
+        path.write_text(case)
+        saved.append(path)
+    env = {k: v for k, v in os.environ.items() if not k.startswith(("RT_", "CTEST_"))}
+    try:
+        for label, source, should_pass in (("the buggy routines", buggy, False),
+                                           ("the solution's routines", (args.root / "solution/intersect.cpp").read_text(), True)):
+            (kit / "starter/intersect.cpp").write_text(source)
+            command = "./rt test -R regression"
+            start = time.monotonic()
+            r = subprocess.run(["bash", "-c", command], capture_output=True, text=True, timeout=600, env=env, cwd=kit)
+            output = r.stdout + r.stderr
+            names = {re.sub(r"^starter: ?", "", n): ok for n, ok in ctest_results(output).items()}
+            expected = {next(line[len('TEST_CASE("'):].split('"', 1)[0] for line in case.splitlines()
+                             if line.startswith('TEST_CASE("')) for case in cases.values()}
+            if set(names) != expected:
+                fail(f"`{command}` with {label} in starter/ ran {sorted(names)}, expected the saved cases {sorted(expected)}:\n"
+                     f"{output[-3000:]}")
+            if any(ok != should_pass for ok in names.values()) or (r.returncode == 0) != should_pass:
+                fail(f"`{command}` with {label} in starter/ exited {r.returncode}: {names}, expected every case to "
+                     f"{'pass' if should_pass else 'fail'}:\n{output[-3000:]}")
+            print(f"handout: the grader's two test cases, each saved as a file of its own in tests/public/: "
+                  f"`{command}` with {label} {'passes' if should_pass else 'fails'} both "
+                  f"({time.monotonic() - start:.0f} s)", flush=True)
+    finally:
+        (kit / "starter/intersect.cpp").write_text(starter)
+        for path in saved:
+            path.unlink()
 
 
 # --- The handout's README, run as a student runs it ---------------------------------------------
@@ -559,6 +639,8 @@ def main():
     ap.add_argument("--kit", type=pathlib.Path, help="student: an unzipped handout, to run its README's commands in")
     ap.add_argument("--enter", help="student: the command prefix that runs a command on the student's system")
     ap.add_argument("--make-starter", type=pathlib.Path, help="the kit's rt-make-starter (default ROOT/build/rt-make-starter)")
+    ap.add_argument("--rt-grade", type=pathlib.Path,
+                    help="handout: the kit's rt-grade, to grade a buggy tree and run its test cases in the handout")
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--end-to-end", action="store_true",
                     help="run setup.sh and run_autograder in a stand-in /autograder (as root)")
@@ -576,6 +658,7 @@ def main():
     args.root = args.root.resolve()
     args.work = args.work.resolve()
     args.make_starter = (args.make_starter or args.root / "build/rt-make-starter").resolve()
+    args.rt_grade = args.rt_grade.resolve() if args.rt_grade else None
     (check_handout if args.what == "handout" else check_gradescope)(args)
     print("ok")
 
