@@ -29,7 +29,10 @@ HANDOUT = ["CMakeLists.txt", "README.md", "rt", "cmake/", "framework/", "starter
 HANDOUT_NEVER = ["solution/", "tools/", "grader/hidden/", "grader/mistakes/", "grader/calibration/", "grader/src/",
                  "grader/package/", "grader/rubric.json", "grader/CMakeLists.txt", "grader/speed/",
                  "tests/CMakeLists.txt", "tests/grader/", "tests/fixtures/", "tests/preview/", "lab/",
-                 "docs/instructor-guide.md", "docs/speed-vs-accuracy.md"]
+                 "docs/instructor-guide.md", "docs/speed-vs-accuracy.md",
+                 # The instructor's grading page (the catalogue of mistakes, the hidden scenes, the
+                 # sandbox): the student's is docs/grading-for-students.md.
+                 "docs/grading.md"]
 # The kit's README is the instructor's: the handout's README.md is written for the student.
 HANDOUT_README = HERE / "handout-README.md"
 # What the autograder needs to build rt-grade and grade: the kit and the public tests (compiled into

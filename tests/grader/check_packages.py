@@ -83,6 +83,25 @@ def solution_lines(args):
     return lines
 
 
+def secret_material(root, kit, files):
+    """What of the instructor's material the text files of a handout show: a hidden scene's name,
+    description or JSON lines and a hidden test's name (hostile.Hidden, the check of a grading's
+    reports), and a catalogued mistake's id (grader/mistakes/<id>.json: the report names a
+    diagnosed mistake by its title, and the handout lists none)."""
+    hidden = hostile.Hidden(root)
+    ids = sorted(p.stem for p in (root / "grader/mistakes").glob("*.json"))
+    found = []
+    for p in files:
+        try:
+            text = p.read_bytes().decode()
+        except UnicodeDecodeError:
+            continue  # an image
+        rel = p.relative_to(kit)
+        found += [f"{rel} shows {what}" for what in hidden.found_in(text)]
+        found += [f"{rel} names the mistake {m!r}" for m in ids if re.search(rf"\b{re.escape(m)}\b", text)]
+    return found
+
+
 def check_handout(args):
     work = args.work / "handout"
     shutil.rmtree(work, ignore_errors=True)
@@ -97,12 +116,15 @@ def check_handout(args):
     files = [p for p in kit.rglob("*") if p.is_file()]
     for forbidden in ("solution", "grader/hidden", "grader/mistakes", "grader/calibration", "grader/src",
                       "grader/rubric.json", "tests/fixtures", "tests/grader", "tests/CMakeLists.txt", "lab",
-                      "tools", "docs/instructor-guide.md"):
+                      "tools", "docs/instructor-guide.md", "docs/grading.md", "docs/speed-vs-accuracy.md"):
         if (kit / forbidden).exists():
             fail(f"the handout holds {forbidden}")
     hidden = {p.name for p in (args.root / "grader/hidden").rglob("*") if p.is_file()} \
         if (args.root / "grader/hidden").is_dir() else set()
     secret = solution_lines(args)
+    leaks = secret_material(args.root, kit, files)
+    if leaks:
+        fail("the handout shows what a student may not see:\n  " + "\n  ".join(leaks))
     for p in files:
         if p.name in hidden:
             fail(f"the handout holds {p.relative_to(kit)}, named like a hidden file")
