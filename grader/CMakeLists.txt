@@ -33,7 +33,7 @@ add_executable(rt-grade
   src/main.cpp src/sandbox.cpp src/text.cpp src/build.cpp src/run.cpp src/compare.cpp src/remote.cpp
   src/unit_tests.cpp src/differential.cpp src/scenes.cpp src/rubric.cpp src/diagnosis.cpp src/report.cpp
   src/grade.cpp src/stage_prepare.cpp src/stage_build.cpp src/stage_scenes.cpp src/stage_tests.cpp
-  src/stage_speed.cpp src/stage_totals.cpp src/stage_diagnosis.cpp
+  src/stage_speed.cpp src/stage_totals.cpp src/stage_diagnosis.cpp src/accuracy_map.cpp src/accuracy_run.cpp
   ${RT_GRADE_MISTAKES_SOURCES} ${RT_GRADE_PUBLIC_TESTS} ${RT_GRADE_HIDDEN_TESTS})
 target_include_directories(rt-grade PRIVATE src ${CMAKE_SOURCE_DIR}/tests/public ${CMAKE_SOURCE_DIR}/grader/mistakes)
 target_link_libraries(rt-grade PRIVATE rt::framework_float rt::imageio rt::oracle rt_grade_catch nlohmann_json::nlohmann_json)

@@ -108,6 +108,7 @@ struct GradeResult {
     std::vector<Event> events;
     std::vector<GroupTotal> groups;
     std::vector<std::string> regressionTests;  // from the differential tests
+    std::string accuracyMapHtml;  // accuracy_map.hpp: the routines on the lab's maps ("": not mapped)
     double score = 0, maxScore = 0;
     // With Options::seeds: per seed, the points of what the seed changes (variations, differential tests).
     std::vector<std::pair<std::uint64_t, double>> seedScores;

@@ -446,6 +446,7 @@ std::string reportFor(const GradeResult& r, bool instructor)
                                     << format(", largest %.3f", s.maxDifference) << "</figcaption></figure>";
         o << "</div>\n";
     }
+    o << r.accuracyMapHtml;
     o << "<h2>Passing tests</h2><table><tr><th>test</th><th>points</th><th>result</th></tr>\n" << passing.str() << "</table>\n";
     o << "</body></html>\n";
     return o.str();

@@ -35,35 +35,7 @@ struct ErrorStats {
     }
 };
 
-// Random spheres and rays at moderate scale, some rays near the silhouette. Rounded to float
-// once, so that every precision gets exactly the same inputs.
-void randomSpheres(int n, std::vector<RayT<float>>& rays, std::vector<SphereT<float>>& spheres)
-{
-    Rng rng(1);
-    for (int i = 0; i < n; ++i) {
-        const SphereT<LD> s{{rng.uniform(-2, 2), rng.uniform(-2, 2), rng.uniform(-2, 2)}, rng.uniform(LD(0.2), 1)};
-        const Vec3<LD> eye = s.center + rng.uniform(3, 10) * rng.unitVector();
-        const Vec3<LD> axis = normalized(s.center - eye);
-        const Vec3<LD> target = s.center + (rng.uniform(0, LD(1.5)) * s.radius) * rng.perpendicular(axis);
-        rays.push_back(to<float>(rayThrough(eye, target)));
-        spheres.push_back(to<float>(s));
-    }
-}
-
-void randomTriangles(int n, std::vector<RayT<float>>& rays, std::vector<TriangleT<float>>& triangles)
-{
-    Rng rng(2);
-    for (int i = 0; i < n; ++i) {
-        TriangleT<LD> t;
-        for (auto& p : t.p) p = {rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1)};
-        const Vec3<LD> centroid = LD(1) / 3 * (t.p[0] + t.p[1] + t.p[2]);
-        const Vec3<LD> eye = centroid + rng.uniform(2, 5) * rng.unitVector();
-        const LD l0 = rng.uniform(LD(-0.25), LD(1.25)), l1 = rng.uniform(LD(-0.25), LD(1.25));
-        const Vec3<LD> target = l0 * t.p[0] + l1 * t.p[1] + (1 - l0 - l1) * t.p[2];
-        rays.push_back(to<float>(rayThrough(eye, target)));
-        triangles.push_back(to<float>(t));
-    }
-}
+// The random rays and shapes: randomSpheres and randomTriangles, rt/stability_cases.hpp.
 
 template <class T, class Shape, class Fn>
 AccuracyRow measure(const char* shape, const char* variant, const std::vector<RayT<float>>& rays,

@@ -12,7 +12,8 @@ add_test(NAME "lab: rt-bench --quick writes every variant"
          COMMAND ${CMAKE_COMMAND} -DBENCH=$<TARGET_FILE:rt-bench> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/bench-quick
                  -DSCENES=${CMAKE_SOURCE_DIR}/scenes
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/check_bench.cmake)
-set_tests_properties("lab: rt-bench --quick writes every variant" PROPERTIES LABELS "lab" TIMEOUT 180)
+set_tests_properties("lab: rt-bench --quick writes every variant" PROPERTIES LABELS "lab" TIMEOUT 180
+                     FIXTURES_SETUP lab_bench_quick)
 
 # The grader's "stability at the extremes" group (tests/public/test_stability.cpp) runs with the
 # public tests, against the solution in float and in double (ctest label "intersect").

@@ -16,6 +16,19 @@ if(EXISTS ${CMAKE_SOURCE_DIR}/grader/CMakeLists.txt)
                                                        RT_GRADE_TEST_DIR="${CMAKE_CURRENT_BINARY_DIR}")
   catch_discover_tests(rt-grade-selftest TEST_PREFIX "grader.core: " PROPERTIES LABELS grader.unit)
   if(RT_HAVE_SOLUTION)
+    # The accuracy maps (grader/src/accuracy_map.cpp) with the solution's routines in process.
+    add_executable(rt-grade-accuracy-tests test_accuracy_map.cpp ${grader_src}/accuracy_map.cpp)
+    target_include_directories(rt-grade-accuracy-tests PRIVATE ${grader_src})
+    target_link_libraries(rt-grade-accuracy-tests PRIVATE rt_tree_solution rt::framework_float rt::oracle)
+    rt_link_catch2(rt-grade-accuracy-tests)
+    catch_discover_tests(rt-grade-accuracy-tests TEST_SPEC "~[lab-output]" TEST_PREFIX "grader.core: " PROPERTIES LABELS grader.unit)
+    # The lab (added after tests/) writes it in its bench test.
+    if(RT_BUILD_LAB AND EXISTS ${CMAKE_SOURCE_DIR}/lab/CMakeLists.txt)
+      set(name "grader.core: readLabAccuracy reads the accuracy.csv of the lab's rt-bench --quick")
+      add_test(NAME "${name}" COMMAND rt-grade-accuracy-tests "[lab-output]")
+      set_tests_properties("${name}" PROPERTIES LABELS "lab" FIXTURES_REQUIRED lab_bench_quick
+                           ENVIRONMENT RT_LAB_ACCURACY_CSV=${CMAKE_BINARY_DIR}/lab/tests/bench-quick/accuracy.csv)
+    endif()
     # rt-grade is defined later (grader/ comes after tests/ in the top-level CMakeLists): a
     # generator expression finds it all the same.
     add_test(NAME "grader.core: rt-grade solution scores full marks, starter zero, results.json has Gradescope's fields"
