@@ -346,11 +346,12 @@ std::string paretoSvg(const AccuracyMap& map, int shape)
             o << "<rect x=\"" << x - 4 << "\" y=\"" << y - 4 << "\" width=\"8\" height=\"8\" fill=\"" << p.colour << "\"/>";
         else
             o << "<circle cx=\"" << x << "\" cy=\"" << y << "\" r=\"" << (p.colour == "#4a6fa5" ? 4 : 6) << "\" fill=\"" << p.colour << "\"/>";
-        // The lab's labels to the right of their points, the trees' to the left: the solution and the
-        // lab's slides' variant in float share x = 1.
+        // Every label to the right of its point; the trees' above (yours) and below (the solution) it:
+        // the solution and the lab's slides' variant in float share x = 1, and a tree may sit on either.
         const bool lab = p.colour == "#4a6fa5";
-        o << "<text x=\"" << (lab ? x + 8 : x - 9) << "\" y=\"" << y + (lab ? 3 : -6) << "\" fill=\"" << p.colour << "\""
-          << (lab ? "" : " text-anchor=\"end\" font-weight=\"bold\"") << ">" << escaped(p.label) << "</text>\n";
+        const double dy = lab ? 3 : p.label == "yours" ? -8 : 15;
+        o << "<text x=\"" << x + 8 << "\" y=\"" << y + dy << "\" fill=\"" << p.colour << "\""
+          << (lab ? "" : " font-weight=\"bold\"") << ">" << escaped(p.label) << "</text>\n";
     }
     for (const MapSeries* s : untimed) {
         const double y = Y(s->p99RelError[shape]);
@@ -442,8 +443,8 @@ std::string accuracyMapHtml(const AccuracyMap& map)
       << "<p>The stability map: each column is a sweep of one magnitude, its rays aimed well inside or well outside the shape "
          "and judged against the exact answer (long double); a cell is the largest magnitude up to which every hit or miss is "
          "right and t is within 1e-4 of the exact t (&#8805;: the whole sweep). Hover over a cell for each step. "
-         "docs/speed-vs-accuracy.md shows the lab's variants on the same map, with ten times as many rays a step: a cell "
-         "here may sit a step beyond the lab's.</p>\n";
+         "The course's lab measures its variants on the same map with ten times as many rays a step: a cell here may "
+         "sit a step beyond the lab's.</p>\n";
     for (const MapSeries& s : map.series)
         if (!s.failure.empty()) o << "<p>" << escaped(s.who) << ": not mapped past its failure: " << escaped(s.failure) << "</p>\n";
     o << "<h3>Spheres</h3>\n" << stabilitySvg(map, true) << "<h3>Triangles</h3>\n" << stabilitySvg(map, false);
@@ -456,9 +457,11 @@ std::string accuracyMapHtml(const AccuracyMap& map)
     o << ") against the time. A tree's time is its render's CPU time over the solution's on the speed scene";
     for (const MapSeries& s : map.series)
         if (s.speedNote != "in process" && !s.speedNote.empty()) o << " (" << escaped(s.who) << ": " << escaped(s.speedNote) << ")";
-    o << "; the lab's variants are its own measurements (" << (map.lab.empty() ? std::string("none here") : escaped(map.labSource))
+    // The file's name only: where it lies on the grading machine is nobody's business.
+    const std::string source = map.labSource.substr(map.labSource.find_last_of('/') + 1);
+    o << "; the lab's variants are its own measurements (" << (map.lab.empty() ? std::string("none here") : escaped(source))
       << ": ns per intersection test over the slides' method in float), circles float, squares double.</p>\n";
-    if (!map.labProblem.empty()) o << "<p>No lab measurements: " << escaped(map.labProblem) << "</p>\n";
+    if (!map.labProblem.empty()) o << "<p>No lab measurements here: the lab's accuracy.csv was not found or not read.</p>\n";
     o << paretoSvg(map, 0) << paretoSvg(map, 1);
     return o.str();
 }

@@ -70,7 +70,7 @@ struct AccuracyMap {
     std::vector<MapSeries> series;
     std::vector<LabPoint> lab;
     std::string labSource;   // the CSV the lab points come from
-    std::string labProblem;  // why there are none ("" when there are)
+    std::string labProblem;  // why there are none ("" when there are; the report says only that there are none)
 };
 
 struct MapOptions {

@@ -1,6 +1,7 @@
 // A grading's accuracy maps (accuracy_map.hpp): the submission's routines and the solution's, each
 // asked through its worker as the differential test asks them, beside the oracle's stable forms,
 // with the speed stage's ratio and the lab's measured variants.
+#include <cstdio>
 #include <filesystem>
 
 #include "accuracy_map.hpp"
@@ -49,6 +50,9 @@ void mapRunAccuracy(Run& run, const Builds& builds, const std::string& labCsv)
             map.labProblem = e.what();
         }
     }
+    // The report says only that there are none; the cause, with its path, is the instructor's.
+    if (!map.labProblem.empty() && !run.opts.quiet)
+        std::fprintf(stderr, "rt-grade: the accuracy map has no lab points: %s\n", map.labProblem.c_str());
     run.result.accuracyMapHtml = accuracyMapHtml(map);
 }
 

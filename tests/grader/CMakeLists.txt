@@ -21,7 +21,7 @@ if(EXISTS ${CMAKE_SOURCE_DIR}/grader/CMakeLists.txt)
     target_include_directories(rt-grade-accuracy-tests PRIVATE ${grader_src})
     target_link_libraries(rt-grade-accuracy-tests PRIVATE rt_tree_solution rt::framework_float rt::oracle)
     rt_link_catch2(rt-grade-accuracy-tests)
-    catch_discover_tests(rt-grade-accuracy-tests TEST_SPEC "~[lab-output]" TEST_PREFIX "grader.core: " PROPERTIES LABELS grader.unit)
+    catch_discover_tests(rt-grade-accuracy-tests TEST_PREFIX "grader.core: " PROPERTIES LABELS grader.unit)
     # The lab (added after tests/) writes it in its bench test.
     if(RT_BUILD_LAB AND EXISTS ${CMAKE_SOURCE_DIR}/lab/CMakeLists.txt)
       set(name "grader.core: readLabAccuracy reads the accuracy.csv of the lab's rt-bench --quick")

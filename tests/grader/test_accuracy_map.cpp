@@ -151,7 +151,7 @@ TEST_CASE("accuracy map: the report's fragment has a row per tree and a cell per
 
 // Run by its own ctest after the lab's ./rt bench --quick (RT_LAB_ACCURACY_CSV: its accuracy.csv):
 // what the lab writes is what the report's plot reads.
-TEST_CASE("readLabAccuracy: the accuracy.csv that rt-bench --quick wrote", "[accuracy][lab-output]")
+TEST_CASE("readLabAccuracy: the accuracy.csv that rt-bench --quick wrote", "[accuracy][.lab-output]")
 {
     const char* csv = std::getenv("RT_LAB_ACCURACY_CSV");
     REQUIRE(csv != nullptr);
