@@ -37,10 +37,10 @@ add_executable(rt-grade
   src/main.cpp src/sandbox.cpp src/build.cpp src/run.cpp src/remote.cpp
   src/unit_tests.cpp src/differential.cpp src/account.cpp src/scenes.cpp src/diagnosis.cpp src/report.cpp
   src/grade.cpp src/stage_prepare.cpp src/stage_build.cpp src/stage_scenes.cpp src/stage_tests.cpp
-  src/stage_speed.cpp src/stage_totals.cpp src/stage_diagnosis.cpp
+  src/stage_speed.cpp src/stage_totals.cpp src/stage_diagnosis.cpp src/accuracy_run.cpp
   ${RT_GRADE_PUBLIC_TESTS} ${RT_GRADE_HIDDEN_TESTS})
 target_include_directories(rt-grade PRIVATE src ${CMAKE_SOURCE_DIR}/tests/public)
-target_link_libraries(rt-grade PRIVATE rt::grading rt::grade_text rt::framework_float rt::imageio rt::oracle rt_grade_catch nlohmann_json::nlohmann_json CLI11::CLI11)
+target_link_libraries(rt-grade PRIVATE rt::grading rt::grade_text rt::grade_accuracy rt::framework_float rt::imageio rt::oracle rt_grade_catch nlohmann_json::nlohmann_json CLI11::CLI11)
 if(RT_GRADE_HAVE_MISTAKES)
   target_link_libraries(rt-grade PRIVATE rt::mistakes)
   target_compile_definitions(rt-grade PRIVATE RT_GRADE_HAVE_MISTAKES)

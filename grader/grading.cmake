@@ -25,3 +25,11 @@ add_library(rt::grade_text ALIAS rt_grade_text)
 target_include_directories(rt_grade_text PUBLIC ${RT_GRADING_DIR})
 target_link_libraries(rt_grade_text PUBLIC rt::framework_float)
 rt_warnings(rt_grade_text)
+
+# The accuracy maps (accuracy_map.hpp): a tree's routines on the lab's stability map and error
+# against time, judged by the oracle. rt-grade and its tests of the maps link it.
+add_library(rt_grade_accuracy STATIC ${RT_GRADING_DIR}/accuracy_map.cpp)
+add_library(rt::grade_accuracy ALIAS rt_grade_accuracy)
+target_include_directories(rt_grade_accuracy PUBLIC ${RT_GRADING_DIR})
+target_link_libraries(rt_grade_accuracy PUBLIC rt::framework_float rt::oracle)
+rt_warnings(rt_grade_accuracy)

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <unistd.h>
 
+#include "accuracy_map.hpp"
 #include "stages.hpp"
 
 namespace rt::grading {
@@ -79,6 +80,7 @@ void gradeStages(Run& run, GradeResult& result)
     const std::vector<TestCaseResult> cases = runTests(run, builds);
     step(run, "timing the speed scene");
     scoreSpeed(run, builds, scenes);
+    mapRunAccuracy(run, builds);
     totalUp(run);
     step(run, "diagnosing (the first grading builds the catalogue of mistakes)");
     diagnoseRun(run, builds, scenes, cases);

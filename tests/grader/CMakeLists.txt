@@ -14,6 +14,18 @@ if(EXISTS ${CMAKE_SOURCE_DIR}/grader/CMakeLists.txt)
                                                        RT_GRADE_TEST_DIR="${CMAKE_CURRENT_BINARY_DIR}")
   catch_discover_tests(rt-grade-selftest TEST_PREFIX "grader.core: " PROPERTIES LABELS grader.unit)
   if(RT_HAVE_SOLUTION)
+    # The accuracy maps (grader/src/accuracy_map.cpp) with the solution's routines in process.
+    add_executable(rt-grade-accuracy-tests test_accuracy_map.cpp)
+    target_link_libraries(rt-grade-accuracy-tests PRIVATE rt::grade_accuracy rt_tree_solution)
+    rt_link_catch2(rt-grade-accuracy-tests)
+    catch_discover_tests(rt-grade-accuracy-tests TEST_PREFIX "grader.core: " PROPERTIES LABELS grader.unit)
+    # The lab (added after tests/) writes it in its bench test.
+    if(RT_BUILD_LAB AND EXISTS ${CMAKE_SOURCE_DIR}/lab/CMakeLists.txt)
+      set(name "grader.core: readLabAccuracy reads the accuracy.csv of the lab's rt-bench --quick")
+      add_test(NAME "${name}" COMMAND rt-grade-accuracy-tests "[lab-output]")
+      set_tests_properties("${name}" PROPERTIES LABELS "lab" FIXTURES_REQUIRED lab_bench_quick
+                           ENVIRONMENT RT_LAB_ACCURACY_CSV=${CMAKE_BINARY_DIR}/lab/tests/bench-quick/accuracy.csv)
+    endif()
     # rt-grade is defined later (grader/ comes after tests/ in the top-level CMakeLists): a
     # generator expression finds it all the same.
     add_test(NAME "grader.core: rt-grade solution scores full marks, starter zero, results.json has Gradescope's fields"
@@ -199,12 +211,18 @@ endif()
 # /autograder.
 if(RT_HAVE_SOLUTION)
   # Unzipped into a fresh folder: ./rt setup, ./rt test, ./rt render, ./rt preview (its window on
-  # the suite's X display, hence the lock) and ./rt preview --headless --screenshot, as written.
+  # the suite's X display, hence the lock) and ./rt preview --headless --screenshot, as written;
+  # then the test cases rt-grade writes for a buggy tree, each saved in tests/public/ and run there.
   set(name "grader.package: the handout unzips, holds no solution code, and its README's commands work as written")
+  set(handout_grade)
+  if(EXISTS ${CMAKE_SOURCE_DIR}/grader/CMakeLists.txt)
+    set(handout_grade --rt-grade $<TARGET_FILE:rt-grade>)
+    set(name "${name}, and the grader's test cases run there")
+  endif()
   add_test(NAME "${name}"
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_packages.py handout
                    --root ${CMAKE_SOURCE_DIR} --work ${CMAKE_CURRENT_BINARY_DIR}/packages
-                   --make-starter $<TARGET_FILE:rt-make-starter>)
+                   --make-starter $<TARGET_FILE:rt-make-starter> ${handout_grade})
   set_tests_properties("${name}" PROPERTIES LABELS grader TIMEOUT 900 PROCESSORS 2 RESOURCE_LOCK x_display)
   if(EXISTS ${CMAKE_SOURCE_DIR}/grader/CMakeLists.txt)
     add_test(NAME "grader.package: the autograder zip holds setup.sh, run_autograder and the kit, not the project's tests"
