@@ -37,11 +37,11 @@ void addKind(std::vector<RayKind>& kinds, RayKind kind)
 }
 
 // The scenes with a routine's shape (none: any scene) that lost points, as a student may see them named.
-std::vector<std::string> lostScenes(const GradeResult& result, const std::vector<SceneJob>& jobs,
+std::vector<std::string> lostScenes(const std::vector<SceneEntry>& scenes, const std::vector<SceneJob>& jobs,
                                     std::optional<Routine> shape)
 {
     std::vector<std::string> names;
-    for (const SceneEntry& s : result.scenes) {
+    for (const SceneEntry& s : scenes) {
         if (!(s.score < s.maxScore - 1e-9) || s.kind == SceneKind::Variation) continue;
         for (const SceneJob& j : jobs)
             if (j.name == s.name && j.kind == s.kind &&
@@ -70,13 +70,12 @@ std::string kindsInWords(const std::vector<RayKind>& kinds)
 }
 
 // The account of one routine, or nothing when none of its tests fails.
-std::optional<DiagnosisEntry> routineAccount(const GradeResult& result, const std::vector<TestCaseResult>& cases,
-                                             const std::vector<SceneJob>& jobs, Routine routine)
+std::optional<DiagnosisEntry> routineAccount(const AccountEvidence& in, Routine routine)
 {
     std::vector<std::string> failedTests;
     int hiddenFailed = 0;
     std::vector<RayKind> testKinds;
-    for (const TestCaseResult& c : cases) {
+    for (const TestCaseResult& c : in.cases) {
         if (c.routine != routine || c.passed || c.processFailed) continue;
         // A hidden test is counted, never described: its kinds would say what it asks.
         if (c.hidden) {
@@ -87,7 +86,7 @@ std::optional<DiagnosisEntry> routineAccount(const GradeResult& result, const st
         failedTests.push_back(c.name);
     }
     const RoutineRays* rays = nullptr;
-    for (const RoutineRays& r : result.rays)
+    for (const RoutineRays& r : in.rays)
         if (r.routine == routine) rays = &r;
     long counted = 0, wrong = 0;
     if (rays)
@@ -151,7 +150,7 @@ std::optional<DiagnosisEntry> routineAccount(const GradeResult& result, const st
         }
         why << "\n";
     }
-    const std::vector<std::string> scenes = lostScenes(result, jobs, routine);
+    const std::vector<std::string> scenes = lostScenes(in.scenes, in.jobs, routine);
     if (!scenes.empty()) why << "Scenes with " << shapesOf(routine) << " that lost points: " << listed(scenes) << ".\n";
     std::vector<std::string> slides;
     for (RayKind k : titleKinds.empty() ? e.rayKinds : titleKinds)
@@ -166,14 +165,13 @@ std::optional<DiagnosisEntry> routineAccount(const GradeResult& result, const st
 
 }  // namespace
 
-std::vector<DiagnosisEntry> accountsOf(const GradeResult& result, const std::vector<TestCaseResult>& cases,
-                                       const std::vector<SceneJob>& jobs)
+std::vector<DiagnosisEntry> accountsOf(const AccountEvidence& in)
 {
     std::vector<DiagnosisEntry> out;
     for (const Routine routine : kRoutines)
-        if (auto e = routineAccount(result, cases, jobs, routine)) out.push_back(*e);
-    const std::vector<std::string> scenes = lostScenes(result, jobs, std::nullopt);
-    if (result.traceChanged && !scenes.empty()) {
+        if (auto e = routineAccount(in, routine)) out.push_back(*e);
+    const std::vector<std::string> scenes = lostScenes(in.scenes, in.jobs, std::nullopt);
+    if (in.traceChanged && !scenes.empty()) {
         DiagnosisEntry e;
         e.trace = true;
         e.group = Group::Scenes;
@@ -181,7 +179,7 @@ std::vector<DiagnosisEntry> accountsOf(const GradeResult& result, const std::vec
                               : "trace.cpp differs from the kit's";
         e.explanation = "trace.cpp is the framework every student is given (render(), traceRay(), shadePixel(): the "
                         "camera, the closest hit, the normal and the shading). Yours differs from the kit's:\n" +
-                        result.traceDiff + "Scenes that lost points: " + listed(scenes) + ".\n";
+                        in.traceDiff + "Scenes that lost points: " + listed(scenes) + ".\n";
         out.push_back(e);
     } else if (out.empty() && !scenes.empty()) {
         DiagnosisEntry e;

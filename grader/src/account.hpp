@@ -13,7 +13,17 @@
 
 namespace rt::grading {
 
-std::vector<DiagnosisEntry> accountsOf(const GradeResult& result, const std::vector<TestCaseResult>& cases,
-                                       const std::vector<SceneJob>& jobs);
+// What the accounts read: the scored scenes and their jobs, the unit tests as they ran, the
+// differential tests' rays, and trace.cpp against the kit's.
+struct AccountEvidence {
+    const std::vector<SceneEntry>& scenes;
+    const std::vector<SceneJob>& jobs;
+    const std::vector<TestCaseResult>& cases;
+    const std::vector<RoutineRays>& rays;
+    bool traceChanged = false;
+    const std::string& traceDiff;
+};
+
+std::vector<DiagnosisEntry> accountsOf(const AccountEvidence& evidence);
 
 }  // namespace rt::grading

@@ -95,12 +95,8 @@ std::vector<LabPoint> readLabAccuracy(const std::string& csvPath);
 // The two maps as an HTML fragment with inline SVG, for report.html.
 std::string accuracyMapHtml(const AccuracyMap& map);
 
-// A grading's maps (accuracy_run.cpp), into GradeResult::accuracyMapHtml: the submission's and the
-// solution's workers on the maps beside the stable forms, the speed stage's ratio (call it after
-// scoreSpeed), the lab's points from labCsv ("": <build>/bench/accuracy.csv, where ./rt bench
-// writes it). Nothing when the submission was not built.
-struct Run;
-struct Builds;
-void mapRunAccuracy(Run& run, const Builds& builds, const std::string& labCsv = "");
+// A grading's maps are made by mapRunAccuracy (stages.hpp, accuracy_run.cpp): the submission's and
+// the solution's workers on the maps beside the stable forms, the speed stage's ratio, the lab's
+// points from labCsv ("": <build>/bench/accuracy.csv, where ./rt bench writes it).
 
 }  // namespace rt::grading

@@ -11,9 +11,9 @@
 
 namespace rt::grading {
 
-void mapRunAccuracy(Run& run, const Builds& builds, const std::string& labCsv)
+std::string mapRunAccuracy(const Run& run, const Builds& builds, const SpeedOutcome& speed, const std::string& labCsv)
 {
-    if (!builds.submission.ok) return;
+    if (!builds.submission.ok) return "";
     const Rubric& rubric = run.rubric;
     const bool dp = run.opts.precision == Precision::Double;
     RemoteTree solution("the solution", serverSpec(run, builds.solution.worker, nullptr, "solution-map"), rubric.querySeconds);
@@ -27,8 +27,8 @@ void mapRunAccuracy(Run& run, const Builds& builds, const std::string& labCsv)
         return r;
     };
     MapRoutines yours = remote(submission, "yours");
-    yours.speedRatio = run.result.speedRatio;
-    yours.speedNote = run.result.speedRatio > 0 ? "timed" : "not timed: " + run.result.speedProblem;
+    yours.speedRatio = speed.ratio;
+    yours.speedNote = speed.ratio > 0 ? "timed" : "not timed: " + speed.problem;
     MapRoutines sol = remote(solution, "the solution (the slides' method)");
     sol.speedRatio = 1;
     sol.speedNote = "1 by definition";
@@ -53,7 +53,7 @@ void mapRunAccuracy(Run& run, const Builds& builds, const std::string& labCsv)
     // The report says only that there are none; the cause, with its path, is the instructor's.
     if (!map.labProblem.empty() && !run.opts.quiet)
         std::fprintf(stderr, "rt-grade: the accuracy map has no lab points: %s\n", map.labProblem.c_str());
-    run.result.accuracyMapHtml = accuracyMapHtml(map);
+    return accuracyMapHtml(map);
 }
 
 }  // namespace rt::grading

@@ -27,7 +27,7 @@ namespace {
 // A mistake's render of a fixed scene (and what each pixel shows), rendered once per worker and
 // scene, then kept: the path of the kept image, "" when the mistake renders none (it may crash or
 // hang on a scene: no t >= 0 check...).
-std::string mistakeRender(const DiagnosisInput& in, const std::string& worker, const std::string& key, const SceneJob& job)
+std::string mistakeRender(const TrustedRun& in, const std::string& worker, const std::string& key, const SceneJob& job)
 {
     const std::string cached = in.cacheDir + "/mistake-renders/" + key + "_" + job.contentHash + ".raw";
     if (!fs::exists(cached)) {
@@ -76,12 +76,13 @@ ObjectKinds readObjectKinds(const std::string& path, int width, int height)
     return kinds;
 }
 
-std::map<std::string, bool> cachedTestOutcomes(const DiagnosisInput& in, const std::string& worker, const std::string& id)
+std::map<std::string, bool> cachedTestOutcomes(const TrustedRun& in, const std::vector<TestCaseResult>& cases,
+                                               const std::string& worker, const std::string& id)
 {
     const std::string key = hashText(readFile(worker));
     std::map<std::string, bool> passed;
     std::string names;
-    for (const TestCaseResult& t : *in.subTests) names += t.name + "\n";
+    for (const TestCaseResult& t : cases) names += t.name + "\n";
     const std::string cached = in.cacheDir + "/mistake-tests/" + key + "_" + hashText(names) + ".txt";
     if (fs::exists(cached)) {
         std::ifstream file(cached);
@@ -108,7 +109,7 @@ std::map<std::string, bool> cachedTestOutcomes(const DiagnosisInput& in, const s
     }
     // Kept only when every test case ran: a run that failed (no cases, or fewer than the
     // submission's) would be reused by every later grading as the tree's outcomes.
-    if (ran.empty() || ran.size() < in.subTests->size()) return passed;
+    if (ran.empty() || ran.size() < cases.size()) return passed;
     fs::create_directories(in.cacheDir + "/mistake-tests");
     writeFile(cached + ".new", out.str());
     fs::rename(cached + ".new", cached);
@@ -159,7 +160,7 @@ constexpr std::uint32_t kVerdictsMagic = 0x44565452;  // "RTVD"
 
 // A mistake's verdicts against the solution do not depend on the submission: kept beside the
 // mistake's render, for that render of the solution and that threshold.
-std::string verdictsFile(const DiagnosisInput& in, const std::string& render, const SubmissionScene& scene)
+std::string verdictsFile(const TrustedRun& in, const std::string& render, const SubmissionScene& scene)
 {
     if (scene.solRender.empty()) return {};
     return render + ".vs-" + hashText(fs::path(scene.solRender).filename().string() + format("/%.9g", in.threshold));
@@ -207,7 +208,7 @@ constexpr std::uint8_t kMistakeDiffers = 1, kAgrees = 2;
 // for (one of the images shows its kind of object there), where the submission or the mistake
 // differs from the solution, and whether the two agree there. False when the mistake's image
 // cannot be read. It is read only where the submission is not the solution.
-bool sceneEvidence(const DiagnosisInput& in, const SubmissionScene& scene, const std::string& render, const SceneJob& job,
+bool sceneEvidence(const TrustedRun& in, const SubmissionScene& scene, const std::string& render, const SceneJob& job,
                    Routine routine, SceneEvidence& ev)
 {
     const std::size_t count = std::size_t(job.width) * std::size_t(job.height);
@@ -317,12 +318,11 @@ DiagnosisEntry entryOf(const Candidate& c, long relevant, long agreeing)
     e.mistake = c.mistake->id;
     e.title = c.mistake->title;
     e.explanation = c.mistake->explanation;
-    e.imageAgreement = relevant > 0 ? double(agreeing) / double(relevant) : -1;
-    e.testAgreement = c.testsRelevant > 0 ? double(c.testsAgreeing) / double(c.testsRelevant) : -1;
-    if (e.imageAgreement >= 0 && e.testAgreement >= 0) e.agreement = 0.6 * e.imageAgreement + 0.4 * e.testAgreement;
-    else if (e.imageAgreement >= 0) e.agreement = e.imageAgreement;
-    else if (e.testAgreement >= 0) e.agreement = e.testAgreement;
-    else e.agreement = -1;  // neither the submission nor the mistake differs anywhere we looked
+    if (relevant > 0) e.imageAgreement = double(agreeing) / double(relevant);
+    if (c.testsRelevant > 0) e.testAgreement = double(c.testsAgreeing) / double(c.testsRelevant);
+    if (e.imageAgreement && e.testAgreement) e.agreement = 0.6 * *e.imageAgreement + 0.4 * *e.testAgreement;
+    else if (e.imageAgreement) e.agreement = *e.imageAgreement;
+    else if (e.testAgreement) e.agreement = *e.testAgreement;
     return e;
 }
 
@@ -339,7 +339,8 @@ std::map<Routine, std::pair<DiagnosisEntry, const Candidate*>> bestPerRoutine(
         long relevant = 0, agreeing = 0;
         imageEvidence(c, other, relevant, agreeing);
         const DiagnosisEntry e = entryOf(c, relevant, agreeing);
-        if (e.agreement < 0) continue;
+        // Neither the submission nor the mistake differs anywhere we looked: no evidence either way.
+        if (!e.imageAgreement && !e.testAgreement) continue;
         if (!best.count(c.routine) || e.agreement > best[c.routine].first.agreement) best[c.routine] = {e, &c};
     }
     return best;
@@ -349,24 +350,24 @@ std::map<Routine, std::pair<DiagnosisEntry, const Candidate*>> bestPerRoutine(
 
 std::vector<DiagnosisEntry> diagnose(const DiagnosisInput& in)
 {
-    const std::string mistakesDir = in.root + "/grader/mistakes";
+    const std::string mistakesDir = in.run.root + "/grader/mistakes";
     if (!fs::exists(mistakesDir) || in.routinesLost.empty()) return {};
     const std::vector<Mistake> mistakes = loadMistakes(mistakesDir);
 
     std::map<std::string, SubmissionScene> scenes;  // by scene tag
     for (const SceneJob& job : in.scenes) {
         const std::string tag = (job.kind == SceneKind::Hidden ? "hidden_" : "") + job.name;
-        if (!in.subImages->count(tag) || !in.solImages->count(tag)) continue;
+        if (!in.images.sub.count(tag) || !in.images.sol.count(tag)) continue;
         SubmissionScene& scene = scenes[tag];
-        scene.sub = &in.subImages->at(tag);
-        scene.sol = &in.solImages->at(tag);
-        if (in.subKinds && in.subKinds->count(tag)) scene.subKinds = &in.subKinds->at(tag);
-        if (in.solKinds && in.solKinds->count(tag)) scene.solKinds = &in.solKinds->at(tag);
-        if (in.solRenders && in.solRenders->count(tag)) scene.solRender = in.solRenders->at(tag);
+        scene.sub = &in.images.sub.at(tag);
+        scene.sol = &in.images.sol.at(tag);
+        if (in.images.subKinds.count(tag)) scene.subKinds = &in.images.subKinds.at(tag);
+        if (in.images.solKinds.count(tag)) scene.solKinds = &in.images.solKinds.at(tag);
+        if (in.images.solRenders.count(tag)) scene.solRender = in.images.solRenders.at(tag);
         // The scenes stage compared the two already, with the same threshold.
-        const bool scored = in.subVsSol && in.subVsSol->count(tag);
-        const Comparison computed = scored ? Comparison{} : compareImages(*scene.sub, *scene.sol, in.threshold);
-        const Comparison& c = scored ? in.subVsSol->at(tag) : computed;
+        const bool scored = in.images.subVsSol.count(tag) > 0;
+        const Comparison computed = scored ? Comparison{} : compareImages(*scene.sub, *scene.sol, in.run.threshold);
+        const Comparison& c = scored ? in.images.subVsSol.at(tag) : computed;
         if (!c.sizesMatch) {
             scenes.erase(tag);
             continue;
@@ -391,15 +392,15 @@ std::vector<DiagnosisEntry> diagnose(const DiagnosisInput& in)
                     routine = routineOf(*group);
         if (!routine) continue;
 
-        const std::string treeDir = in.trustedDir + "/mistake-" + m.id;
-        writeMistakeTree(m, mistakesDir, in.root + "/solution", treeDir);
+        const std::string treeDir = in.run.trustedDir + "/mistake-" + m.id;
+        writeMistakeTree(m, mistakesDir, in.run.root + "/solution", treeDir);
         BuildRequest req;
         req.name = "the mistake " + m.id;
         req.sourceDir = treeDir;
-        req.sdkDir = in.support;
+        req.sdkDir = in.run.support;
         req.seconds = 300;
-        req.reuse = in.solutionTrace;
-        const TreeBuild build = buildCachedTree(req, in.cacheDir + "/trees", in.binDir, "mistake-" + m.id);
+        req.reuse = in.run.solutionTrace;
+        const TreeBuild build = buildCachedTree(req, in.run.cacheDir + "/trees", in.run.binDir, "mistake-" + m.id);
         if (!build.ok) continue;
         const std::string key = hashText(readFile(build.worker));
 
@@ -409,15 +410,15 @@ std::vector<DiagnosisEntry> diagnose(const DiagnosisInput& in)
         for (const SceneJob& job : in.scenes) {
             const std::string tag = (job.kind == SceneKind::Hidden ? "hidden_" : "") + job.name;
             if (!scenes.count(tag)) continue;
-            const std::string render = mistakeRender(in, build.worker, key, job);
+            const std::string render = mistakeRender(in.run, build.worker, key, job);
             if (render.empty()) continue;
             SceneEvidence ev;
-            if (sceneEvidence(in, scenes.at(tag), render, job, *routine, ev) && !(ev.pixels.empty() && ev.explains.empty()))
+            if (sceneEvidence(in.run, scenes.at(tag), render, job, *routine, ev) && !(ev.pixels.empty() && ev.explains.empty()))
                 c.scenes[tag] = std::move(ev);
         }
         // Tests of the same routine: of those either fails, the share with the same outcome.
-        const auto mistakePassed = cachedTestOutcomes(in, build.worker, m.id);
-        for (const TestCaseResult& t : *in.subTests) {
+        const auto mistakePassed = cachedTestOutcomes(in.run, in.subTests, build.worker, m.id);
+        for (const TestCaseResult& t : in.subTests) {
             if (t.name.rfind(toText(*routine), 0) != 0 || !mistakePassed.count(t.name)) continue;
             const bool mine = t.passed, theirs = mistakePassed.at(t.name);
             if (mine && theirs) continue;
@@ -433,12 +434,12 @@ std::vector<DiagnosisEntry> diagnose(const DiagnosisInput& in)
     auto best = bestPerRoutine(candidates, {});
     std::map<Routine, const Candidate*> others;
     for (const auto& [routine, b] : best)
-        if (b.first.agreement >= in.minAgreement) others[routine] = b.second;
+        if (b.first.agreement >= in.run.minAgreement) others[routine] = b.second;
     if (!others.empty()) best = bestPerRoutine(candidates, others);
 
     std::vector<DiagnosisEntry> out;
     for (const auto& [routine, b] : best)
-        if (b.first.agreement >= in.minAgreement) out.push_back(b.first);
+        if (b.first.agreement >= in.run.minAgreement) out.push_back(b.first);
     std::sort(out.begin(), out.end(), [](const auto& a, const auto& b) { return a.agreement > b.agreement; });
     return out;
 }

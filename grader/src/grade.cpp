@@ -5,7 +5,6 @@
 #include <cstdio>
 #include <unistd.h>
 
-#include "accuracy_map.hpp"
 #include "stages.hpp"
 
 namespace rt::grading {
@@ -65,30 +64,73 @@ std::string graderFaultText(const std::string& what) { return "the grader could 
 
 namespace {
 
-void gradeStages(Run& run, GradeResult& result)
+void append(std::vector<Event>& to, const std::vector<Event>& from) { to.insert(to.end(), from.begin(), from.end()); }
+
+// The stages after prepare, one after the other, each from the outcomes before it; the result is
+// put together from their outcomes.
+void gradeStages(const Run& run, GradeResult& result)
 {
     const Options& opts = run.opts;
     step(run, "building the solution (cached after the first grading) and the submission");
-    const Builds builds = buildTrees(run);
+    const BuildOutcome build = buildTrees(run);
+    const Builds& builds = build.builds;
+    append(result.events, build.events);
+    result.buildOk = build.ok;
+    result.buildLog = build.log;
+    result.buildProblem = build.problem;
+    result.files = build.files;
+    result.traceChanged = build.traceChanged;
+    result.traceDiff = build.traceDiff;
+    result.compileSeconds = build.compileSeconds;
+    result.solutionBuildSeconds = build.solutionBuildSeconds;
     if (opts.seeds > 0 && !opts.fullFirstSeed) {
-        gradeSeeds(run, builds, nullptr);
+        const SeedsOutcome seeds = gradeSeeds(run, builds, nullptr, 0, run.folder->root() + "/seeds");
+        result.seedScores = seeds.scores;
+        result.seededMaxScore = seeds.maxScore;
         return;
     }
     step(run, "rendering the scenes");
-    const SceneOutcome scenes = renderScenes(run, builds);
+    const SceneOutcome scenes = renderScenes(run, builds, build.problem);
+    append(result.events, scenes.events);
+    result.scenes = scenes.entries;
+    result.meanImageError = scenes.meanImageError;
+    result.renderSeconds = scenes.seconds;
+
     step(run, "running the intersection tests");
-    const std::vector<TestCaseResult> cases = runTests(run, builds);
+    const TestOutcome tests = runTests(run, builds, build.problem);
+    append(result.events, tests.events);
+    result.tests = tests.tests;
+    result.regressionTests = tests.regressionTests;
+    result.rays = tests.rays;
+    result.differentialScore = tests.differentialScore;
+    result.testSeconds = tests.seconds;
+
     step(run, "timing the speed scene");
-    scoreSpeed(run, builds, scenes);
-    mapRunAccuracy(run, builds);
-    totalUp(run);
+    const SpeedOutcome speed = scoreSpeed(run, builds, scenes);
+    append(result.events, speed.events);
+    result.speedRatio = speed.ratio;
+    result.speedFromCgroup = speed.fromCgroup;
+    result.speedProblem = speed.problem;
+    if (speed.entry) result.tests.push_back(*speed.entry);
+    result.accuracyMapHtml = mapRunAccuracy(run, builds, speed);
+
+    const Totals totals = totalUp(run.rubric, result.tests, result.scenes);
+    result.groups = totals.groups;
+    result.score = totals.score;
+    result.maxScore = totals.maxScore;
+
     step(run, "diagnosing (the first grading builds the catalogue of mistakes)");
-    diagnoseRun(run, builds, scenes, cases);
+    const DiagnosisOutcome diagnosis = diagnoseRun(run, builds, {build, scenes, tests, totals});
+    append(result.events, diagnosis.events);
+    result.diagnosis = diagnosis.entries;
+    result.diagnosisSeconds = diagnosis.seconds;
     if (opts.seeds > 0) {
         step(run, "grading the further seeds");
-        gradeSeeds(run, builds, &scenes);
+        const SeedsOutcome seeds =
+            gradeSeeds(run, builds, &scenes, tests.differentialScore, run.folder->root() + "/further-seeds");
+        result.seedScores = seeds.scores;
+        result.seededMaxScore = seeds.maxScore;
     }
-    (void)result;
 }
 
 }  // namespace
@@ -98,16 +140,28 @@ GradeResult grade(const Options& opts)
     const auto start = std::chrono::steady_clock::now();
     GradeResult result;
     {
-        Run run(result);
+        Run run;
         run.opts = opts;
+        // Who is graded and where the reports go, as far as prepare got.
+        auto identify = [&] {
+            result.treeDir = run.treeDir;
+            result.treeName = run.treeName;
+            result.outDir = run.outDir;
+            result.seed = run.seed;
+            result.isolation = run.isolation;
+            result.isolationMode = run.isolationMode;
+        };
         // Before the output folder is known there is nowhere to say it: the caller does.
         try {
-            prepare(run);
+            result.events = prepare(run);
+            identify();
             gradeStages(run, result);
         } catch (const GraderFault& fault) {
+            identify();
             if (result.outDir.empty()) throw;
             result.graderFault = fault.what();
         } catch (const std::exception& e) {
+            identify();
             if (result.outDir.empty()) throw;
             result.graderFault = e.what();
         }
@@ -118,13 +172,13 @@ GradeResult grade(const Options& opts)
 
 void prepareCache(const Options& opts)
 {
-    GradeResult result;
-    Run run(result);
+    Run run;
     run.opts = opts;
     run.opts.quiet = true;
     prepare(run);
     const TreeBuild solution = buildSolution(run);
-    stubOutcomes(run, listUnitTests());
+    std::vector<Event> ignored;
+    stubOutcomes(run, listUnitTests(), ignored);
     renderSolutionScenes(run, solution);
 }
 

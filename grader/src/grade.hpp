@@ -68,12 +68,14 @@ struct SceneEntry {
     std::string description;
     int hiddenNumber = 0;       // hidden scenes are "hidden scene: N" in what a student sees
     double score = 0, maxScore = 0;
-    double imageScore = -1;     // the image's own score, before a public scene is held to its variation (-1: not scored)
+    std::optional<double> imageScore;  // the image's own score, before a public scene is held to its variation
+    double share = 0;           // of full marks its image earns (before any hold), whatever its points
     double fraction = 1;        // of differing pixels against the truth
     double maxDifference = 0;
-    double floatVsDouble = -1;  // stability: the float solution's own fraction against the double one
+    std::optional<double> floatVsDouble;  // stability: the float solution's own fraction against the double one
     double bonus = 0;           // stability: extra points (in score, not in maxScore) for pixels float gets wrong
-    double outline = -1, floatOutline = -1, rightWhereFloatWrong = -1;  // stability: precisionScore()'s shares
+    // Stability: precisionScore()'s shares (rightWhereFloatWrong: none where float is never wrong).
+    std::optional<double> outline, floatOutline, rightWhereFloatWrong;
     double subSeconds = 0, solSeconds = 0;
     bool rendered = false;
     std::string problem;        // why it has no image, in words
@@ -88,8 +90,10 @@ struct SceneEntry {
 struct DiagnosisEntry {
     Group group = Group::Scenes;  // the routine's group, or the scenes for trace.cpp and images alone
     std::string mistake, title, explanation;  // mistake: the catalogue's id ("" for an account)
+    // A catalogued mistake's: the share of the evidence that agrees with it, in all and of the
+    // pixels and of the failing tests (none where there was no such evidence).
     double agreement = 0;
-    double imageAgreement = -1, testAgreement = -1;
+    std::optional<double> imageAgreement, testAgreement;
     // Where the lost points come from: a routine, or trace.cpp (trace), or neither said (images
     // that differ while the routines pass every test and trace.cpp is the kit's).
     std::optional<Routine> routine;

@@ -38,13 +38,13 @@ std::string sceneLine(const SceneEntry& s)
         return line;
     } else {
         line = pct(s.fraction) + " of the object pixels differ from " + s.truthName;
-        if (s.floatVsDouble >= 0) {
-            line += " (the float solution itself: " + pct(s.floatVsDouble) + ")";
-            if (s.outline >= 0)
-                line += "; outline: " + pct(s.outline) + " of the object pixels show an object in one image only (the "
-                        "float solution: " + pct(s.floatOutline) + ")";
-            if (s.rightWhereFloatWrong >= 0)
-                line += "; where it is wrong you are right on " + pct(s.rightWhereFloatWrong) +
+        if (s.floatVsDouble) {
+            line += " (the float solution itself: " + pct(*s.floatVsDouble) + ")";
+            if (s.outline && s.floatOutline)
+                line += "; outline: " + pct(*s.outline) + " of the object pixels show an object in one image only (the "
+                        "float solution: " + pct(*s.floatOutline) + ")";
+            if (s.rightWhereFloatWrong)
+                line += "; where it is wrong you are right on " + pct(*s.rightWhereFloatWrong) +
                         format(" (bonus %.2f)", s.bonus);
         }
     }
@@ -76,7 +76,7 @@ double imageError(const GradeResult& r)
     if (r.scenes.empty()) return 0;
     double sum = 0;
     for (const SceneEntry& s : r.scenes)
-        sum += !s.rendered ? 1.0 : s.floatVsDouble >= 0 ? std::max(0.0, s.fraction - s.floatVsDouble) : s.fraction;
+        sum += !s.rendered ? 1.0 : s.floatVsDouble ? std::max(0.0, s.fraction - *s.floatVsDouble) : s.fraction;
     return sum / double(r.scenes.size());
 }
 
@@ -111,8 +111,8 @@ std::string diagnosisLine(const DiagnosisEntry& d)
     if (!d.catalogued()) return d.title;
     std::string line = d.culprit() + ": your " + (d.routine ? shapesOf(*d.routine) : std::string("images")) + " look like '" +
                        d.title + "'";
-    if (d.imageAgreement >= 0) line += ": " + pct(d.imageAgreement) + " of the pixels that differ agree with it";
-    if (d.testAgreement >= 0) line += (d.imageAgreement >= 0 ? ", and " : ": ") + pct(d.testAgreement) + " of the failing tests match";
+    if (d.imageAgreement) line += ": " + pct(*d.imageAgreement) + " of the pixels that differ agree with it";
+    if (d.testAgreement) line += (d.imageAgreement ? ", and " : ": ") + pct(*d.testAgreement) + " of the failing tests match";
     return line;
 }
 
@@ -328,6 +328,15 @@ std::string gradescopeHtml(const GradeResult& r)
 
 }  // namespace
 
+namespace {
+// An absent value is null in results.json; `places`: rounded to 1/places.
+json orNull(const std::optional<double>& value, double places = 0)
+{
+    if (!value) return nullptr;
+    return places > 0 ? std::round(*value * places) / places : *value;
+}
+}  // namespace
+
 std::string resultsJson(const GradeResult& r)
 {
     json j;
@@ -369,15 +378,16 @@ std::string resultsJson(const GradeResult& r)
         if (!s.output.empty()) output += "\nWhile rendering, " + s.output;
         add(sceneLabel(s), s.group, s.score, s.maxScore, s.score >= s.maxScore - 1e-9, output, s.kind == SceneKind::Hidden);
         tests.back()["extra_data"] = {{"fraction", s.fraction}, {"seconds", s.subSeconds}, {"solution_seconds", s.solSeconds},
-                                      {"float_vs_double", s.floatVsDouble}, {"rendered", s.rendered}, {"bonus", s.bonus},
-                                      {"outline", s.outline}, {"float_outline", s.floatOutline},
-                                      {"right_where_float_wrong", s.rightWhereFloatWrong},
-                                      {"image_score", std::round(s.imageScore * 1000) / 1000}};
+                                      {"float_vs_double", orNull(s.floatVsDouble)}, {"rendered", s.rendered}, {"bonus", s.bonus},
+                                      {"outline", orNull(s.outline)}, {"float_outline", orNull(s.floatOutline)},
+                                      {"right_where_float_wrong", orNull(s.rightWhereFloatWrong)},
+                                      {"image_score", orNull(s.imageScore, 1000)}};
     }
     for (const TestEntry& t : r.tests) {
         std::string output = t.output;
+        // Why it lost points first, then what it found (a differential test's ends with its test case to paste).
         if (!t.reduction.empty() && t.score < t.maxScore - 1e-9 && output.find(t.reduction) == std::string::npos)
-            output += "\nPoints lost: " + t.reduction + ".";
+            output = "Points lost: " + t.reduction + ".\n" + output;
         add(t.name, t.group, t.score, t.maxScore, t.passed, output, t.hidden);
         if (t.assertions > 0 || t.gated)
             tests.back()["extra_data"] = {{"assertions", t.assertions}, {"assertions_passed", t.assertionsPassed},
@@ -396,7 +406,7 @@ std::string resultsJson(const GradeResult& r)
         json kinds = json::array();
         for (RayKind k : d.rayKinds) kinds.push_back(toText(k));
         diagnosis.push_back({{"group", toText(d.group)}, {"mistake", d.mistake}, {"title", d.title}, {"agreement", d.agreement},
-                             {"image_agreement", d.imageAgreement}, {"test_agreement", d.testAgreement},
+                             {"image_agreement", orNull(d.imageAgreement)}, {"test_agreement", orNull(d.testAgreement)},
                              {"routine", d.culprit()}, {"ray_kinds", kinds}, {"catalogued", d.catalogued()},
                              {"explanation", cleanText(d.explanation, 4000)}});
     }

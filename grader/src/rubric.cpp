@@ -182,6 +182,7 @@ Rubric loadRubric(const std::string& path)
         if (routineOf(group)) rubric.differentialPoints[group] = g.number("differential", 0, 1000);
         if (group == Group::Stability) {
             rubric.stabilityScenePoints = g.number("scene", 0, 1000);
+            rubric.stabilityVariationPoints = g.number("variation", 0, 1000);
             rubric.stabilityBonus = g.number("bonus", 0, 1000);
             rubric.stabilityScenes = g.texts("scenes");
         }

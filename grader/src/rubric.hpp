@@ -26,6 +26,9 @@ struct Rubric {
     std::map<Group, std::string> groupTitles;  // every group, the scenes and the speed included
     std::map<Group, double> testPoints, hiddenTestPoints, differentialPoints;
     double scenePoints = 0, hiddenScenePoints = 0, variationPoints = 0, stabilityScenePoints = 0;
+    // A precision scene's variation: it holds its public scene to the image it draws afresh; its
+    // own points (0: a check alone, so that a seed moves no precision scene's points twice).
+    double stabilityVariationPoints = 0;
     double stabilityBonus = 0;  // extra points per precision scene, by the share of float's wrong pixels made right
     std::vector<std::string> stabilityScenes;
     std::map<std::string, double> testOverrides, sceneOverrides;

@@ -11,8 +11,10 @@
 //   trusted/  (0700) the solution's sources and workers, the scene files, the hidden scenes
 //   logs/     (0700) every child's output
 //   jobs/     (0711) one folder per child, made with mkdtemp, removed after it
+#include <cstdint>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "grade.hpp"
 #include "rubric.hpp"
@@ -66,24 +68,30 @@ private:
 // Copies a folder tree (folders 0755, files 0644 or 0755), never following a link, never linking a file.
 void copyTree(const std::string& from, const std::string& to);
 
+// A grading's context, which prepare() makes and every later stage reads (stages.hpp).
 struct Run {
-    explicit Run(GradeResult& r) : result(r) {}
-
     Options opts;
     Rubric rubric;
-    GradeResult& result;
     std::string root, fwBuild, solutionDir, cacheDir;
+    // Who is graded, with which seed, and where the reports go.
+    std::string treeDir, treeName, outDir;
+    std::uint64_t seed = 0;
+    // What protects the host, in words and as a mode.
+    std::string isolation;
+    Isolation isolationMode = Isolation::Fallback;
     // Declared in this order so that the sandbox goes first (killing whatever its uid still
     // runs), then the folder.
     std::unique_ptr<RunFolder> folder;
     std::unique_ptr<Sandbox> sandbox;
     std::string sdkDir;  // the run's copy of the SDK, in public/
     int threads = 1;
-
-    void event(EventKind kind, const std::string& where, const std::string& detail, bool hidden = false)
-    {
-        result.events.push_back({kind, where, detail, hidden});
-    }
 };
+
+// An event of a stage's own, for its outcome's list.
+inline void addEvent(std::vector<Event>& events, EventKind kind, const std::string& where, const std::string& detail,
+                     bool hidden = false)
+{
+    events.push_back({kind, where, detail, hidden});
+}
 
 }  // namespace rt::grading

@@ -21,9 +21,8 @@ double since(std::chrono::steady_clock::time_point start)
 
 }  // namespace
 
-TreeBuild buildSolution(Run& run)
+TreeBuild buildSolution(const Run& run)
 {
-    const auto t0 = std::chrono::steady_clock::now();
     BuildRequest solReq;
     solReq.name = "the solution";
     solReq.sourceDir = run.folder->trustedDir() + "/solution-src";
@@ -36,7 +35,6 @@ TreeBuild buildSolution(Run& run)
     // otherwise ask the solution for its answers).
     TreeBuild solution = buildCachedTree(solReq, run.cacheDir + "/trees", run.folder->trustedDir() + "/bin", "solution");
     if (!solution.ok) throw std::runtime_error("the solution does not build:\n" + solution.log);
-    run.result.solutionBuildSeconds = since(t0);
     return solution;
 }
 
@@ -44,37 +42,38 @@ namespace {
 
 // The files graded, and the lines where trace.cpp differs from the kit's (the starter's, which is
 // the framework given to every student).
-void describeSources(Run& run, const std::string& dir)
+void describeSources(const Run& run, const std::string& dir, BuildOutcome& out)
 {
-    GradeResult& result = run.result;
     for (const char* name : {"intersect.cpp", "trace.cpp"}) {
         const std::string text = readFile(dir + "/" + name);
-        result.files.push_back({name, text.size(), std::size_t(std::count(text.begin(), text.end(), '\n'))});
+        out.files.push_back({name, text.size(), std::size_t(std::count(text.begin(), text.end(), '\n'))});
     }
     const std::string kit = run.root + "/starter/trace.cpp";
     if (!fs::exists(kit)) return;
     const LineDiff diff = lineDiff(readFile(kit), readFile(dir + "/trace.cpp"), "the kit's", "yours");
-    result.traceChanged = !diff.same;
-    result.traceDiff = diff.text;
+    out.traceChanged = !diff.same;
+    out.traceDiff = diff.text;
 }
 
 }  // namespace
 
-Builds buildTrees(Run& run)
+BuildOutcome buildTrees(const Run& run)
 {
-    GradeResult& result = run.result;
-    Builds builds;
+    BuildOutcome out;
+    Builds& builds = out.builds;
+    const auto t00 = std::chrono::steady_clock::now();
     builds.solution = buildSolution(run);
+    out.solutionBuildSeconds = since(t00);
 
     const auto t0 = std::chrono::steady_clock::now();
     const std::string subSrc = run.folder->publicDir() + "/src";
     if (const std::string copyError = copyTreeSources(run.opts.tree, subSrc); !copyError.empty()) {
         builds.submission.log = copyError;
-        result.buildProblem = copyError;
-        run.event(EventKind::MissingFile, "submission", copyError);
+        out.problem = copyError;
+        addEvent(out.events, EventKind::MissingFile, "submission", copyError);
     } else {
         ::chmod(subSrc.c_str(), 0755);
-        describeSources(run, subSrc);
+        describeSources(run, subSrc, out);
         BuildRequest req;
         req.name = "your submission";
         req.sourceDir = subSrc;
@@ -101,17 +100,18 @@ Builds buildTrees(Run& run)
             }
         }
         if (!builds.submission.ok && !builds.submission.refused.empty()) {
-            result.buildProblem = builds.submission.refused;
-            run.event(EventKind::CompileError, "build", builds.submission.refused);
+            out.problem = builds.submission.refused;
+            addEvent(out.events, EventKind::CompileError, "build", builds.submission.refused);
         } else if (!builds.submission.ok) {
-            result.buildProblem = "the submission does not compile (the compiler's messages are in the report)";
-            run.event(EventKind::CompileError, "build", "your code does not compile; the compiler's messages are in the report");
+            out.problem = "the submission does not compile (the compiler's messages are in the report)";
+            addEvent(out.events, EventKind::CompileError, "build",
+                     "your code does not compile; the compiler's messages are in the report");
         }
     }
-    result.compileSeconds = since(t0);
-    result.buildOk = builds.submission.ok;
-    result.buildLog = builds.submission.log;
-    return builds;
+    out.compileSeconds = since(t0);
+    out.ok = builds.submission.ok;
+    out.log = builds.submission.log;
+    return out;
 }
 
 }  // namespace rt::grading

@@ -1,4 +1,5 @@
-// Stage 7: which catalogued mistake the lost points look like, per routine that lost them.
+// Stage 7: per routine at fault, the catalogued mistake its lost points look like (when one
+// does), and an account of it from the tests' own evidence (account.hpp).
 #include <algorithm>
 #include <chrono>
 
@@ -8,71 +9,83 @@
 
 namespace rt::grading {
 
-void diagnoseRun(Run& run, const Builds& builds, const SceneOutcome& scenes, const std::vector<TestCaseResult>& cases)
+namespace {
+
+TrustedRun trustedRunOf(const Run& run, const Builds& builds)
 {
-    GradeResult& result = run.result;
-    const Rubric& rubric = run.rubric;
+    TrustedRun t;
+    t.root = run.root;
+    t.cacheDir = run.cacheDir;
+    t.trustedDir = run.folder->trustedDir();
+    t.binDir = t.trustedDir + "/bin";
+    t.logsDir = run.folder->logsDir();
+    t.support = run.fwBuild + "/sdk";
+    t.solutionTrace = &builds.solution.trace;
+    t.threshold = run.rubric.pixelThreshold;
+    t.minAgreement = run.rubric.minAgreement;
+    t.querySeconds = run.rubric.querySeconds;
+    t.threads = run.threads;
+    t.memoryBytes = run.rubric.memoryBytes;
+    return t;
+}
+
+// The routines whose groups lost points, or whose shapes are in a scene that did.
+std::vector<Routine> routinesLost(const Totals& totals, const SceneOutcome& scenes)
+{
+    std::vector<Routine> lost;
+    for (const GroupTotal& g : totals.groups)
+        if (routineOf(g.group) && g.score < g.maxScore - 1e-9) lost.push_back(*routineOf(g.group));
+    for (const SceneEntry& s : scenes.entries)
+        if (s.score < s.maxScore - 1e-9 && s.group == Group::Scenes)
+            for (const SceneJob& job : scenes.jobs)
+                if (job.name == s.name && job.kind == s.kind) {
+                    if (job.hasSpheres) lost.push_back(Routine::Sphere);
+                    if (job.hasTriangles) lost.push_back(Routine::Triangle);
+                }
+    std::sort(lost.begin(), lost.end());
+    lost.erase(std::unique(lost.begin(), lost.end()), lost.end());
+    return lost;
+}
+
+}  // namespace
+
+DiagnosisOutcome diagnoseRun(const Run& run, const Builds& builds, const DiagnosisEvidence& evidence)
+{
+    DiagnosisOutcome out;
     const auto t0 = std::chrono::steady_clock::now();
-    // Nothing rendered (it crashes at start, say): no image to compare, no diagnosis worth its time.
-    if (result.buildOk && result.score < result.maxScore - 1e-9 && !scenes.subImages.empty()) {
-        DiagnosisInput in;
-        in.root = run.root;
-        in.cacheDir = run.cacheDir;
-        in.binDir = run.folder->trustedDir() + "/bin";
-        in.trustedDir = run.folder->trustedDir();
-        in.support = run.fwBuild + "/sdk";
-        in.solutionTrace = &builds.solution.trace;
-        in.frameworkBuild = run.fwBuild;
-        in.threshold = rubric.pixelThreshold;
-        in.minAgreement = rubric.minAgreement;
-        in.querySeconds = rubric.querySeconds;
-        in.threads = run.threads;
-        in.memoryBytes = rubric.memoryBytes;
-        in.logsDir = run.folder->logsDir();
-        for (const SceneJob& job : scenes.jobs)
-            if (job.kind != SceneKind::Variation && job.group == Group::Scenes) in.scenes.push_back(job);
-        in.subImages = &scenes.subImages;
-        in.subKinds = &scenes.subKinds;
-        in.solKinds = &scenes.solKinds;
-        in.solImages = &scenes.solImages;
-        in.solRenders = &scenes.solRenders;
-        in.subVsSol = &scenes.subVsSol;
-        in.subTests = &cases;
-        for (const GroupTotal& g : result.groups)
-            if (routineOf(g.group) && g.score < g.maxScore - 1e-9) in.routinesLost.push_back(*routineOf(g.group));
-        for (const SceneEntry& s : result.scenes)
-            if (s.score < s.maxScore - 1e-9 && s.group == Group::Scenes) {
-                for (const SceneJob& job : scenes.jobs)
-                    if (job.name == s.name && job.kind == s.kind) {
-                        if (job.hasSpheres) in.routinesLost.push_back(Routine::Sphere);
-                        if (job.hasTriangles) in.routinesLost.push_back(Routine::Triangle);
-                    }
-            }
-        std::sort(in.routinesLost.begin(), in.routinesLost.end());
-        in.routinesLost.erase(std::unique(in.routinesLost.begin(), in.routinesLost.end()), in.routinesLost.end());
+    const bool lost = evidence.totals.score < evidence.totals.maxScore - 1e-9;
+    if (!evidence.build.ok || !lost) return out;
+    std::vector<DiagnosisEntry> catalogued;
+    // Nothing rendered (it crashes at start, say): no image to compare, no catalogue worth its time.
+    if (!evidence.scenes.images.sub.empty()) {
+        std::vector<SceneJob> fixed;
+        for (const SceneJob& job : evidence.scenes.jobs)
+            if (job.kind != SceneKind::Variation && job.group == Group::Scenes) fixed.push_back(job);
+        const TrustedRun trusted = trustedRunOf(run, builds);
+        const DiagnosisInput in{trusted, fixed, evidence.scenes.images, evidence.tests.cases,
+                                routinesLost(evidence.totals, evidence.scenes)};
         try {
-            result.diagnosis = diagnose(in);
+            catalogued = diagnose(in);
         } catch (const std::exception& ex) {
-            run.event(EventKind::Note, "diagnosis", std::string("the diagnosis could not run: ") + ex.what());
+            addEvent(out.events, EventKind::Note, "diagnosis", std::string("the diagnosis could not run: ") + ex.what());
         }
     }
     // Beside the catalogue, an account of every routine that fails a test, from the tests' own
     // evidence: each routine's catalogued mistake first, then its account.
-    if (result.buildOk && result.score < result.maxScore - 1e-9) {
-        std::vector<DiagnosisEntry> catalogued = std::move(result.diagnosis), ordered;
-        const std::vector<DiagnosisEntry> accounts = accountsOf(result, cases, scenes.jobs);
-        for (const DiagnosisEntry& a : accounts) {
-            for (const DiagnosisEntry& d : catalogued)
-                if (d.routine == a.routine) ordered.push_back(d);
-            ordered.push_back(a);
-        }
-        // A catalogued match for a routine without an account (its tests all pass; its images differ).
+    const std::vector<DiagnosisEntry> accounts =
+        accountsOf({evidence.scenes.entries, evidence.scenes.jobs, evidence.tests.cases, evidence.tests.rays,
+                    evidence.build.traceChanged, evidence.build.traceDiff});
+    for (const DiagnosisEntry& a : accounts) {
         for (const DiagnosisEntry& d : catalogued)
-            if (std::none_of(ordered.begin(), ordered.end(), [&](const DiagnosisEntry& o) { return o.mistake == d.mistake; }))
-                ordered.insert(ordered.begin(), d);
-        result.diagnosis = ordered;
+            if (d.routine == a.routine && !a.trace && a.routine) out.entries.push_back(d);
+        out.entries.push_back(a);
     }
-    result.diagnosisSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    // A catalogued match for a routine without an account (its tests all pass; its images differ).
+    for (const DiagnosisEntry& d : catalogued)
+        if (std::none_of(out.entries.begin(), out.entries.end(), [&](const DiagnosisEntry& o) { return o.mistake == d.mistake; }))
+            out.entries.insert(out.entries.begin(), d);
+    out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return out;
 }
 
 }  // namespace rt::grading

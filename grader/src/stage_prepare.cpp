@@ -89,9 +89,9 @@ void chooseIsolation(Run& run)
 
 }  // namespace
 
-void prepare(Run& run)
+std::vector<Event> prepare(Run& run)
 {
-    GradeResult& result = run.result;
+    std::vector<Event> events;
     const Options& opts = run.opts;
     run.root = repoRoot();
     run.fwBuild = frameworkBuild();
@@ -110,14 +110,14 @@ void prepare(Run& run)
     if (fs::is_symlink(named))
         throw std::runtime_error(cleanLine(opts.tree) + ": a link, not a folder: grade the folder itself (or a copy of it)");
 
-    result.treeDir = fs::weakly_canonical(opts.tree).string();
-    result.treeName = fs::path(result.treeDir).filename().string();
-    result.seed = opts.seedGiven ? opts.seed : std::random_device{}() ^ (std::uint64_t(std::random_device{}()) << 32);
-    result.outDir = opts.out.empty() ? run.root + "/build/grades/" + result.treeName : opts.out;
-    fs::create_directories(result.outDir);
-    result.outDir = fs::canonical(result.outDir).string();
-    if (::geteuid() == 0) ::chmod(result.outDir.c_str(), 0700);
-    if (!opts.quiet) std::cerr << "rt-grade: grading " << cleanLine(result.treeDir) << " with seed " << result.seed << "\n";
+    run.treeDir = fs::weakly_canonical(opts.tree).string();
+    run.treeName = fs::path(run.treeDir).filename().string();
+    run.seed = opts.seedGiven ? opts.seed : std::random_device{}() ^ (std::uint64_t(std::random_device{}()) << 32);
+    const std::string outDir = opts.out.empty() ? run.root + "/build/grades/" + run.treeName : opts.out;
+    fs::create_directories(outDir);
+    run.outDir = fs::canonical(outDir).string();
+    if (::geteuid() == 0) ::chmod(run.outDir.c_str(), 0700);
+    if (!opts.quiet) std::cerr << "rt-grade: grading " << cleanLine(run.treeDir) << " with seed " << run.seed << "\n";
 
     run.cacheDir = cacheFolder(run.fwBuild);
 
@@ -138,20 +138,21 @@ void prepare(Run& run)
                               ", and only root can give it a uid of its own): it could read the solution and change "
                               "the grader's files. Grade as root, or where user namespaces are allowed; or, for code "
                               "you trust (your own), pass --trusted-submissions");
-        run.event(EventKind::Sandbox, "isolation",
-                  "--trusted-submissions: the submission ran as the grader's own user, with rlimits only");
+        addEvent(events, EventKind::Sandbox, "isolation",
+                 "--trusted-submissions: the submission ran as the grader's own user, with rlimits only");
     }
-    result.isolationMode = run.sandbox->mode();
-    result.isolation = run.sandbox->describe();
+    run.isolationMode = run.sandbox->mode();
+    run.isolation = run.sandbox->describe();
     if (run.sandbox->mode() == Isolation::Fallback && ::geteuid() == 0) {
         // Without namespaces only permissions keep the kit (the solution, the hidden scenes, the
         // builds) from the submission's uid: the kit's folder and its build are closed to others.
         for (const std::string& dir : {run.root, run.fwBuild}) ::chmod(dir.c_str(), 0700);
-        result.isolation += "; the kit's folder and its build are closed to other users";
+        run.isolation += "; the kit's folder and its build are closed to other users";
     }
     if (run.sandbox->mode() == Isolation::Fallback)
-        run.event(EventKind::Sandbox, "isolation", "the grader runs without namespaces: " + result.isolation);
+        addEvent(events, EventKind::Sandbox, "isolation", "the grader runs without namespaces: " + run.isolation);
     run.threads = opts.jobs > 0 ? opts.jobs : std::max(1, std::min(4, hardwareThreads()));
+    return events;
 }
 
 }  // namespace rt::grading

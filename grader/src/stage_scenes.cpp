@@ -43,11 +43,11 @@ struct Rendered {
 
 // Renders `job` with `worker` in a job folder of its own: the scene's file, the public meshes,
 // and one file to write. `sandbox` null: a trusted worker.
-Rendered renderOnce(Run& run, const std::string& worker, const SceneJob& job, const Sandbox* sandbox, double limit,
+Rendered renderOnce(const Run& run, const std::string& worker, const SceneJob& job, const Sandbox* sandbox, double limit,
                     const Sandbox* measuredLike = nullptr)
 {
     Rendered out;
-    RunFolder& folder = *run.folder;
+    const RunFolder& folder = *run.folder;
     const SceneJobFolder jobFolder(folder, "render", job.path, sandbox);
     const std::string& dir = jobFolder.path();
     const std::string image = folder.newOutput(dir, "image.raw", sandbox);
@@ -93,7 +93,7 @@ Rendered renderOnce(Run& run, const std::string& worker, const SceneJob& job, co
 }
 
 // `repeats` renders, the median time, the first image kept.
-Rendered render(Run& run, const std::string& worker, const SceneJob& job, const Sandbox* sandbox, int repeats, double limit)
+Rendered render(const Run& run, const std::string& worker, const SceneJob& job, const Sandbox* sandbox, int repeats, double limit)
 {
     Rendered first = renderOnce(run, worker, job, sandbox, limit);
     if (!first.ok || repeats <= 1) return first;
@@ -112,7 +112,7 @@ Rendered render(Run& run, const std::string& worker, const SceneJob& job, const 
 // prepare fills it): keyed by the worker and the scene file. A variation is drawn from the run's
 // seed: cached too when the seed was given (a batch's submissions share one, and so do gradings
 // run again with --seed), never for a seed drawn at random, which no later grading meets.
-Rendered solutionRender(Run& run, const std::string& worker, const SceneJob& job, int repeats)
+Rendered solutionRender(const Run& run, const std::string& worker, const SceneJob& job, int repeats)
 {
     const bool cacheable = job.kind != SceneKind::Variation || run.opts.seedGiven;
     const std::string key = hashText(readFile(worker) + '\0' + job.contentHash);
@@ -215,7 +215,8 @@ std::string referenceNote(const Rendered& sol, const SceneJob& job, double thres
 
 double pointsFor(const Rubric& rubric, const SceneJob& job)
 {
-    if (job.kind == SceneKind::Variation) return rubric.variationPoints;
+    if (job.kind == SceneKind::Variation)
+        return job.group == Group::Stability ? rubric.stabilityVariationPoints : rubric.variationPoints;
     if (job.group == Group::Stability) return rubric.stabilityScenePoints;
     if (job.kind == SceneKind::Public && rubric.sceneOverrides.count(job.name)) return rubric.sceneOverrides.at(job.name);
     return job.kind == SceneKind::Hidden ? rubric.hiddenScenePoints
@@ -227,25 +228,25 @@ double pointsFor(const Rubric& rubric, const SceneJob& job)
 // scene earns its points only in the proportion its fresh variation earns (drawn from this run's
 // seed, it cannot be known before). Every public scene has a variation of its own, the precision
 // scenes too, so that no scene is held to another scene's image.
-void holdPublicScenesToVariations(GradeResult& result)
+void holdPublicScenesToVariations(std::vector<SceneEntry>& scenes)
 {
     // A variation that earns at least half its points leaves the public scene its own: the gate is
     // there for a replayed image (a variation's share near 0), and a tree that is nearly right
     // must not see each seed's variation moved twice into its points.
-    auto share = [](const SceneEntry& s) { return s.maxScore > 0 ? std::min(1.0, 2 * s.score / s.maxScore) : 1.0; };
-    for (SceneEntry& s : result.scenes) {
+    auto share = [](const SceneEntry& s) { return std::min(1.0, 2 * s.share); };
+    for (SceneEntry& s : scenes) {
         s.imageScore = s.score;
         if (s.kind != SceneKind::Public || s.score <= 0) continue;
-        for (const SceneEntry& v : result.scenes) {
+        for (const SceneEntry& v : scenes) {
             if (v.kind != SceneKind::Variation || v.name != s.name) continue;
             const double gate = share(v);
             if (gate < 1 - 1e-9) {
                 s.score *= gate;
                 s.reduction += std::string(s.reduction.empty() ? "" : "; then ") +
                                format("held to its variation: %.0f%% of the points, because the same scene drawn "
-                                      "afresh for this run earns %s of its %s (a public scene scores only as far as its "
-                                      "variation earns at least half its points)",
-                                      100 * gate, format("%.1f", v.score).c_str(), format("%.1f", v.maxScore).c_str());
+                                      "afresh for this run scores %s of full marks as an image (a public scene scores "
+                                      "only as far as its variation scores at least half)",
+                                      100 * gate, percent(v.share).c_str());
             }
         }
     }
@@ -253,7 +254,7 @@ void holdPublicScenesToVariations(GradeResult& result)
 
 }  // namespace
 
-TimedRender renderTimed(Run& run, const std::string& worker, const SceneJob& job, const Sandbox* sandbox, double limit)
+TimedRender renderTimed(const Run& run, const std::string& worker, const SceneJob& job, const Sandbox* sandbox, double limit)
 {
     const Rendered r = renderOnce(run, worker, job, sandbox, limit, run.sandbox.get());
     TimedRender t;
@@ -271,9 +272,9 @@ std::string sceneTag(const SceneJob& job)
 
 namespace {
 
-std::vector<SceneJob> writeScenes(Run& run)
+std::vector<SceneJob> writeScenes(const Run& run, std::uint64_t seed)
 {
-    std::vector<SceneJob> jobs = prepareScenes(run.root, run.folder->scenesDir(), run.result.seed, run.rubric.variationSize,
+    std::vector<SceneJob> jobs = prepareScenes(run.root, run.folder->scenesDir(), seed, run.rubric.variationSize,
                                                run.rubric.stabilityScenes);
     // The meshes are public: a copy the children may read. The scene files stay in trusted/.
     // (Once per run: with Options::seeds the scenes are written again for each seed.)
@@ -282,40 +283,44 @@ std::vector<SceneJob> writeScenes(Run& run)
     return jobs;
 }
 
-}  // namespace
+// A scene's outcome: its entry, what happened, and (a fixed scene's) the images the diagnosis reads.
+struct RenderedScene {
+    SceneEntry entry;
+    std::vector<Event> events;
+    bool timedOut = false;  // the submission's render ran into its limit
+    struct Images {
+        Image sub, sol;
+        ObjectKinds subKinds, solKinds;
+        std::string solRender;
+        Comparison subVsSol;
+    };
+    std::optional<Images> images;  // a fixed scene that rendered, not a precision one
+    bool within() const { return !(entry.score < entry.maxScore - 1e-9); }
+};
 
-void renderSolutionScenes(Run& run, const TreeBuild& solution)
+// Renders one scene with both trees, compares and scores it. `hiddenNumber`: what a hidden scene
+// is called ("hidden scene N"); `looping`: earlier renders ran into their limit twice, so this one
+// gets a shorter one; the images go to `outDir`.
+RenderedScene renderJob(const Run& run, const Builds& builds, const SceneJob& job, const std::string& buildProblem,
+                        int hiddenNumber, bool looping, const std::string& outDir)
 {
-    for (const SceneJob& job : writeScenes(run)) {
-        if (job.kind == SceneKind::Variation) continue;
-        solutionRender(run, solution.worker, job, 1);
-        if (job.group == Group::Stability) solutionRender(run, solution.workerDouble, job, 1);
-    }
-}
-
-// Renders one scene with both trees, compares and scores it, and adds its entry to the result.
-void renderJob(Run& run, const Builds& builds, const SceneJob& job, SceneOutcome& outcome, int& renderTimeouts,
-               int& hiddenCount)
-{
-    GradeResult& result = run.result;
     const Rubric& rubric = run.rubric;
-    SceneEntry e;
+    RenderedScene out;
+    SceneEntry& e = out.entry;
     e.name = job.name;
     e.kind = job.kind;
     e.group = job.group;
     e.description = job.description;
-    if (job.kind == SceneKind::Hidden) e.hiddenNumber = ++hiddenCount;
+    e.hiddenNumber = hiddenNumber;
     e.maxScore = pointsFor(rubric, job);
     const bool stability = job.group == Group::Stability;
     const std::string tag = sceneTag(job);
     const std::string where = job.kind == SceneKind::Hidden ? "hidden scene " + std::to_string(e.hiddenNumber)
                                                              : toString(job.kind) + " " + job.name;
     if (!builds.submission.ok) {  // nothing to compare with: the solution's renders would only cost time
-        e.problem = "not rendered: " + result.buildProblem;
+        e.problem = "not rendered: " + buildProblem;
         e.reduction = e.problem;
-        result.scenes.push_back(e);
-        outcome.allWithin = false;
-        return;
+        return out;
     }
     const Scene scene = loadScene(job.path);
     const Color background(scene.background);
@@ -334,117 +339,151 @@ void renderJob(Run& run, const Builds& builds, const SceneJob& job, SceneOutcome
         e.truthName = "the solution in double";
         floatVsTruth = compareImages(sol.image, truth, rubric.pixelThreshold);
         e.floatVsDouble = objectFraction(floatVsTruth, sol.image, truth, background, rubric.pixelThreshold);
-        writeSolutionPng(result.outDir + "/" + e.imageSol, dbl);
+        writeSolutionPng(outDir + "/" + e.imageSol, dbl);
     } else {
-        writeSolutionPng(result.outDir + "/" + e.imageSol, sol);
+        writeSolutionPng(outDir + "/" + e.imageSol, sol);
     }
     e.solSeconds = sol.seconds;
 
     if (!job.reference.empty()) {
         e.referenceNote = referenceNote(sol, job, rubric.referenceThreshold);
-        if (!e.referenceNote.empty()) run.event(EventKind::Note, "reference image of " + job.name, e.referenceNote);
+        if (!e.referenceNote.empty()) addEvent(out.events, EventKind::Note, "reference image of " + job.name, e.referenceNote);
     }
 
     // After two renders ran into their limit the submission most likely loops: the rest get a
     // shorter one, so that grading it does not take minutes.
-    const double limit = renderTimeouts >= 2 ? std::max(0.5, 2 * sol.seconds)
-                                             : std::max(rubric.renderMinSeconds, rubric.renderFactor * sol.seconds);
+    const double limit = looping ? std::max(0.5, 2 * sol.seconds) : std::max(rubric.renderMinSeconds, rubric.renderFactor * sol.seconds);
     const Rendered mine = render(run, builds.subWorker, job, run.sandbox.get(), repeats, limit);
+    const bool hidden = job.kind == SceneKind::Hidden;
     if (!mine.ok) {
         // What it printed helps to find a crash; after a render that worked it is only noise.
         if (mine.child.outputBytes > 0) e.output = quoteOutput(mine.child.output, mine.child.outputBytes);
         e.problem = "your program " + mine.problem;
         e.reduction = "no image: " + e.problem;
-        if (mine.kind == EventKind::Timeout) ++renderTimeouts;
-        run.event(mine.kind, where, e.problem + (e.output.empty() ? "" : "; " + e.output), job.kind == SceneKind::Hidden);
-    } else {
-        e.rendered = true;
-        e.subSeconds = mine.seconds;
-        const Comparison c = compareImages(mine.image, truth, rubric.pixelThreshold);
-        e.fraction = objectFraction(c, mine.image, truth, background, rubric.pixelThreshold);
-        e.maxDifference = c.maxDifference;
-        if (c.nonFinite > 0)
-            run.event(EventKind::NonFinite, where,
-                      std::to_string(c.nonFinite) + " pixels are NaN or infinite (shown magenta): a t that is NaN "
-                      "or infinite reached the shading", job.kind == SceneKind::Hidden);
-        if (mine.child.outputBytes > 0)
-            run.event(EventKind::Output, where,
-                      "your program printed " + std::to_string(mine.child.outputBytes) +
-                          " bytes while rendering; the grader ignores what a submission prints",
-                      job.kind == SceneKind::Hidden);
-        // At the extremes float itself is far from the truth (small_sphere_far_away: rings over
-        // a third of the sphere): the outline and the shading are held to the float solution's
-        // own, and what a tree gets right beyond it earns a bonus (precisionScore, scoring.hpp).
-        const std::string band = format("full marks up to %s, none from %s, linear between",
-                                        percent(rubric.image.fullAt).c_str(), percent(rubric.image.zeroFrom).c_str());
-        if (stability) {
-            const PrecisionScore p =
-                precisionScore(c, floatVsTruth, mine.image, sol.image, truth, background, rubric, e.maxScore);
-            // The bonus is the public scene's (one per precision scene): its variation only checks it.
-            e.bonus = job.kind == SceneKind::Variation ? 0 : p.bonus;
-            e.score = p.score + e.bonus;
-            e.outline = p.outline;
-            e.floatOutline = p.floatOutline;
-            e.rightWhereFloatWrong = p.floatWrong > 0 ? p.rightWhereFloatWrong : -1;
-            if (p.score < e.maxScore - 1e-9)
-                e.reduction = format("held to the float solution's own error: the outline differs on %s of the object "
-                                     "pixels (%s forgiven, twice the float solution's) and the shading on %s (%s "
-                                     "forgiven); what is beyond is scored %s",
-                                     percent(p.outline).c_str(), percent(2 * p.floatOutline).c_str(),
-                                     percent(p.shading).c_str(), percent(rubric.stabilityAllowance * p.floatShading).c_str(),
-                                     band.c_str());
-        } else {
-            e.score = rubric.imageScore(e.fraction, e.maxScore);
-            if (e.score < e.maxScore - 1e-9)
-                e.reduction = percent(e.fraction) + " of the object pixels differ from " + e.truthName + " (" + band + ")";
-        }
-        e.imageSub = images + tag + "_yours.png";
-        e.imageDiff = images + tag + "_difference.png";
-        writePng(result.outDir + "/" + e.imageSub, mine.image);
-        const Image heat = heatMap(truth, c, mine.image);
-        writePng(result.outDir + "/" + e.imageDiff, heat);
-        if (job.kind != SceneKind::Hidden) {
-            e.thumbSub = "images/thumbs/" + tag + "_yours.png";
-            e.thumbSol = "images/thumbs/" + tag + "_solution.png";
-            e.thumbDiff = "images/thumbs/" + tag + "_difference.png";
-            writePng(result.outDir + "/" + e.thumbSub, shrunk(mine.image, 128));
-            writePng(result.outDir + "/" + e.thumbSol, shrunk(truth, 128));
-            writePng(result.outDir + "/" + e.thumbDiff, shrunk(heat, 128));
-        }
-        if (job.kind != SceneKind::Variation && !stability) {
-            outcome.subImages[tag] = mine.image;
-            outcome.solImages[tag] = sol.image;
-            outcome.subKinds[tag] = mine.kinds;
-            outcome.solKinds[tag] = sol.kinds;
-            outcome.solRenders[tag] = sol.cacheFile;
-            outcome.subVsSol[tag] = c;
-        }
+        out.timedOut = mine.kind == EventKind::Timeout;
+        addEvent(out.events, mine.kind, where, e.problem + (e.output.empty() ? "" : "; " + e.output), hidden);
+        return out;
     }
-    result.scenes.push_back(e);
+    e.rendered = true;
+    e.subSeconds = mine.seconds;
+    const Comparison c = compareImages(mine.image, truth, rubric.pixelThreshold);
+    e.fraction = objectFraction(c, mine.image, truth, background, rubric.pixelThreshold);
+    e.maxDifference = c.maxDifference;
+    if (c.nonFinite > 0)
+        addEvent(out.events, EventKind::NonFinite, where,
+                 std::to_string(c.nonFinite) + " pixels are NaN or infinite (shown magenta): a t that is NaN "
+                 "or infinite reached the shading", hidden);
+    if (mine.child.outputBytes > 0)
+        addEvent(out.events, EventKind::Output, where,
+                 "your program printed " + std::to_string(mine.child.outputBytes) +
+                     " bytes while rendering; the grader ignores what a submission prints", hidden);
+    // At the extremes float itself is far from the truth (small_sphere_far_away: rings over
+    // a third of the sphere): the outline and the shading are held to the float solution's
+    // own, and what a tree gets right beyond it earns a bonus (precisionScore, scoring.hpp).
+    const std::string band = format("full marks up to %s, none from %s, linear between",
+                                    percent(rubric.image.fullAt).c_str(), percent(rubric.image.zeroFrom).c_str());
+    if (stability) {
+        // Scored on a point of its own when it has none (a precision scene's variation: a check).
+        const double points = e.maxScore > 0 ? e.maxScore : 1.0;
+        const PrecisionScore p = precisionScore(c, floatVsTruth, mine.image, sol.image, truth, background, rubric, points);
+        e.share = p.score / points;
+        // The bonus is the public scene's (one per precision scene): its variation only checks it.
+        e.bonus = job.kind == SceneKind::Variation ? 0 : p.bonus;
+        e.score = e.share * e.maxScore + e.bonus;
+        e.outline = p.outline;
+        e.floatOutline = p.floatOutline;
+        if (p.floatWrong > 0) e.rightWhereFloatWrong = p.rightWhereFloatWrong;
+        if (e.share < 1 - 1e-9)
+            e.reduction = format("held to the float solution's own error: the outline differs on %s of the object "
+                                 "pixels (%s forgiven, twice the float solution's) and the shading on %s (%s "
+                                 "forgiven); what is beyond is scored %s",
+                                 percent(p.outline).c_str(), percent(2 * p.floatOutline).c_str(), percent(p.shading).c_str(),
+                                 percent(rubric.stabilityAllowance * p.floatShading).c_str(), band.c_str());
+    } else {
+        e.share = rubric.imageScore(e.fraction, 1.0);
+        e.score = e.share * e.maxScore;
+        if (e.share < 1 - 1e-9)
+            e.reduction = percent(e.fraction) + " of the object pixels differ from " + e.truthName + " (" + band + ")";
+    }
+    e.imageSub = images + tag + "_yours.png";
+    e.imageDiff = images + tag + "_difference.png";
+    writePng(outDir + "/" + e.imageSub, mine.image);
+    const Image heat = heatMap(truth, c, mine.image);
+    writePng(outDir + "/" + e.imageDiff, heat);
+    if (!hidden) {
+        e.thumbSub = "images/thumbs/" + tag + "_yours.png";
+        e.thumbSol = "images/thumbs/" + tag + "_solution.png";
+        e.thumbDiff = "images/thumbs/" + tag + "_difference.png";
+        writePng(outDir + "/" + e.thumbSub, shrunk(mine.image, 128));
+        writePng(outDir + "/" + e.thumbSol, shrunk(truth, 128));
+        writePng(outDir + "/" + e.thumbDiff, shrunk(heat, 128));
+    }
+    if (job.kind != SceneKind::Variation && !stability)
+        out.images = RenderedScene::Images{mine.image, sol.image, mine.kinds, sol.kinds, sol.cacheFile, c};
+    return out;
 }
 
-SceneOutcome renderScenes(Run& run, const Builds& builds)
+// The scenes of `jobs` rendered one after the other (`fixed`: the entries of the fixed scenes
+// already rendered, which are not rendered again), into `outDir`; `renderTimeouts` counts on from
+// the renders before.
+SceneOutcome renderAll(const Run& run, const Builds& builds, std::vector<SceneJob> jobs, const std::string& buildProblem,
+                       const std::string& outDir, const std::vector<SceneEntry>* fixed, int renderTimeouts)
 {
-    GradeResult& result = run.result;
     SceneOutcome outcome;
-    const auto t0 = std::chrono::steady_clock::now();
-    outcome.jobs = writeScenes(run);
+    outcome.jobs = std::move(jobs);
     outcome.allWithin = builds.submission.ok;
-    fs::create_directories(result.outDir + "/images/thumbs");
-    fs::create_directories(result.outDir + "/instructor/images");
-    int renderTimeouts = 0, hiddenCount = 0;
-    for (const SceneJob& job : outcome.jobs) renderJob(run, builds, job, outcome, renderTimeouts, hiddenCount);
     outcome.renderTimeouts = renderTimeouts;
-    for (const SceneEntry& e : result.scenes)
+    fs::create_directories(outDir + "/images/thumbs");
+    fs::create_directories(outDir + "/instructor/images");
+    if (fixed) outcome.entries = *fixed;
+    int hiddenCount = 0;
+    for (const SceneJob& job : outcome.jobs) {
+        if (job.kind == SceneKind::Hidden) ++hiddenCount;
+        if (fixed && job.kind != SceneKind::Variation) continue;
+        RenderedScene r = renderJob(run, builds, job, buildProblem, job.kind == SceneKind::Hidden ? hiddenCount : 0,
+                                    outcome.renderTimeouts >= 2, outDir);
+        if (r.timedOut) ++outcome.renderTimeouts;
+        if (!r.entry.rendered) outcome.allWithin = false;
+        outcome.events.insert(outcome.events.end(), r.events.begin(), r.events.end());
+        if (r.images) {
+            const std::string tag = sceneTag(job);
+            outcome.images.sub[tag] = std::move(r.images->sub);
+            outcome.images.sol[tag] = std::move(r.images->sol);
+            outcome.images.subKinds[tag] = std::move(r.images->subKinds);
+            outcome.images.solKinds[tag] = std::move(r.images->solKinds);
+            outcome.images.solRenders[tag] = r.images->solRender;
+            outcome.images.subVsSol[tag] = std::move(r.images->subVsSol);
+        }
+        outcome.entries.push_back(std::move(r.entry));
+    }
+    for (const SceneEntry& e : outcome.entries)
         if (e.kind != SceneKind::Variation) outcome.fixedEntries.push_back(e);
-    holdPublicScenesToVariations(result);
+    holdPublicScenesToVariations(outcome.entries);
     double errorSum = 0;
-    for (const SceneEntry& s : result.scenes) {
-        if (s.score < s.maxScore - 1e-9) outcome.allWithin = false;
+    for (const SceneEntry& s : outcome.entries) {
+        if (s.share < 1 - 1e-9 || s.score < s.maxScore - 1e-9) outcome.allWithin = false;
         errorSum += s.rendered ? s.fraction : 1.0;
     }
-    result.meanImageError = result.scenes.empty() ? 0 : errorSum / double(result.scenes.size());
-    result.renderSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    outcome.meanImageError = outcome.entries.empty() ? 0 : errorSum / double(outcome.entries.size());
+    return outcome;
+}
+
+}  // namespace
+
+void renderSolutionScenes(const Run& run, const TreeBuild& solution)
+{
+    for (const SceneJob& job : writeScenes(run, run.seed)) {
+        if (job.kind == SceneKind::Variation) continue;
+        solutionRender(run, solution.worker, job, 1);
+        if (job.group == Group::Stability) solutionRender(run, solution.workerDouble, job, 1);
+    }
+}
+
+SceneOutcome renderScenes(const Run& run, const Builds& builds, const std::string& buildProblem)
+{
+    const auto t0 = std::chrono::steady_clock::now();
+    SceneOutcome outcome = renderAll(run, builds, writeScenes(run, run.seed), buildProblem, run.outDir, nullptr, 0);
+    outcome.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return outcome;
 }
 
@@ -459,29 +498,21 @@ double seededPoints(const std::vector<SceneEntry>& scenes, double differential)
 }
 }  // namespace
 
-void gradeSeeds(Run& run, const Builds& builds, const SceneOutcome* graded)
+SeedsOutcome gradeSeeds(const Run& run, const Builds& builds, const SceneOutcome* graded, double gradedDifferential,
+                        const std::string& outDir)
 {
     const Rubric& rubric = run.rubric;
-    GradeResult& result = run.result;
-    const std::uint64_t first = result.seed;
-    double maxPoints = 0;
-    for (const Routine r : kRoutines) maxPoints += rubric.differentialPoints.at(groupOf(r));
+    SeedsOutcome out;
+    for (const Routine r : kRoutines) out.maxScore += rubric.differentialPoints.at(groupOf(r));
     std::vector<SceneEntry> fixed;
     int renderTimeouts = 0;
-    // A full grading of the first seed keeps its scenes, events and images for the reports: the
-    // further seeds are graded beside them, into a folder of the run's own.
-    const std::vector<SceneEntry> firstScenes = result.scenes;
-    const std::vector<Event> firstEvents = result.events;
-    const std::string outDir = result.outDir;
     if (graded) {
+        // The full grading of the first seed is its first score; the further seeds reuse its fixed scenes.
         fixed = graded->fixedEntries;
         renderTimeouts = graded->renderTimeouts;
-        for (const SceneEntry& e : result.scenes) maxPoints += e.maxScore;
-        result.seedScores.push_back({first, seededPoints(result.scenes, result.differentialScore)});
-        result.outDir = run.folder->root() + "/further-seeds";
+        for (const SceneEntry& e : graded->entries) out.maxScore += e.maxScore;
+        out.scores.push_back({run.seed, seededPoints(graded->entries, gradedDifferential)});
     }
-    fs::create_directories(result.outDir + "/images/thumbs");
-    fs::create_directories(result.outDir + "/instructor/images");
     // One query process of each tree answers the differential tests of every seed, as one answers
     // every unit test of a grading (a process that crashes or hangs is replaced).
     std::optional<RemoteTree> solutionTree, subTree;
@@ -491,39 +522,24 @@ void gradeSeeds(Run& run, const Builds& builds, const SceneOutcome* graded)
                         rubric.querySeconds);
     }
     for (int k = graded ? 1 : 0; k < run.opts.seeds; ++k) {
-        result.seed = first + std::uint64_t(k);
-        SceneOutcome outcome;
-        outcome.jobs = writeScenes(run);
-        int hiddenCount = 0;
-        result.scenes.clear();
+        const std::uint64_t seed = run.seed + std::uint64_t(k);
         // The fixed scenes do not change with the seed: rendered once, their points then held to
         // each seed's variations as in a full grading.
-        for (const SceneJob& job : outcome.jobs)
-            if (job.kind == SceneKind::Variation || fixed.empty()) renderJob(run, builds, job, outcome, renderTimeouts, hiddenCount);
+        const SceneOutcome scenes = renderAll(run, builds, writeScenes(run, seed), "", outDir,
+                                              fixed.empty() ? nullptr : &fixed, renderTimeouts);
+        renderTimeouts = scenes.renderTimeouts;
         if (fixed.empty()) {
-            for (const SceneEntry& e : result.scenes)
-                if (e.kind != SceneKind::Variation) fixed.push_back(e);
-        } else {
-            result.scenes.insert(result.scenes.begin(), fixed.begin(), fixed.end());
+            fixed = scenes.fixedEntries;
+            for (const SceneEntry& e : scenes.entries) out.maxScore += e.maxScore;
         }
-        holdPublicScenesToVariations(result);
-        if (k == 0)
-            for (const SceneEntry& e : result.scenes) maxPoints += e.maxScore;
         double differential = 0;
         if (subTree) {
-            differential += differentialEntry(differentialSpheres(*subTree, *solutionTree, result.seed, rubric), rubric).score;
-            differential +=
-                differentialEntry(differentialTriangles(*subTree, *solutionTree, result.seed + 1, rubric), rubric).score;
+            differential += differentialEntry(differentialSpheres(*subTree, *solutionTree, seed, rubric), rubric).score;
+            differential += differentialEntry(differentialTriangles(*subTree, *solutionTree, seed + 1, rubric), rubric).score;
         }
-        result.seedScores.push_back({result.seed, seededPoints(result.scenes, differential)});
+        out.scores.push_back({seed, seededPoints(scenes.entries, differential)});
     }
-    result.seededMaxScore = maxPoints;
-    result.seed = first;
-    if (graded) {
-        result.scenes = firstScenes;
-        result.events = firstEvents;
-        result.outDir = outDir;
-    }
+    return out;
 }
 
 }  // namespace rt::grading

@@ -23,18 +23,18 @@ namespace rt::grading {
 
 namespace {
 
-struct SpeedOutcome {
+struct Timing {
     double subSeconds = 0, solSeconds = 0;
     bool fromCgroup = true;
     std::string problem;  // why it was not timed ("" when it was)
 };
 
-SpeedOutcome timeVariations(Run& run, const Builds& builds)
+Timing timeVariations(const Run& run, const Builds& builds)
 {
     const Rubric& rubric = run.rubric;
-    SpeedOutcome out;
+    Timing out;
     const std::vector<SceneJob> jobs = prepareSpeedVariations(run.root, run.folder->scenesDir(), rubric.speedScene,
-                                                              run.result.seed, rubric.speedSamples, rubric.variationSize);
+                                                              run.seed, rubric.speedSamples, rubric.variationSize);
     for (const SceneJob& job : jobs) {
         const TimedRender sol = renderTimed(run, builds.solution.worker, job, nullptr, 600);
         if (!sol.ok) throw std::runtime_error("the solution cannot render the speed scene's variation " + job.path + ": " + sol.problem);
@@ -62,22 +62,23 @@ SpeedOutcome timeVariations(Run& run, const Builds& builds)
 
 }  // namespace
 
-void scoreSpeed(Run& run, const Builds& builds, const SceneOutcome& scenes)
+SpeedOutcome scoreSpeed(const Run& run, const Builds& builds, const SceneOutcome& scenes)
 {
     const Rubric& rubric = run.rubric;
+    SpeedOutcome out;
     if (!builds.submission.ok) {
-        run.result.speedProblem = "the submission was not built";
+        out.problem = "the submission was not built";
     } else if (!scenes.allWithin) {
-        run.result.speedProblem = "not every image is within tolerance, and a wrong render's time compares nothing";
+        out.problem = "not every image is within tolerance, and a wrong render's time compares nothing";
     } else {
-        const SpeedOutcome t = timeVariations(run, builds);
+        const Timing t = timeVariations(run, builds);
         if (t.problem.empty()) {
-            run.result.speedRatio = t.subSeconds / t.solSeconds;
-            run.result.speedFromCgroup = t.fromCgroup;
+            out.ratio = t.subSeconds / t.solSeconds;
+            out.fromCgroup = t.fromCgroup;
         } else {
-            run.result.speedProblem = t.problem;
-            run.event(t.problem.find("limit") != std::string::npos ? EventKind::Timeout : EventKind::Note, toText(Group::Speed),
-                      run.result.speedProblem);
+            out.problem = t.problem;
+            addEvent(out.events, t.problem.find("limit") != std::string::npos ? EventKind::Timeout : EventKind::Note,
+                     toText(Group::Speed), out.problem);
         }
     }
     if (rubric.speedPoints > 0) {
@@ -85,14 +86,14 @@ void scoreSpeed(Run& run, const Builds& builds, const SceneOutcome& scenes)
         e.group = Group::Speed;
         e.name = "speed: render time against the solution";
         e.maxScore = rubric.speedPoints;
-        e.passed = run.result.speedRatio > 0 && run.result.speedRatio <= rubric.speedMaxRatio;
+        e.passed = out.ratio > 0 && out.ratio <= rubric.speedMaxRatio;
         e.score = e.passed ? e.maxScore : 0;
-        e.output = run.result.speedRatio > 0
-                       ? format("your renders take %.2f times the solution's CPU time (at most %.2f earns the points)",
-                                run.result.speedRatio, rubric.speedMaxRatio)
-                       : "not timed: " + run.result.speedProblem;
-        run.result.tests.push_back(e);
+        e.output = out.ratio > 0 ? format("your renders take %.2f times the solution's CPU time (at most %.2f earns the points)",
+                                          out.ratio, rubric.speedMaxRatio)
+                                 : "not timed: " + out.problem;
+        out.entry = e;
     }
+    return out;
 }
 
 }  // namespace rt::grading

@@ -19,7 +19,8 @@ namespace {
 // A stub passes the tests where a miss is right (tagged [miss], or passed by the starter's
 // do-nothing routines): those earn their points only in the proportion of the same routine's
 // other tests (the hit tests) that pass.
-void scoreUnitTests(Run& run, const std::vector<TestCaseResult>& cases, const std::map<std::string, bool>& stubPasses)
+void scoreUnitTests(const Run& run, const std::vector<TestCaseResult>& cases, const std::map<std::string, bool>& stubPasses,
+                    TestOutcome& out)
 {
     auto missType = [&](const TestCaseResult& c) {
         const auto it = stubPasses.find(c.name);
@@ -67,27 +68,28 @@ void scoreUnitTests(Run& run, const std::vector<TestCaseResult>& cases, const st
         }
         if (!c.passed && e.output.empty()) e.output = "failed";
         if (c.hidden && !c.passed) e.output = "A hidden test failed.\n" + e.output;
-        run.result.tests.push_back(e);
-        if (c.processFailed) run.event(eventKindOf(c.process), e.name, c.output.substr(0, 600), c.hidden);
+        out.tests.push_back(e);
+        if (c.processFailed) addEvent(out.events, eventKindOf(c.process), e.name, c.output.substr(0, 600), c.hidden);
     }
 }
 
-void addDifferential(Run& run, const DifferentialResult& d, const ChildResult& process)
+void addDifferential(const Run& run, const DifferentialResult& d, const ChildResult& process, TestOutcome& out)
 {
     const TestEntry e = differentialEntry(d, run.rubric);
-    if (!d.failure.empty()) run.event(process.started ? eventKindOf(process) : EventKind::Note, e.name, d.failure);
-    if (d.disagreements > 0) run.result.regressionTests.push_back(d.regressionTest);
-    if (d.failure.empty()) run.result.rays.push_back(d.tallies);
+    if (!d.failure.empty()) addEvent(out.events, process.started ? eventKindOf(process) : EventKind::Note, e.name, d.failure);
+    if (d.disagreements > 0) out.regressionTests.push_back(d.regressionTest);
+    if (d.failure.empty()) out.rays.push_back(d.tallies);
     if (d.solutionOff > 0)
-        run.event(EventKind::Note, e.name, std::to_string(d.solutionOff) + " clear-cut rays where the solution itself is off were left out");
-    run.result.tests.push_back(e);
-    run.result.differentialScore += e.score;
+        addEvent(out.events, EventKind::Note, e.name,
+                 std::to_string(d.solutionOff) + " clear-cut rays where the solution itself is off were left out");
+    out.tests.push_back(e);
+    out.differentialScore += e.score;
 }
 
 }  // namespace
 
 // A query server of a tree: a job folder of its own, the worker in bin/ (or trusted/).
-ChildSpec serverSpec(Run& run, const std::string& worker, const Sandbox* sandbox, const std::string& label)
+ChildSpec serverSpec(const Run& run, const std::string& worker, const Sandbox* sandbox, const std::string& label)
 {
     ChildSpec spec;
     const std::string job = run.folder->newJob("server-" + label, sandbox);
@@ -105,7 +107,8 @@ ChildSpec serverSpec(Run& run, const std::string& worker, const Sandbox* sandbox
 
 
 // Which tests the starter's stubs pass (cached): those are the tests a do-nothing routine passes.
-std::map<std::string, bool> stubOutcomes(Run& run, const std::vector<TestCaseResult>& cases)
+std::map<std::string, bool> stubOutcomes(const Run& run, const std::vector<TestCaseResult>& cases,
+                                         std::vector<Event>& events)
 {
     const std::string starter = run.root + "/starter";
     if (!fs::exists(starter + "/intersect.cpp")) return {};
@@ -118,23 +121,24 @@ std::map<std::string, bool> stubOutcomes(Run& run, const std::vector<TestCaseRes
         req.seconds = 300;
         const TreeBuild build = buildCachedTree(req, run.cacheDir + "/trees", run.folder->trustedDir() + "/bin", "starter");
         if (!build.ok) return {};
-        DiagnosisInput in;
-        in.cacheDir = run.cacheDir;
-        in.trustedDir = run.folder->trustedDir();
-        in.logsDir = run.folder->logsDir();
-        in.querySeconds = run.rubric.querySeconds;
-        in.memoryBytes = run.rubric.memoryBytes;
-        in.subTests = &cases;
-        return cachedTestOutcomes(in, build.worker, "starter");
+        TrustedRun trusted;
+        trusted.cacheDir = run.cacheDir;
+        trusted.trustedDir = run.folder->trustedDir();
+        trusted.logsDir = run.folder->logsDir();
+        trusted.querySeconds = run.rubric.querySeconds;
+        trusted.memoryBytes = run.rubric.memoryBytes;
+        return cachedTestOutcomes(trusted, cases, build.worker, "starter");
     } catch (const std::exception& e) {
-        run.event(EventKind::Note, "stub rule", std::string("the starter could not be tested, so only [miss] tags count: ") + e.what());
+        addEvent(events, EventKind::Note, "stub rule",
+                 std::string("the starter could not be tested, so only [miss] tags count: ") + e.what());
         return {};
     }
 }
 
 // A routine whose every test ends as the starter's stub's does (and fails some) is still the stub:
 // said once, plainly, before the failing tests that follow from it.
-void sayStubs(Run& run, const std::vector<TestCaseResult>& cases, const std::map<std::string, bool>& stubPasses)
+void sayStubs(const std::vector<TestCaseResult>& cases, const std::map<std::string, bool>& stubPasses,
+              std::vector<Event>& events)
 {
     if (stubPasses.empty()) return;
     for (const Routine routine : kRoutines) {
@@ -152,48 +156,47 @@ void sayStubs(Run& run, const std::vector<TestCaseResult>& cases, const std::map
             asStub = asStub && stub->second == c.passed;
         }
         if (asStub && tests > 0 && failed > 0)
-            run.event(EventKind::Stub, toText(routine),
+            addEvent(events, EventKind::Stub, toText(routine),
                       "still the starter's stub: it never reports a hit, so every test that needs one fails (" +
                           std::to_string(failed) + " of " + std::to_string(tests) +
                           "). Fill it in as docs/student-guide.md explains");
     }
 }
 
-std::vector<TestCaseResult> runTests(Run& run, const Builds& builds)
+TestOutcome runTests(const Run& run, const Builds& builds, const std::string& buildProblem)
 {
     const auto t0 = std::chrono::steady_clock::now();
     const Rubric& rubric = run.rubric;
-    std::vector<TestCaseResult> cases;
+    TestOutcome out;
     if (builds.submission.ok) {
         RemoteTree solutionTree("the solution", serverSpec(run, builds.solution.worker, nullptr, "solution"), rubric.querySeconds);
         RemoteTree subTree("your submission", serverSpec(run, builds.subWorker, run.sandbox.get(), "submission"),
                            rubric.querySeconds);
-        cases = runUnitTests(subTree);
-        const std::map<std::string, bool> stubPasses = stubOutcomes(run, cases);
-        scoreUnitTests(run, cases, stubPasses);
-        sayStubs(run, cases, stubPasses);
-        const DifferentialResult spheres = differentialSpheres(subTree, solutionTree, run.result.seed, rubric);
-        addDifferential(run, spheres, subTree.lastResult());
-        const DifferentialResult triangles =
-            differentialTriangles(subTree, solutionTree, run.result.seed + 1, rubric);
-        addDifferential(run, triangles, subTree.lastResult());
+        out.cases = runUnitTests(subTree);
+        const std::map<std::string, bool> stubPasses = stubOutcomes(run, out.cases, out.events);
+        scoreUnitTests(run, out.cases, stubPasses, out);
+        sayStubs(out.cases, stubPasses, out.events);
+        const DifferentialResult spheres = differentialSpheres(subTree, solutionTree, run.seed, rubric);
+        addDifferential(run, spheres, subTree.lastResult(), out);
+        const DifferentialResult triangles = differentialTriangles(subTree, solutionTree, run.seed + 1, rubric);
+        addDifferential(run, triangles, subTree.lastResult(), out);
     } else {
         for (TestCaseResult c : listUnitTests()) {
             c.passed = false;
-            c.output = "not run: " + run.result.buildProblem;
-            cases.push_back(c);
+            c.output = "not run: " + buildProblem;
+            out.cases.push_back(c);
         }
-        scoreUnitTests(run, cases, {});
+        scoreUnitTests(run, out.cases, {}, out);
         for (const Routine routine : kRoutines) {
             DifferentialResult d;
             d.routine = routine;
             d.rays = rubric.differentialRays + (routine == Routine::Triangle ? rubric.edgeRays : 0);
-            d.failure = "not run: " + run.result.buildProblem;
-            addDifferential(run, d, ChildResult{});
+            d.failure = "not run: " + buildProblem;
+            addDifferential(run, d, ChildResult{}, out);
         }
     }
-    run.result.testSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    return cases;
+    out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return out;
 }
 
 }  // namespace rt::grading
