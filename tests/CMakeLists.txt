@@ -58,3 +58,12 @@ endif()
 if(RT_BUILD_GRADER AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/grader/CMakeLists.txt)
   add_subdirectory(grader)
 endif()
+
+# The mistakes' "scenes" (grader/mistakes/) and the instructor guide's table of which scenes each
+# mistake changes, as rt-catalogue measures them now: fails naming what is stale (./rt catalogue
+# rewrites them). Renders are cached in the build by content; a cold build builds every mistake.
+if(TARGET rt-catalogue)
+  set(name "catalogue: the mistakes' scenes and the instructor guide's table are as measured (./rt catalogue --check)")
+  add_test(NAME "${name}" COMMAND rt-catalogue --root ${CMAKE_SOURCE_DIR} --build ${CMAKE_BINARY_DIR} --check --jobs 2)
+  set_tests_properties("${name}" PROPERTIES LABELS "catalogue" PROCESSORS 2 TIMEOUT 900)
+endif()

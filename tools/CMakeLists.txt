@@ -31,3 +31,16 @@ if(RT_HAVE_SOLUTION)
   target_link_libraries(rt-scene-bench PRIVATE rt_tree_solution CLI11::CLI11)
   set_target_properties(rt-scene-bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 endif()
+
+if(RT_HAVE_SOLUTION AND EXISTS ${CMAKE_SOURCE_DIR}/grader/grading.cmake AND EXISTS ${CMAKE_SOURCE_DIR}/grader/mistakes/mistakes.cmake)
+  # What each catalogued mistake does to the public scenes, scored as the grader scores it: the
+  # mistakes' "scenes" and the instructor guide's table (./rt catalogue; catalogue.cpp says how).
+  include(${CMAKE_SOURCE_DIR}/grader/grading.cmake)
+  include(${CMAKE_SOURCE_DIR}/grader/mistakes/mistakes.cmake)
+  add_executable(rt-catalogue catalogue.cpp)
+  target_link_libraries(rt-catalogue PRIVATE rt::grading rt::mistakes rt::framework_float rt::imageio nlohmann_json::nlohmann_json)
+  rt_warnings(rt-catalogue)
+  set_target_properties(rt-catalogue PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+  # It renders with these: a build of rt-catalogue is one it can run.
+  add_dependencies(rt-catalogue rt-render-solution rt-render-solution_double)
+endif()

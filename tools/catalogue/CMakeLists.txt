@@ -1,0 +1,27 @@
+# The catalogued mistakes' trees, built against an already built kit for rt-catalogue:
+#   cmake -S tools/catalogue -B BUILD/catalogue/build -DRT_FRAMEWORK_BUILD=BUILD -DRT_CATALOGUE_TREES=DIR
+# Every folder of DIR is a tree (intersect.cpp and trace.cpp, as rt-mistakes writes them) and
+# becomes rt-render-<folder>. One project for all of them: one configure, one parallel build.
+cmake_minimum_required(VERSION 3.22)
+project(rt_catalogue_trees LANGUAGES CXX)
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+if(NOT RT_FRAMEWORK_BUILD OR NOT EXISTS ${RT_FRAMEWORK_BUILD}/rt-framework-config.cmake)
+  message(FATAL_ERROR "RT_FRAMEWORK_BUILD must name a configured kit build (run ./rt setup)")
+endif()
+if(NOT RT_CATALOGUE_TREES OR NOT IS_DIRECTORY ${RT_CATALOGUE_TREES})
+  message(FATAL_ERROR "RT_CATALOGUE_TREES must name the folder of the mistakes' trees")
+endif()
+include(${RT_FRAMEWORK_BUILD}/rt-framework-config.cmake)
+file(GLOB entries LIST_DIRECTORIES true CONFIGURE_DEPENDS ${RT_CATALOGUE_TREES}/*)
+list(SORT entries)
+foreach(dir ${entries})
+  if(IS_DIRECTORY ${dir})
+    get_filename_component(name ${dir} NAME)
+    rt_add_tree(${name} ${dir})
+  endif()
+endforeach()
