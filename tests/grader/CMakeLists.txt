@@ -114,6 +114,26 @@ if(EXISTS ${CMAKE_SOURCE_DIR}/grader/CMakeLists.txt AND RT_HAVE_SOLUTION)
   endforeach()
 endif()
 
+# The quick loop's gradings (./rt test --quick, label grader.quick): one mistake, graded and held to
+# the scenes it lists (a new scene that changes what it loses shows here), and one calibration tree
+# that must keep full marks, one seed each. One core each: the two run side by side.
+if(EXISTS ${CMAKE_SOURCE_DIR}/grader/CMakeLists.txt AND RT_HAVE_SOLUTION)
+  foreach(entry "mistakes:farther_root:the mistake %s the points it deserves, losing them on the scenes it lists"
+                "calibration:stable_moller_trumbore:the calibration tree %s full marks")
+    string(REPLACE ":" ";" parts "${entry}")
+    list(GET parts 0 set)
+    list(GET parts 1 tree)
+    list(GET parts 2 what)
+    string(REPLACE "%s" "${tree}" what "${what}")
+    set(name "grader.quick: rt-grade gives ${what}")
+    add_test(NAME "${name}"
+             COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/grade_trees.py ${set} --only ${tree}
+                     --root ${CMAKE_SOURCE_DIR} --rt-grade ${CMAKE_BINARY_DIR}/rt-grade
+                     --mistakes-bin $<TARGET_FILE:rt-mistakes> --work ${CMAKE_CURRENT_BINARY_DIR}/graded/quick-${set} --jobs 1)
+    set_tests_properties("${name}" PROPERTIES LABELS grader.quick TIMEOUT 600)
+  endforeach()
+endif()
+
 # The sandbox through every bubblewrap its users have, side by side with the system's own: each
 # version Debian's registry offers this system (Debian 12: 0.8.0 and its security update 0.12.0,
 # fetched with apt-get download and unpacked), and a shim that refuses --size as bubblewrap before
