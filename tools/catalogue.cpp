@@ -13,9 +13,11 @@
 //     precision of results.json's scores): on an ordinary scene, a share of differing object
 //     pixels above the rubric's comparison.full_marks_at_most; on a precision scene, a
 //     precisionScore (with its bonus) below the scene's points;
-//   - the instructor guide's table of which scenes each mistake changes, between the markers
-//     BEGIN_MARK and END_MARK of docs/instructor-guide.md (nothing else of the file).
-// --check writes nothing and exits 1 naming what is stale.
+//   - the instructor guide's table of which scenes each mistake changes, between the lines
+//     kBeginMark and kEndMark (below) of docs/instructor-guide.md, nothing else of the file.
+// A name of a hidden scene in a mistake's "scenes" is kept as it is: hidden scenes are not measured.
+// --check writes none of the kit's files (it builds and renders into BUILD/catalogue/ alone) and
+// exits 1 naming what is stale.
 //
 // Renders are cached by content in BUILD/catalogue/renders/: the key is a hash of the render
 // program's bytes (the tree and the framework it was linked with), the scene file's and those of
