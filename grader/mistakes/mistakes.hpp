@@ -21,7 +21,9 @@ struct Mistake {
     std::string id, title, explanation;      // id is the file name without .json
     std::vector<std::string> groups;         // the rubric groups it belongs to: "sphere", "triangle"
     std::vector<Replacement> replacements;   // applied in order to solution/intersect.cpp
-    std::vector<std::string> scenes;         // public scenes whose image it changes (checked by tests)
+    // The scenes whose image loses points: the public ones as ./rt catalogue measures them
+    // (tools/catalogue.cpp), hidden ones named by hand; rt-grade must take points on each (tests/grader).
+    std::vector<std::string> scenes;
 };
 
 // A catalogue or tree that cannot be read or applied; what() names the file and what was expected.
