@@ -21,7 +21,8 @@
 //
 // Renders are cached by content in BUILD/catalogue/renders/: the key is a hash of the render
 // program's bytes (the tree and the framework it was linked with), the scene file's and those of
-// the files of the scene folder's meshes/. A second run renders only what changed.
+// the files of the scene folder's meshes/. A second run renders only what changed; scores are
+// cached beside (scores.json) by the images' keys, the rubric and rt-catalogue's own bytes.
 #include <algorithm>
 #include <cerrno>
 #include <cstdio>
@@ -432,42 +433,86 @@ int catalogue(const Options& o)
     for (const auto& e : fs::directory_iterator(cache))
         if (!wanted.count(e.path())) fs::remove(e.path());
 
+    // Scores are cached too, by the images' keys, the rubric's bytes and this program's own (the
+    // scoring it was linked with): a run where nothing changed reads no image.
+    const fs::path scoreFile = o.build / "catalogue/scores.json";
+    nlohmann::json oldScores = nlohmann::json::object(), newScores = nlohmann::json::object();
+    try {
+        if (fs::exists(scoreFile)) oldScores = nlohmann::json::parse(readFile(scoreFile));
+    } catch (const std::exception&) {
+        oldScores = nlohmann::json::object();  // a damaged cache is measured again
+    }
+    Hash scoring;
+    scoring.add(hashFile("/proc/self/exe"));
+    scoring.add(readFile(rubric.path));
+    const std::string scoringKey = scoring.hex();
+
     const float threshold = rubric.pixelThreshold;
     std::map<std::string, std::map<std::string, Scored>> scored;
     for (const SceneFile& s : scenes) {
         const RenderJob& sj = jobs[solJob.at(s.name)];
         if (!fs::exists(sj.image)) throw Failure("the solution does not render " + s.path.string() + " (see above)");
-        const Image sol = readImage(sj.image.string());
-        Image truth = sol;
-        Comparison floatVsTruth;
-        if (s.precision) {
-            const RenderJob& dj = jobs[dblJob.at(s.name)];
-            if (!fs::exists(dj.image)) throw Failure("the solution in double does not render " + s.path.string() + " (see above)");
-            truth = readImage(dj.image.string());
-            floatVsTruth = compareImages(sol, truth, threshold);
-        }
+        const RenderJob* dj = s.precision ? &jobs[dblJob.at(s.name)] : nullptr;
+        if (dj && !fs::exists(dj->image))
+            throw Failure("the solution in double does not render " + s.path.string() + " (see above)");
+        std::map<std::string, std::string> keys;  // mistake -> its score's key
+        std::vector<const Mistake*> toScore;
         for (const Mistake& m : mistakes) {
+            const RenderJob& mj = jobs[mistakeJob.at(m.id).at(s.name)];
+            Hash h;
+            for (const std::string& part : {scoringKey, mj.image.filename().string(), sj.image.filename().string(),
+                                            dj ? dj->image.filename().string() : std::string(),
+                                            std::string(fs::exists(mj.image) ? "rendered" : "no image")})
+                h.add(part);
+            keys[m.id] = h.hex();
             Scored& r = scored[m.id][s.name];
             r.points = s.points;
-            const RenderJob& mj = jobs[mistakeJob.at(m.id).at(s.name)];
-            if (!fs::exists(mj.image)) {  // no image: no points, every pixel lost
-                r.share = 1;
-                r.changes = true;
-                continue;
+            const auto it = oldScores.find(keys[m.id]);
+            if (it != oldScores.end() && it->is_object()) {
+                try {
+                    r.rendered = it->at("rendered").get<bool>();
+                    r.changes = it->at("changes").get<bool>();
+                    r.share = it->at("share").get<double>();
+                    r.score = it->at("score").get<double>();
+                    continue;
+                } catch (const std::exception&) {
+                }
             }
-            r.rendered = true;
-            const Image image = readImage(mj.image.string());
-            r.changes = compareImages(image, sol, threshold).differing > 0;
-            const Comparison c = compareImages(image, truth, threshold);
-            r.share = objectFraction(c, image, truth, s.background, threshold);
-            if (s.precision) {
-                const PrecisionScore p = precisionScore(c, floatVsTruth, image, sol, truth, s.background, rubric, s.points);
-                r.score = p.score + p.bonus;
-            } else {
-                r.score = rubric.imageScore(r.share, s.points);
+            toScore.push_back(&m);
+        }
+        if (!toScore.empty()) {
+            const Image sol = readImage(sj.image.string());
+            const Image truth = dj ? readImage(dj->image.string()) : sol;
+            const Comparison floatVsTruth = dj ? compareImages(sol, truth, threshold) : Comparison{};
+            for (const Mistake* m : toScore) {
+                Scored& r = scored[m->id][s.name];
+                const RenderJob& mj = jobs[mistakeJob.at(m->id).at(s.name)];
+                if (!fs::exists(mj.image)) {  // no image: no points, every pixel lost
+                    r.rendered = false;
+                    r.share = 1;
+                    r.changes = true;
+                    r.score = 0;
+                    continue;
+                }
+                r.rendered = true;
+                const Image image = readImage(mj.image.string());
+                const Comparison c = compareImages(image, truth, threshold);
+                r.changes = (dj ? compareImages(image, sol, threshold) : c).differing > 0;
+                r.share = objectFraction(c, image, truth, s.background, threshold);
+                if (dj) {
+                    const PrecisionScore p = precisionScore(c, floatVsTruth, image, sol, truth, s.background, rubric, s.points);
+                    r.score = p.score + p.bonus;
+                } else {
+                    r.score = rubric.imageScore(r.share, s.points);
+                }
             }
         }
+        for (const Mistake& m : mistakes) {
+            const Scored& r = scored[m.id][s.name];
+            newScores[keys[m.id]] = {{"rendered", r.rendered}, {"changes", r.changes}, {"share", r.share}, {"score", r.score}};
+        }
     }
+    writeFile(scoreFile, newScores.dump(1) + "\n");
 
     // What the files should say, against what they say.
     std::vector<std::string> stale, wrote;
