@@ -1,14 +1,14 @@
 # The preview's tests: its screenshots (window and OSMesa) against ./rt render's PNG, the heat
-# map, --tree PATH, the messages for a missing display and a bad scene, the render server, the
-# frame policy, and the real window driven with xdotool under Xvfb (a hanging tree, a crashing
-# tree, a compile error after R, a click). They compare with the solution's render, so a
-# handout (no solution) has none of them.
+# map, --tree PATH, the messages for a missing display, a bad scene and a bad command line, the
+# render server, the frame policy, the views' table, and the real window driven with xdotool
+# under Xvfb (a hanging tree, a crashing tree, a compile error after R, a click). They compare
+# with the solution's render, so a handout (no solution) has none of them.
 if(NOT RT_HAVE_SOLUTION OR NOT TARGET rt-preview)
   return()
 endif()
 
 add_executable(rt-preview-tests test_preview.cpp test_orbit.cpp test_frame_policy.cpp test_render_process.cpp
-                                test_window.cpp)
+                                test_window.cpp test_views.cpp)
 target_link_libraries(rt-preview-tests PRIVATE rt_preview_core rt::imageio glm::glm nlohmann_json::nlohmann_json)
 rt_link_catch2(rt-preview-tests)
 target_compile_definitions(rt-preview-tests PRIVATE

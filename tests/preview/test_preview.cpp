@@ -172,6 +172,23 @@ TEST_CASE("preview without a display: names the missing DISPLAY and --headless, 
     CHECK(r.output.find("GLFW error") == std::string::npos);
 }
 
+TEST_CASE("preview with a bad command line: exits 1 naming what is wrong", "[preview][options]")
+{
+    // Refused by CLI11's checks, and by the preview's own.
+    Run r = run(std::string(RT_PREVIEW) + " " + quote(scene("one_sphere")) + " --size 1 --headless --screenshot x.png");
+    INFO(r.output);
+    CHECK(r.status == 1);
+    checkSays(r.output, {"--size"});
+    r = run(std::string(RT_PREVIEW) + " " + quote(scene("one_sphere")) + " --view heat --headless --screenshot x.png");
+    INFO(r.output);
+    CHECK(r.status == 1);
+    checkSays(r.output, {"--view heat: expected tree, solution, reference, diff or diff-reference"});
+    r = run(std::string(RT_PREVIEW) + " " + quote(scene("one_sphere")) + " --headless");
+    CHECK(r.status == 1);
+    checkSays(r.output, {"--headless has no window to show"});
+    CHECK(run(std::string(RT_PREVIEW) + " --help").status == 0);
+}
+
 TEST_CASE("preview with a bad scene: exits 2 naming the file", "[preview][scene]")
 {
     const fs::path dir = outDir("bad-scene");

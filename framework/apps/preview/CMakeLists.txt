@@ -16,8 +16,9 @@ target_include_directories(rt_glad PUBLIC ${glad_dir}/include)
 pkg_check_modules(imgui REQUIRED IMPORTED_TARGET imgui)
 
 # The parts of the window that need no GL: the render servers' management, the frame policy,
-# the trees' builds and the session. The unit tests link them too.
-add_library(rt_preview_core STATIC render_process.cpp frame_policy.cpp tree_plugin.cpp session.cpp grade_rule.cpp orbit.cpp)
+# the trees' builds, the views and the session. The unit tests link them too.
+add_library(rt_preview_core STATIC render_process.cpp frame_policy.cpp tree_plugin.cpp builder.cpp views.cpp session.cpp
+                                   grade_rule.cpp orbit.cpp)
 target_include_directories(rt_preview_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(rt_preview_core PUBLIC rt::framework_float rt::imageio glm::glm Threads::Threads
                                       PRIVATE nlohmann_json::nlohmann_json)
@@ -39,7 +40,10 @@ target_link_libraries(rt-preview-server PRIVATE rt::framework_float Threads::Thr
 rt_warnings(rt-preview-server)
 set_target_properties(rt-preview-server PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
-add_executable(rt-preview preview.cpp canvas.cpp gl_context.cpp gl_program.cpp interface.cpp imgui_gl.cpp bench.cpp)
+# main() (preview.cpp) and its command line; the controller; the window and the headless runs;
+# the overlay and its panel; the GL drawing; the benchmark.
+add_executable(rt-preview preview.cpp options.cpp scene_files.cpp controller.cpp window.cpp headless.cpp overlay.cpp
+                          interface.cpp canvas.cpp gl_context.cpp gl_program.cpp imgui_gl.cpp bench.cpp)
 target_include_directories(rt-preview PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(rt-preview PRIVATE rt_preview_core rt_glad glfw PkgConfig::OSMesa PkgConfig::imgui
                                          CLI11::CLI11 Threads::Threads ${CMAKE_DL_LIBS})

@@ -18,7 +18,7 @@
 
 #include "canvas.hpp"
 #include "frame_policy.hpp"
-#include "preview.hpp"
+#include "bench.hpp"
 #include "rt/schedule.hpp"
 #include "session.hpp"
 
@@ -83,8 +83,8 @@ std::string loadAverage()
 
 }  // namespace
 
-int runBench(Session& session, Canvas& canvas, const std::vector<std::filesystem::path>& scenes, int frames,
-             const std::string& renderer)
+ExitStatus runBench(Session& session, Canvas& canvas, const std::vector<std::filesystem::path>& scenes, int frames,
+                    const std::string& renderer)
 {
     const int cores = rt::hardwareThreads();
     std::printf("rt-preview --bench: tree %s, %d hardware threads, load average %s, GL %s\n", session.treeLabel().c_str(),
@@ -172,7 +172,7 @@ int runBench(Session& session, Canvas& canvas, const std::vector<std::filesystem
         std::fflush(stdout);
     }
     std::printf("load average after: %s\n", loadAverage().c_str());
-    return allMet ? 0 : 6;
+    return allMet ? ExitStatus::Done : ExitStatus::TargetMissed;
 }
 
 }  // namespace rt::preview

@@ -3,14 +3,12 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <cstring>
-#include <regex>
-#include <sstream>
 
 #include <imgui.h>
 
 #include "rt/files.hpp"  // format
 #include "rt/hit.hpp"
+#include "views.hpp"
 
 namespace rt::preview {
 
@@ -85,29 +83,6 @@ void hatchSwatch(const char* text)
 
 }  // namespace
 
-void BuildState::setError(const std::string& log)
-{
-    error = log;
-    errors.clear();
-    static const std::regex location(R"(([^\s:]+\.(cpp|hpp|h|cc)):(\d+):(\d+:)?\s*(fatal )?error:.*)");
-    std::istringstream in(log);
-    std::string line;
-    while (std::getline(in, line)) {
-        std::smatch m;
-        if (std::regex_search(line, m, location)) {
-            std::string text = m.str(0);
-            // The file's name, not its whole path: the panel is narrow.
-            const std::string file = m.str(1);
-            const std::string base = fs::path(file).filename().string();
-            text.replace(m.position(0), file.size(), base);
-            // GCC quotes with typographic quotes; the panel's font has ASCII only.
-            for (const char* quote : {"\u2018", "\u2019", "\u201c", "\u201d"})
-                for (std::size_t at; (at = text.find(quote)) != std::string::npos;) text.replace(at, std::strlen(quote), "'");
-            errors.push_back(text);
-        }
-    }
-}
-
 void Actions::merge(const Actions& later)
 {
     if (later.view) view = later.view;
@@ -176,24 +151,19 @@ std::string Interface::inspectionText(const Session& session)
     return text;
 }
 
-Actions Interface::build(const Session& session, const BuildState& build, const std::vector<fs::path>& scenes,
-                         const Canvas::Area& area, double scale, int framebufferWidth, int framebufferHeight)
-{
-    Actions actions;
-    const View view = session.view();
-    const bool heat = view == View::DiffSolution || view == View::DiffReference;
+namespace {
 
-    // On the image: the view's label, and the inspected pixel's marker.
+// On the image: the view's label, what a load is doing, and the inspected pixel's marker.
+void drawOverImage(const Session& session, const std::string& shown, bool loading, const Canvas::Area& area, double scale)
+{
     ImDrawList* over = ImGui::GetForegroundDrawList();
-    const std::string shown = session.shownPath().stem().string();
     char label[256];
-    std::snprintf(label, sizeof label, " %s | %s ", viewTitle(view), session.hasScene() ? session.sceneName().c_str() : shown.c_str());
+    std::snprintf(label, sizeof label, " %s | %s ", viewTitle(session.view()), session.hasScene() ? session.sceneName().c_str() : shown.c_str());
     const ImVec2 size = ImGui::CalcTextSize(label);
     over->AddRectFilled(ImVec2(float(area.x) + 4, float(area.y) + 4), ImVec2(float(area.x) + 8 + size.x, float(area.y) + 8 + size.y),
                         IM_COL32(0, 0, 0, 190), 3);
     over->AddText(ImVec2(float(area.x) + 6, float(area.y) + 6), IM_COL32(255, 255, 255, 255), label);
     // While a scene loads, or when the first one failed to, say so over the image itself.
-    const bool loading = session.loading();
     if (loading || !session.hasScene()) {
         char text[320];
         if (loading)
@@ -216,38 +186,45 @@ Actions Interface::build(const Session& session, const BuildState& build, const 
             over->AddLine(ImVec2(cx, cy + 4), ImVec2(cx, cy + 12), colour, width);
         }
     }
+}
 
-    ImGui::SetNextWindowPos(ImVec2(float(framebufferWidth - kPanelWidth), 0));
-    ImGui::SetNextWindowSize(ImVec2(float(kPanelWidth), float(framebufferHeight)));
-    ImGui::Begin("rt-preview", nullptr,
-                 ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoCollapse | ImGuiWindowFlags_NoSavedSettings |
-                     ImGuiWindowFlags_NoTitleBar);
+// The scene, the tree, and the image's scale.
+void headerPanel(const Session& session, const std::string& shown, double scale)
+{
     if (session.hasScene())
         ImGui::Text("scene %s  (%dx%d)", session.sceneName().c_str(), session.width(), session.height());
     else
         ImGui::Text("scene %s", shown.c_str());
     ImGui::TextWrapped("tree %s", session.treeLabel().c_str());
     if (scale < 1.0) ImGui::TextColored(kGrey, "shown at %.0f%% (the window is smaller than the image)", scale * 100);
+}
 
-    // Views.
+// A button for each view (disabled where the view cannot be had), the heat maps on a row of
+// their own.
+void viewsPanel(const Session& session, Actions& actions)
+{
     ImGui::Separator();
-    static const View views[] = {View::Tree, View::Solution, View::Reference, View::DiffSolution, View::DiffReference};
-    static const char* names[] = {"1 tree", "2 solution", "3 reference", "4 diff solution", "5 diff reference"};
-    for (int i = 0; i < 5; ++i) {
-        const std::string why = session.unavailable(views[i]);
-        if (i > 0 && i != 3) ImGui::SameLine();
+    const View view = session.view();
+    for (std::size_t i = 0; i < kViews.size(); ++i) {
+        const ViewInfo& v = kViews[i];
+        const std::string why = session.unavailable(v.id);
+        if (i > 0 && !(v.heatMap() && !kViews[i - 1].heatMap())) ImGui::SameLine();
         if (!why.empty()) ImGui::BeginDisabled();
-        const bool selected = views[i] == view;
+        const bool selected = v.id == view;
         if (selected) ImGui::PushStyleColor(ImGuiCol_Button, ImGui::GetStyleColorVec4(ImGuiCol_ButtonActive));
-        if (ImGui::Button(names[i])) actions.view = views[i];
+        if (ImGui::Button((std::string(1, v.key) + " " + v.button).c_str())) actions.view = v.id;
         if (selected) ImGui::PopStyleColor();
         if (!why.empty()) ImGui::EndDisabled();
     }
     ImGui::Text("view: %s", viewTitle(view));
-    if (view == View::Solution || view == View::DiffSolution) ImGui::TextColored(kGrey, "against the %s", session.solutionName().c_str());
+    if (viewInfo(view).uses(Source::Solution)) ImGui::TextColored(kGrey, "against the %s", session.solutionName().c_str());
+}
 
-    // The scene's load: the window's own copy (the meshes and their BVHs), then each render
-    // server's. The image on screen stays until the new scene's first frame replaces it.
+// The scene's load: the window's own copy (the meshes and their BVHs), then each render
+// server's, or why the scene does not load. The image on screen stays until the new scene's
+// first frame replaces it.
+void loadPanel(const Session& session, bool loading)
+{
     if (loading) {
         ImGui::Separator();
         const LoadProgress p = session.loadProgress();
@@ -268,8 +245,11 @@ Actions Interface::build(const Session& session, const BuildState& build, const 
                                               : "Fix the file and save it: it loads again by itself.");
         ImGui::PopStyleColor();
     }
+}
 
-    // The frame.
+// The frame: its progress, then its time and rate.
+void framePanel(const Session& session, bool loading)
+{
     ImGui::Separator();
     if (loading) {
         ImGui::TextColored(kGrey, "the scene's first frame comes once it is loaded");
@@ -291,19 +271,24 @@ Actions Interface::build(const Session& session, const BuildState& build, const 
     } else {
         ImGui::TextColored(kGrey, "no frame");
     }
+}
 
-    // A crash, a hang, an error.
-    if (session.frameFailed()) {
-        ImGui::Separator();
-        ImGui::PushStyleColor(ImGuiCol_Text, kRed);
-        ImGui::TextWrapped("%s", session.failure().c_str());
-        ImGui::PopStyleColor();
-        ImGui::PushStyleColor(ImGuiCol_Text, kGrey);
-        ImGui::TextWrapped("Fix the tree and press R. Another view, scene or camera tries again.");
-        ImGui::PopStyleColor();
-    }
+// A crash, a hang, an error of the tree's code.
+void failurePanel(const Session& session)
+{
+    if (!session.frameFailed()) return;
+    ImGui::Separator();
+    ImGui::PushStyleColor(ImGuiCol_Text, kRed);
+    ImGui::TextWrapped("%s", session.failure().c_str());
+    ImGui::PopStyleColor();
+    ImGui::PushStyleColor(ImGuiCol_Text, kGrey);
+    ImGui::TextWrapped("Fix the tree and press R. Another view, scene or camera tries again.");
+    ImGui::PopStyleColor();
+}
 
-    // The build.
+// The tree's build: its progress, or the button that starts one; its compile errors.
+void buildPanel(const BuildState& build, Actions& actions)
+{
     ImGui::Separator();
     if (build.building) {
         const float f = build.progress.total > 0 ? float(build.progress.done) / float(build.progress.total) : 0.0f;
@@ -326,89 +311,103 @@ Actions Interface::build(const Session& session, const BuildState& build, const 
         if (build.errors.empty()) ImGui::TextWrapped("%s", build.error.c_str());
         ImGui::PopStyleColor();
     }
+}
 
-    // The heat map's legend and the grader's count.
-    if (heat) {
-        ImGui::Separator();
-        ImGui::Text("heat map: the largest channel difference, 8-bit");
-        swatch(Canvas::heatColor(0), "the same bytes");
-        swatch(Canvas::heatColor(1), "1 level (1/255)");
-        swatch(Canvas::heatColor(Canvas::kThresholdLevels), "5 levels: within the grader's 0.02");
-        swatch(Canvas::heatColor(6), "6 levels: over the threshold");
-        swatch(Canvas::heatColor(40), "40 levels");
-        swatch(Canvas::heatColor(255), "255 levels");
-        hatchSwatch("not rendered yet");
-        const Grading& g = session.grading();
-        const GradeRule& rule = session.gradeRule();
-        if (g.valid) {
-            const long objects = std::max<long>(g.foreground, g.total / 100);
-            ImGui::TextWrapped("as the grader counts (threshold %g, 3x3 rule), against %s:", rule.pixelThreshold(), g.truth.c_str());
-            if (g.graded && g.full())
-                ImGui::TextColored(kGreen, "within tolerance: full marks");
-            ImGui::Text("%ld pixels differ: %.3f%% of %ld object pixels", g.differing, g.share * 100, objects);
-            if (g.precision)
-                ImGui::TextWrapped("precision scene, against the solution in double: outline %.3f%% (float's own %.3f%%)",
-                                   g.outline * 100, g.floatOutline * 100);
-            if (g.graded)
-                ImGui::TextColored(g.full() ? kGreen : kRed, "grade of this image: %.2f of %g points%s", g.score, g.points,
-                                   g.bonus > 0 ? format(" (bonus %.2f)", g.bonus).c_str() : "");
-            if (!g.note.empty()) {
-                ImGui::PushStyleColor(ImGuiCol_Text, kGrey);
-                ImGui::TextWrapped("%s", g.note.c_str());
-                ImGui::PopStyleColor();
-            }
-            if (!rule.kit()) {
-                ImGui::PushStyleColor(ImGuiCol_Text, kGrey);
-                ImGui::TextWrapped("the threshold and the points: %s", fs::path(rule.source()).filename().string().c_str());
-                ImGui::PopStyleColor();
-            }
-        } else if (!rule.available()) {
-            ImGui::TextColored(kGrey, "no count: %s", rule.why().c_str());
-        } else {
-            ImGui::TextColored(kGrey, "the grader's count: when the full frame is done");
+// The grader's count and the grade of a heat map's image.
+void gradingLines(const Session& session)
+{
+    const Grading& g = session.grading();
+    const GradeRule& rule = session.gradeRule();
+    if (g.valid) {
+        const long objects = std::max<long>(g.foreground, g.total / 100);
+        ImGui::TextWrapped("as the grader counts (threshold %g, 3x3 rule), against %s:", rule.pixelThreshold(), g.truth.c_str());
+        if (g.graded && g.full())
+            ImGui::TextColored(kGreen, "within tolerance: full marks");
+        ImGui::Text("%ld pixels differ: %.3f%% of %ld object pixels", g.differing, g.share * 100, objects);
+        if (g.precision)
+            ImGui::TextWrapped("precision scene, against the solution in double: outline %.3f%% (float's own %.3f%%)",
+                               g.outline * 100, g.floatOutline * 100);
+        if (g.graded)
+            ImGui::TextColored(g.full() ? kGreen : kRed, "grade of this image: %.2f of %g points%s", g.score, g.points,
+                               g.bonus > 0 ? format(" (bonus %.2f)", g.bonus).c_str() : "");
+        if (!g.note.empty()) {
+            ImGui::PushStyleColor(ImGuiCol_Text, kGrey);
+            ImGui::TextWrapped("%s", g.note.c_str());
+            ImGui::PopStyleColor();
         }
+        if (!rule.kit()) {
+            ImGui::PushStyleColor(ImGuiCol_Text, kGrey);
+            ImGui::TextWrapped("the threshold and the points: %s", fs::path(rule.source()).filename().string().c_str());
+            ImGui::PopStyleColor();
+        }
+    } else if (!rule.available()) {
+        ImGui::TextColored(kGrey, "no count: %s", rule.why().c_str());
+    } else {
+        ImGui::TextColored(kGrey, "the grader's count: when the full frame is done");
     }
+}
 
-    // The inspector.
-    if (in.active) {
-        ImGui::Separator();
-        ImGui::Text("pixel (%d, %d)", in.x, in.y);
-        if (ImGui::BeginTable("inspector", 1 + int(in.columns.size()), ImGuiTableFlags_Borders | ImGuiTableFlags_SizingStretchProp)) {
+// A heat map's legend, and the grader's count.
+void heatMapPanel(const Session& session)
+{
+    if (!viewInfo(session.view()).heatMap()) return;
+    ImGui::Separator();
+    ImGui::Text("heat map: the largest channel difference, 8-bit");
+    swatch(Canvas::heatColor(0), "the same bytes");
+    swatch(Canvas::heatColor(1), "1 level (1/255)");
+    swatch(Canvas::heatColor(Canvas::kThresholdLevels), "5 levels: within the grader's 0.02");
+    swatch(Canvas::heatColor(6), "6 levels: over the threshold");
+    swatch(Canvas::heatColor(40), "40 levels");
+    swatch(Canvas::heatColor(255), "255 levels");
+    hatchSwatch("not rendered yet");
+    gradingLines(session);
+}
+
+// The inspected pixel: a column for the tree, the solution and the reference image.
+void inspectorPanel(const Session& session)
+{
+    const Inspection& in = session.inspection();
+    if (!in.active) return;
+    ImGui::Separator();
+    ImGui::Text("pixel (%d, %d)", in.x, in.y);
+    if (ImGui::BeginTable("inspector", 1 + int(in.columns.size()), ImGuiTableFlags_Borders | ImGuiTableFlags_SizingStretchProp)) {
+        ImGui::TableNextRow();
+        ImGui::TableNextColumn();
+        for (const auto& c : in.columns) {
+            ImGui::TableNextColumn();
+            ImGui::TextWrapped("%s", c.name.c_str());
+        }
+        auto row = [&](const char* name, auto f, bool colour = false) {
             ImGui::TableNextRow();
             ImGui::TableNextColumn();
+            ImGui::TextUnformatted(name);
             for (const auto& c : in.columns) {
                 ImGui::TableNextColumn();
-                ImGui::TextWrapped("%s", c.name.c_str());
+                if (c.pending)
+                    ImGui::TextColored(kGrey, "asking...");
+                else if (!c.ok)
+                    ImGui::TextColored(kRed, "-");
+                else if (c.imageOnly && !colour)
+                    ImGui::TextColored(kGrey, "-");
+                else
+                    ImGui::TextWrapped("%s", f(c.probe).c_str());
             }
-            auto row = [&](const char* name, auto f, bool colour = false) {
-                ImGui::TableNextRow();
-                ImGui::TableNextColumn();
-                ImGui::TextUnformatted(name);
-                for (const auto& c : in.columns) {
-                    ImGui::TableNextColumn();
-                    if (c.pending)
-                        ImGui::TextColored(kGrey, "asking...");
-                    else if (!c.ok)
-                        ImGui::TextColored(kRed, "-");
-                    else if (c.imageOnly && !colour)
-                        ImGui::TextColored(kGrey, "-");
-                    else
-                        ImGui::TextWrapped("%s", f(c.probe).c_str());
-                }
-            };
-            row("origin", [](const RtPixelProbe& p) { return vec(p.origin); });
-            row("direction", [](const RtPixelProbe& p) { return vec(p.direction); });
-            row("hit", hitText);
-            row("t", tText);
-            row("colour", colorText, true);
-            ImGui::EndTable();
-        }
-        for (const auto& c : in.columns)
-            if (!c.pending && !c.ok) ImGui::TextColored(kRed, "%s: %s", c.name.c_str(), c.error.c_str());
-        if (!in.verdict.empty()) ImGui::TextWrapped("-> %s", in.verdict.c_str());
+        };
+        row("origin", [](const RtPixelProbe& p) { return vec(p.origin); });
+        row("direction", [](const RtPixelProbe& p) { return vec(p.direction); });
+        row("hit", hitText);
+        row("t", tText);
+        row("colour", colorText, true);
+        ImGui::EndTable();
     }
+    for (const auto& c : in.columns)
+        if (!c.pending && !c.ok) ImGui::TextColored(kRed, "%s: %s", c.name.c_str(), c.error.c_str());
+    if (!in.verdict.empty()) ImGui::TextWrapped("-> %s", in.verdict.c_str());
+}
 
-    // Scenes.
+// The scene list, the camera and screenshot buttons, and the mouse's controls.
+void scenesPanel(const Session& session, const std::vector<fs::path>& scenes, Actions& actions)
+{
     ImGui::Separator();
     ImGui::Text("scenes (N / P)");
     if (ImGui::BeginListBox("##scenes", ImVec2(-1, 7 * ImGui::GetTextLineHeightWithSpacing()))) {
@@ -423,6 +422,32 @@ Actions Interface::build(const Session& session, const BuildState& build, const 
     if (ImGui::Button("S screenshot")) actions.screenshot = true;
     ImGui::TextColored(kGrey, "drag: orbit  right drag: pan  scroll: zoom");
     ImGui::TextColored(kGrey, "click: inspect a pixel   H: help   Q: quit");
+}
+
+}  // namespace
+
+Actions Interface::build(const Session& session, const BuildState& build, const std::vector<fs::path>& scenes,
+                         const Canvas::Area& area, double scale, int framebufferWidth, int framebufferHeight)
+{
+    Actions actions;
+    const std::string shown = session.shownPath().stem().string();
+    const bool loading = session.loading();
+    drawOverImage(session, shown, loading, area, scale);
+
+    ImGui::SetNextWindowPos(ImVec2(float(framebufferWidth - kPanelWidth), 0));
+    ImGui::SetNextWindowSize(ImVec2(float(kPanelWidth), float(framebufferHeight)));
+    ImGui::Begin("rt-preview", nullptr,
+                 ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoCollapse | ImGuiWindowFlags_NoSavedSettings |
+                     ImGuiWindowFlags_NoTitleBar);
+    headerPanel(session, shown, scale);
+    viewsPanel(session, actions);
+    loadPanel(session, loading);
+    framePanel(session, loading);
+    failurePanel(session);
+    buildPanel(build, actions);
+    heatMapPanel(session);
+    inspectorPanel(session);
+    scenesPanel(session, scenes, actions);
     ImGui::End();
     return actions;
 }

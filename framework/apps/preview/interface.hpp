@@ -8,20 +8,11 @@
 #include <string>
 #include <vector>
 
+#include "builder.hpp"
 #include "canvas.hpp"
 #include "session.hpp"
-#include "tree_plugin.hpp"
 
 namespace rt::preview {
-
-// What the tree's build is doing, for the panel.
-struct BuildState {
-    bool building = false;
-    BuildProgress progress;
-    std::string error;               // the last build's failure (the compiler's output), or empty
-    std::vector<std::string> errors; // its "file:line: error: ..." lines
-    void setError(const std::string& log);
-};
 
 // What the person asked for since the window's last step, by key, mouse or the panel's
 // buttons: gathered as it comes and applied in one place (the window's step).
@@ -53,7 +44,8 @@ public:
     // The window size for an image of this size: the image 1:1 beside the panel.
     static void windowSize(int imageWidth, int imageHeight, int& width, int& height);
 
-    // Builds the interface for this frame (between ImGui::NewFrame and ImGui::Render).
+    // Builds the interface for this frame (between ImGui::NewFrame and ImGui::Render): the
+    // labels over the image, then the panel's parts from top to bottom.
     Actions build(const Session& session, const BuildState& build, const std::vector<std::filesystem::path>& scenes,
                   const Canvas::Area& area, double scale, int framebufferWidth, int framebufferHeight);
 

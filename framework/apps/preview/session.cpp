@@ -22,37 +22,6 @@ namespace rt::preview {
 
 namespace fs = std::filesystem;
 
-const char* viewName(View view)
-{
-    switch (view) {
-    case View::Tree: return "tree";
-    case View::Solution: return "solution";
-    case View::Reference: return "reference";
-    case View::DiffSolution: return "diff";
-    case View::DiffReference: return "diff-reference";
-    }
-    return "?";
-}
-
-const char* viewTitle(View view)
-{
-    switch (view) {
-    case View::Tree: return "the tree's image";
-    case View::Solution: return "the solution's image";
-    case View::Reference: return "the reference image";
-    case View::DiffSolution: return "heat map: tree vs solution";
-    case View::DiffReference: return "heat map: tree vs reference";
-    }
-    return "?";
-}
-
-std::optional<View> parseView(const std::string& name)
-{
-    for (View v : {View::Tree, View::Solution, View::Reference, View::DiffSolution, View::DiffReference})
-        if (name == viewName(v)) return v;
-    return std::nullopt;
-}
-
 namespace {
 
 // The last frame's image, nearest-sampled to the new size: what the screen shows until the new
@@ -268,8 +237,7 @@ void Session::apply(const fs::path& scenePath, const SceneLoad::Result& loaded, 
             referenceWhy_ = e.what();
         }
     }
-    if ((view_ == View::Reference || view_ == View::DiffReference) && !reference_) view_ = View::Tree;
-    if ((view_ == View::Solution || view_ == View::DiffSolution) && !solutionFor()) view_ = View::Tree;
+    if (!unavailable(view_).empty()) view_ = View::Tree;
     treeLayer_.image = Image();
     solutionLayer_.image = Image();
     floatLayer_.image = Image();
@@ -285,9 +253,9 @@ void Session::restartTree()
 
 std::string Session::unavailable(View view) const
 {
-    if ((view == View::Solution || view == View::DiffSolution) && !solutionFor())
-        return "there is no solution in this checkout to compare with";
-    if ((view == View::Reference || view == View::DiffReference) && !reference_) return referenceWhy_;
+    const ViewInfo& v = viewInfo(view);
+    if (v.uses(Source::Solution) && !solutionFor()) return "there is no solution in this checkout to compare with";
+    if (v.uses(Source::Reference) && !reference_) return referenceWhy_;
     return {};
 }
 
@@ -478,7 +446,7 @@ void Session::finishFrame()
     frameDone_ = !frameFailed() && std::all_of(active_.begin(), active_.end(), [](const Layer* l) { return l->done; });
     if (frameDone_ && scale_ == 1 && std::find(active_.begin(), active_.end(), &solutionLayer_) != active_.end())
         solutionFullSeconds_ = solutionLayer_.process->renderSeconds();
-    if (frameDone_ && scale_ == 1 && (view_ == View::DiffSolution || view_ == View::DiffReference)) computeGrading();
+    if (frameDone_ && scale_ == 1 && viewInfo(view_).heatMap()) computeGrading();
 }
 
 void Session::computeGrading()
@@ -493,11 +461,12 @@ void Session::computeGrading()
     const bool withDouble = solutionLayer_.process == solutionDouble_ && active(solutionLayer_) && active(floatLayer_);
     const Image* floatSolution = withDouble ? &floatLayer_.image : nullptr;
     const Image* doubleTruth = withDouble ? &solutionLayer_.image : nullptr;
-    if (view_ == View::DiffSolution) {
+    const ViewInfo& view = viewInfo(view_);
+    if (view.against == Source::Solution) {
         if (!active(solutionLayer_)) return;
         grading_ = rule_.grade(sceneName(), image, solutionLayer_.image, withDouble ? "the solution in double" : "the solution",
                                background_, floatSolution, doubleTruth);
-    } else if (view_ == View::DiffReference && reference_) {
+    } else if (view.against == Source::Reference && reference_) {
         grading_ = rule_.grade(sceneName(), image, *reference_, "the reference image", background_, floatSolution, doubleTruth);
     }
     if (!grading_.valid) return;
@@ -506,13 +475,12 @@ void Session::computeGrading()
 
 void Session::draw(Canvas& canvas, const Canvas::Area& area, int framebufferHeight) const
 {
-    switch (view_) {
-    case View::Tree: canvas.draw(area, framebufferHeight, Slot::Tree); break;
-    case View::Solution: canvas.draw(area, framebufferHeight, Slot::Solution); break;
-    case View::Reference: canvas.draw(area, framebufferHeight, Slot::Reference); break;
-    case View::DiffSolution: canvas.draw(area, framebufferHeight, Slot::Tree, true, Slot::Solution); break;
-    case View::DiffReference: canvas.draw(area, framebufferHeight, Slot::Tree, true, Slot::Reference); break;
-    }
+    const auto slot = [](Source s) { return s == Source::Tree ? Slot::Tree : s == Source::Solution ? Slot::Solution : Slot::Reference; };
+    const ViewInfo& view = viewInfo(view_);
+    if (view.against)
+        canvas.draw(area, framebufferHeight, slot(view.image), true, slot(*view.against));
+    else
+        canvas.draw(area, framebufferHeight, slot(view.image));
 }
 
 Image Session::bareImage(Canvas& canvas) const

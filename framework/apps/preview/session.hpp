@@ -15,13 +15,9 @@
 #include "grade_rule.hpp"
 #include "orbit.hpp"
 #include "render_process.hpp"
+#include "views.hpp"
 
 namespace rt::preview {
-
-enum class View { Tree, Solution, Reference, DiffSolution, DiffReference };
-const char* viewName(View view);
-const char* viewTitle(View view);  // for the window: "the tree", "heat map: tree vs solution", ...
-std::optional<View> parseView(const std::string& name);
 
 struct Inspection {
     bool active = false;
