@@ -42,10 +42,12 @@ set_property(TARGET rt::framework_double APPEND PROPERTY INTERFACE_COMPILE_DEFIN
   foreach(lib ${libs})
     list(APPEND copies COMMAND ${CMAKE_COMMAND} -E copy_if_different $<TARGET_FILE:${lib}> ${sdk}/lib/)
   endforeach()
-  # The student contract precompiled (GCC): most of a tree's compile is parsing rt/student.hpp
-  # (GLM, the BVH's intrinsics, the standard library), 2 s a file. The tree's project includes it
-  # first with the flags it was made with (its Release build's), and GCC uses it, or quietly parses
-  # the header where it does not apply (another compiler, the double build). Same object code.
+  # The student contract precompiled (GCC): most of an intersect.cpp's compile is parsing
+  # rt/student.hpp (GLM, the standard library). The tree's project includes it first with the flags
+  # it was made with (its Release build's), and GCC uses it, or quietly parses the header where it
+  # does not apply (another compiler, the double build). Same object code. A submission's own
+  # trace.cpp parses rt/trace.hpp (the scene, the BVH's intrinsics) after it; the kit's trace.cpp
+  # is not compiled again (the solution's object of it is linked).
   set(pch_deps)
   if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
     file(GLOB headers CONFIGURE_DEPENDS ${RT_FRAMEWORK_SOURCE_DIR}/include/rt/*.hpp)

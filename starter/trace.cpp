@@ -5,7 +5,7 @@
 #include <limits>
 #include <optional>
 
-#include "rt/student.hpp"
+#include "rt/trace.hpp"
 
 namespace rt {
 

@@ -45,6 +45,18 @@ if(RT_HAVE_SOLUTION)
   set_tests_properties("starter is in sync with solution" PROPERTIES LABELS "framework")
 endif()
 
+# What a student's intersect.cpp includes (rt/student.hpp) reads nothing of the BVH.
+get_target_property(rt_glm_includes glm::glm INTERFACE_INCLUDE_DIRECTORIES)
+if(NOT rt_glm_includes)
+  set(rt_glm_includes "")
+endif()
+# The compiler's own folders stay out: -isystem /usr/include breaks the C++ library's #include_next.
+list(REMOVE_ITEM rt_glm_includes ${CMAKE_CXX_IMPLICIT_INCLUDE_DIRECTORIES})
+add_test(NAME "framework: rt/student.hpp includes nothing of the BVH"
+         COMMAND ${CMAKE_COMMAND} -DCXX=${CMAKE_CXX_COMPILER} -DINCLUDE=${CMAKE_SOURCE_DIR}/framework/include
+                 "-DEXTRA_INCLUDES=${rt_glm_includes}" -P ${CMAKE_CURRENT_SOURCE_DIR}/student_header.cmake)
+set_tests_properties("framework: rt/student.hpp includes nothing of the BVH" PROPERTIES LABELS "framework")
+
 # The starter as handed out: it builds, and renders every scene as background without crashing.
 add_executable(rt-starter-tests test_starter.cpp)
 target_link_libraries(rt-starter-tests PRIVATE rt_tree_starter)

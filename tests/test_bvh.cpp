@@ -9,7 +9,7 @@
 #include <random>
 #include <string>
 
-#include "rt/student.hpp"
+#include "rt/trace.hpp"
 #include "scene_files.hpp"
 
 using namespace rt;

@@ -1,7 +1,7 @@
 // The camera and the ray per pixel, in the slides' convention.
 #include "catch_compat.hpp"
 
-#include "rt/student.hpp"
+#include "rt/trace.hpp"
 
 using namespace rt;
 

@@ -13,7 +13,7 @@
 
 #include "rt/image_io.hpp"
 #include "rt/schedule.hpp"
-#include "rt/student.hpp"
+#include "rt/trace.hpp"
 #include "scene_files.hpp"
 
 using namespace rt;

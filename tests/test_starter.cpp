@@ -2,7 +2,7 @@
 #include "catch_compat.hpp"
 
 #include "rt/schedule.hpp"
-#include "rt/student.hpp"
+#include "rt/trace.hpp"
 #include "scene_files.hpp"
 
 using namespace rt;

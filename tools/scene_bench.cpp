@@ -15,7 +15,7 @@
 #include <CLI/CLI.hpp>
 
 #include "rt/schedule.hpp"
-#include "rt/student.hpp"
+#include "rt/trace.hpp"
 
 namespace {
 

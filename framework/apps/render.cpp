@@ -18,7 +18,7 @@
 #include "rt/image_io.hpp"
 #include "rt/progress.hpp"
 #include "rt/schedule.hpp"
-#include "rt/student.hpp"
+#include "rt/trace.hpp"
 
 int rtRenderMain(int argc, char** argv)
 {

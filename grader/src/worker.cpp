@@ -24,7 +24,7 @@
 #include <unistd.h>
 
 #include "rt/schedule.hpp"
-#include "rt/student.hpp"
+#include "rt/trace.hpp"
 #include "worker_protocol.hpp"
 
 namespace {

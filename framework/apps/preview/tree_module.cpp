@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "rt/scene.hpp"
-#include "rt/student.hpp"
+#include "rt/trace.hpp"
 #include "../scene_objects.hpp"
 #include "scene_info.hpp"
 #include "tree_module.h"

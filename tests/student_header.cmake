@@ -1,0 +1,66 @@
+# ctest "framework: rt/student.hpp includes nothing of the BVH": preprocesses rt/student.hpp as a
+# student's intersect.cpp sees it, and fails where it reads immintrin.h, rt/bvh.hpp or
+# rt/scene.hpp, or defines an RT_BVH_ macro. rt/trace.hpp, which does include the BVH, is checked
+# the same way and must be found out: the check can tell.
+#   cmake -DCXX=<compiler> -DINCLUDE=<framework/include> [-DEXTRA_INCLUDES=a;b] -P student_header.cmake
+foreach(v CXX INCLUDE)
+  if(NOT DEFINED ${v})
+    message(FATAL_ERROR "student_header.cmake: -D${v}=... is required")
+  endif()
+endforeach()
+set(flags -std=c++17 -x c++ -I${INCLUDE})
+foreach(dir ${EXTRA_INCLUDES})
+  list(APPEND flags -isystem ${dir})
+endforeach()
+
+# What the header reads (-M) and the macros it leaves defined (-dM); a failed preprocessing fails.
+function(preprocess header deps_var macros_var)
+  execute_process(COMMAND ${CXX} ${flags} -M ${INCLUDE}/rt/${header} RESULT_VARIABLE rc OUTPUT_VARIABLE deps ERROR_VARIABLE err)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "rt/${header} does not preprocess (${CXX} -M):\n${err}")
+  endif()
+  execute_process(COMMAND ${CXX} ${flags} -E -dM ${INCLUDE}/rt/${header} RESULT_VARIABLE rc OUTPUT_VARIABLE macros ERROR_VARIABLE err)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "rt/${header} does not preprocess (${CXX} -E -dM):\n${err}")
+  endif()
+  set(${deps_var} "${deps}" PARENT_SCOPE)
+  set(${macros_var} "${macros}" PARENT_SCOPE)
+endfunction()
+
+# The BVH's marks in a header's preprocessing: the empty list when there are none.
+function(bvh_marks deps macros out)
+  set(found)
+  foreach(file immintrin.h rt/bvh.hpp rt/scene.hpp)
+    string(FIND "${deps}" "${file}" at)
+    if(NOT at EQUAL -1)
+      list(APPEND found "includes ${file}")
+    endif()
+  endforeach()
+  string(REGEX MATCHALL "#define RT_BVH_[A-Z_]+" defined "${macros}")
+  foreach(d ${defined})
+    string(REPLACE "#define " "" d "${d}")
+    list(APPEND found "defines ${d}")
+  endforeach()
+  set(${out} "${found}" PARENT_SCOPE)
+endfunction()
+
+preprocess(student.hpp deps macros)
+# What it must give: the vectors, the ray, the shapes and std::optional.
+foreach(file rt/math.hpp rt/ray.hpp rt/geometry.hpp glm/glm.hpp optional)
+  string(FIND "${deps}" "${file}" at)
+  if(at EQUAL -1)
+    message(FATAL_ERROR "rt/student.hpp does not include ${file}, which a student's routines need")
+  endif()
+endforeach()
+bvh_marks("${deps}" "${macros}" marks)
+if(marks)
+  string(REPLACE ";" ", " marks "${marks}")
+  message(FATAL_ERROR "rt/student.hpp, which every student's intersect.cpp includes, ${marks}: the BVH belongs behind rt/trace.hpp")
+endif()
+
+preprocess(trace.hpp deps macros)
+bvh_marks("${deps}" "${macros}" marks)
+if(NOT marks)
+  message(FATAL_ERROR "rt/trace.hpp shows none of the BVH's marks: this check would not see them in rt/student.hpp either")
+endif()
+message(STATUS "rt/student.hpp: no immintrin.h, no rt/bvh.hpp, no RT_BVH_ macro (rt/trace.hpp: ${marks})")
