@@ -19,6 +19,9 @@ function(rt_add_tree NAME DIR)
     endif()
   endforeach()
   add_library(rt_tree_${NAME} STATIC ${DIR}/intersect.cpp ${DIR}/trace.cpp)
+  # trace.cpp gets rt/trace.hpp whichever header it includes: a trace.cpp of an earlier handout
+  # includes rt/student.hpp alone, which held the scene then, and must still compile.
+  set_property(SOURCE ${DIR}/trace.cpp APPEND PROPERTY COMPILE_OPTIONS "-include;rt/trace.hpp")
   target_link_libraries(rt_tree_${NAME} PUBLIC rt::framework_${ARG_PRECISION})
   # Student code: warnings on, but an unused parameter in a stub is expected.
   target_compile_options(rt_tree_${NAME} PRIVATE -Wall -Wextra -Wno-unused-parameter)

@@ -40,7 +40,11 @@ foreach(precision ${RT_TREE_PRECISIONS})
   target_compile_options(rt-grade-worker-${precision} PRIVATE -Wall -Wextra -Wno-unused-parameter)
 endforeach()
 # The precompiled contract (cmake/RtSdk.cmake), where GCC made one: for the tree's two files.
+set(pch_options)
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND EXISTS ${CMAKE_CURRENT_LIST_DIR}/../pch/student.hpp.gch)
-  set_source_files_properties(${RT_TREE_DIR}/intersect.cpp ${RT_TREE_DIR}/trace.cpp PROPERTIES
-                              COMPILE_OPTIONS "-include;${CMAKE_CURRENT_LIST_DIR}/../pch/student.hpp")
+  set(pch_options "-include;${CMAKE_CURRENT_LIST_DIR}/../pch/student.hpp")
 endif()
+# trace.cpp gets rt/trace.hpp whichever header it includes: a trace.cpp of an earlier handout
+# includes rt/student.hpp alone, which held the scene then, and must still compile.
+set_source_files_properties(${RT_TREE_DIR}/intersect.cpp PROPERTIES COMPILE_OPTIONS "${pch_options}")
+set_source_files_properties(${RT_TREE_DIR}/trace.cpp PROPERTIES COMPILE_OPTIONS "${pch_options};-include;rt/trace.hpp")
