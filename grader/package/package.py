@@ -159,6 +159,12 @@ fi
 cmake -S "$AG/source/kit" -B "$AG/build" -G Ninja -DCMAKE_BUILD_TYPE=Release \
   -DRT_BUILD_PREVIEW=OFF -DRT_BUILD_LAB=OFF -DRT_BUILD_TESTS=OFF
 cmake --build "$AG/build" -j "$(nproc)" --target rt-grade
+# The lab's measured variants, when the instructor's ./rt bench wrote them before the zip was made:
+# the report's accuracy maps place the student's routines among them.
+if [ -f "$AG/source/lab-accuracy.csv" ]; then
+  mkdir -p "$AG/build/bench"
+  cp "$AG/source/lab-accuracy.csv" "$AG/build/bench/accuracy.csv"
+fi
 # Student code runs as this user (rt-grade drops to it for every child it starts).
 id student >/dev/null 2>&1 || useradd --system --no-create-home --shell /usr/sbin/nologin student
 "$AG/build/rt-grade" prepare
@@ -297,13 +303,17 @@ fi
 """
 
 
-def gradescope(root, out):
+def gradescope(root, out, build):
     files = selected(kit_files(root), GRADESCOPE, GRADESCOPE_NEVER)
     for needed in ("solution/intersect.cpp", "grader/CMakeLists.txt", "grader/rubric.json"):
         if needed not in files:
             sys.exit(f"gradescope: {root}/{needed} is not part of the kit (the autograder needs it)")
     entries = [("setup.sh", SETUP_SH.encode(), True), ("run_autograder", RUN_AUTOGRADER.encode(), True)]
     entries += list(file_entries(root, files, "kit/"))
+    # The lab's measurements of its variants (./rt bench), for the accuracy maps, when there are any.
+    lab = build / "bench/accuracy.csv"
+    if lab.is_file():
+        entries.append(("lab-accuracy.csv", lab.read_bytes(), False))
     write_zip(out, entries)
     print(f"wrote {out} ({len(entries)} files)")
 
@@ -322,7 +332,7 @@ def main():
     build = args.build or (pathlib.Path(os.environ["RT_BUILD_DIR"]) if os.environ.get("RT_BUILD_DIR") else root / "build")
     out = args.out or build / ("gradescope-autograder.zip" if args.what == "gradescope" else "raytracing-kit-handout.zip")
     if args.what == "gradescope":
-        gradescope(root, out.resolve())
+        gradescope(root, out.resolve(), build)
     else:
         handout(root, out.resolve(), (args.make_starter or build / "rt-make-starter").resolve())
 

@@ -254,6 +254,24 @@ std::string embedded(const GradeResult& r, const std::string& file, const char* 
            "\"><figcaption style=\"font-size:85%\">" + alt + "</figcaption></figure>";
 }
 
+// The accuracy maps for Gradescope's page: each inline SVG made an image of its own
+// (data:image/svg+xml), which the page shows as it shows the scenes' thumbnails.
+std::string svgsAsImages(const std::string& fragment)
+{
+    std::string out;
+    std::size_t at = 0;
+    for (;;) {
+        const std::size_t start = fragment.find("<svg", at);
+        const std::size_t end = start == std::string::npos ? start : fragment.find("</svg>", start);
+        if (end == std::string::npos) break;
+        out += fragment.substr(at, start - at);
+        const std::string svg = fragment.substr(start, end + 6 - start);
+        out += "<img alt=\"an accuracy map\" src=\"data:image/svg+xml;base64," + base64(svg) + "\">";
+        at = end + 6;
+    }
+    return out + fragment.substr(at);
+}
+
 // What Gradescope shows the student (results.json's output, as HTML), in the order they read it:
 // the score by group, the diagnosis with its explanation, the failing tests with what was
 // expected, what happened, then the scenes that lost points with their images. Nothing hidden and
@@ -289,7 +307,7 @@ std::string gradescopeHtml(const GradeResult& r)
         }
         if (++shown > 12) continue;
         failing += "<li><b>" + html(t.name) + "</b> " + points(t.score, t.maxScore) + "<pre style=\"white-space:pre-wrap\">" +
-                   html(cleanText(t.output, 1500)) + "</pre></li>\n";
+                   html(cleanText(t.output, 4000)) + "</pre></li>\n";
     }
     if (!failing.empty() || hiddenFailed > 0) {
         o << "<h3>Failing tests</h3><ul>" << failing << "</ul>\n";
@@ -323,6 +341,8 @@ std::string gradescopeHtml(const GradeResult& r)
     }
     if (pictured == 0) o << "<p>None.</p>\n";
     o << "<p>Speed: " << html(speedLine(r)) << ". Seed " << r.seed << ".</p>\n";
+    // Made by rt-grade itself (accuracy_map.cpp): its text is the grader's own, escaped there.
+    if (!r.accuracyMapHtml.empty()) o << svgsAsImages(r.accuracyMapHtml);
     return o.str();
 }
 
@@ -464,9 +484,12 @@ std::string reportFor(const GradeResult& r, bool instructor)
     // A student's order: the score, what the lost points look like, the tests to fix (with the
     // test cases to paste), what went wrong on the way, and only then the images.
     o << "<h2>Groups</h2><table><tr><th>group</th><th>points</th><th></th></tr>\n";
-    for (const GroupTotal& g : r.groups)
+    for (const GroupTotal& g : r.groups) {
+        const std::string counts = groupCounts(r, g.group);
         o << "<tr><td>" << html(toText(g.group)) << "</td><td class=\"" << (g.score >= g.maxScore - 1e-9 ? "full" : "lost") << "\">"
-          << points(g.score, g.maxScore) << "</td><td>" << html(g.title) << "</td></tr>\n";
+          << points(g.score, g.maxScore) << "</td><td>" << html(g.title) << (counts.empty() ? "" : " (" + html(counts) + ")")
+          << "</td></tr>\n";
+    }
     o << "</table>\n";
 
     if (!r.diagnosis.empty()) {

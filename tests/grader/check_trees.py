@@ -71,7 +71,10 @@ def main():
             # trace.cpp is checked only where the tree brings its own: the solution's compiles.
             own_trace = (tree / "trace.cpp").read_text() != solution_trace
             for f in ("intersect.cpp", "trace.cpp") if own_trace else ("intersect.cpp",):
-                r = subprocess.run([args.cxx, "-fsyntax-only", *flags, *defs, *pch[precision], str(tree / f)],
+                # As every tree build compiles it (grader/sdk, cmake/RtTree.cmake): trace.cpp with
+                # rt/trace.hpp, whichever header it includes.
+                extra = ["-include", "rt/trace.hpp"] if f == "trace.cpp" else []
+                r = subprocess.run([args.cxx, "-fsyntax-only", *flags, *defs, *pch[precision], *extra, str(tree / f)],
                                    capture_output=True, text=True)
                 ok = r.returncode == 0
                 if f == "intersect.cpp" and ok != must:

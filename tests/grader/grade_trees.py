@@ -132,7 +132,9 @@ def entry_scene(test, kinds):
 
 
 def matches(rule, score, max_score):
-    if rule == "any":
+    # An entry with no points (a precision scene's variation: a check that holds its public scene)
+    # can be neither short of full nor zero; its effect shows on the scene it holds.
+    if rule == "any" or max_score <= 0:
         return True
     if rule == "full":
         return score >= max_score - FULL_TOLERANCE
