@@ -33,7 +33,9 @@ HANDOUT_NEVER = ["solution/", "tools/", "grader/hidden/", "grader/mistakes/", "g
                  "docs/instructor-guide.md", "docs/speed-vs-accuracy.md",
                  # The instructor's grading page (the catalogue of mistakes, the hidden scenes, the
                  # sandbox): the student's is docs/grading-for-students.md.
-                 "docs/grading.md"]
+                 "docs/grading.md",
+                 # The maintainers' map of the kit (the grader's files, the catalogue's how-to).
+                 "docs/architecture.md"]
 # The kit's README is the instructor's: the handout's README.md is written for the student.
 HANDOUT_README = HERE / "handout-README.md"
 # What the autograder needs to build rt-grade and grade: the kit and the public tests (compiled into
