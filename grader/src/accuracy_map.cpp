@@ -293,15 +293,17 @@ std::string stabilitySvg(const AccuracyMap& map, bool sphere)
 // log10 of x, with zero drawn at `floor`.
 double logOf(double x, double floor) { return std::log10(std::max(x, floor)); }
 
-std::string paretoSvg(const AccuracyMap& map, int shape)
+std::string paretoSvg(const AccuracyMap& map, Routine routine)
 {
-    const char* shapeName = shape == 0 ? "sphere" : "triangle";
+    const std::size_t shape = std::size_t(routine);  // the series' arrays: [0] spheres, [1] triangles
+    const std::string shapeName = shapeOf(routine);
     const double floor = 1e-19;  // the lab's: the oracle's resolution for t
     struct Point { double x, y; std::string label, colour; bool square; };
     std::vector<Point> points;
     for (const LabPoint& p : map.lab)
-        if (p.shape == shapeName && p.relativeTime > 0)
-            points.push_back({p.relativeTime, p.p99RelError, p.variant + " (" + p.precision + ")", "#4a6fa5", p.precision != "float"});
+        if (p.shape == routine && p.relativeTime > 0)
+            points.push_back({p.relativeTime, p.p99RelError, p.variant + " (" + toText(p.precision) + ")", "#4a6fa5",
+                              p.precision != Precision::Float});
     std::vector<const MapSeries*> untimed;
     for (const MapSeries& s : map.series) {
         if (!s.failure.empty() || s.randomRays[shape] == 0 || s.speedNote == "in process") continue;
@@ -378,7 +380,7 @@ AccuracyMap mapAccuracy(const std::vector<MapRoutines>& trees, const MapOptions&
 MapRoutines stableRoutines(bool doublePrecision)
 {
     MapRoutines r;
-    r.who = std::string("the stable forms (") + (doublePrecision ? "double" : "float") + ")";
+    r.who = "the stable forms (" + toText(doublePrecision ? Precision::Double : Precision::Float) + ")";
     r.speedNote = "in process";
     if (doublePrecision) {
         r.spheres = stableSpheres<double>;
@@ -412,7 +414,12 @@ std::vector<LabPoint> readLabAccuracy(const std::string& csvPath)
         if (f.size() != head.size())
             throw std::runtime_error(csvPath + ":" + std::to_string(lineNo) + ": " + std::to_string(f.size()) + " fields, the header has " +
                                      std::to_string(head.size()));
-        LabPoint p{f[column["shape"]], f[column["variant"]], f[column["precision"]], 0, 0, 0};
+        const auto shape = routineOfShape(f[column["shape"]]);
+        const auto precision = precisionFromText(f[column["precision"]]);
+        if (!shape || !precision)
+            throw std::runtime_error(csvPath + ":" + std::to_string(lineNo) + ": shape must be sphere or triangle and "
+                                     "precision float or double, not " + f[column["shape"]] + " and " + f[column["precision"]]);
+        LabPoint p{*shape, f[column["variant"]], *precision, 0, 0, 0};
         try {
             p.p99RelError = std::stod(f[column["p99_rel_error"]]);
             p.nsPerTest = std::stod(f[column["ns_per_test"]]);
@@ -422,10 +429,10 @@ std::vector<LabPoint> readLabAccuracy(const std::string& csvPath)
         if (!(p.nsPerTest > 0)) throw std::runtime_error(csvPath + ":" + std::to_string(lineNo) + ": ns_per_test must be positive");
         points.push_back(p);
     }
-    for (const char* shape : {"sphere", "triangle"}) {
-        const std::string slides = std::string(shape) == "sphere" ? "slides-quadratic" : "slides-area-sum";
+    for (const Routine shape : kRoutines) {
+        const std::string slides = shape == Routine::Sphere ? "slides-quadratic" : "slides-area-sum";
         const auto base = std::find_if(points.begin(), points.end(), [&](const LabPoint& p) {
-            return p.shape == shape && p.variant == slides && p.precision == "float";
+            return p.shape == shape && p.variant == slides && p.precision == Precision::Float;
         });
         if (base == points.end())
             throw std::runtime_error(csvPath + ": no row for " + slides + " in float, which the times are relative to");
@@ -462,7 +469,7 @@ std::string accuracyMapHtml(const AccuracyMap& map)
     o << "; the lab's variants are its own measurements (" << (map.lab.empty() ? std::string("none here") : escaped(source))
       << ": ns per intersection test over the slides' method in float), circles float, squares double.</p>\n";
     if (!map.labProblem.empty()) o << "<p>No lab measurements here: the lab's accuracy.csv was not found or not read.</p>\n";
-    o << paretoSvg(map, 0) << paretoSvg(map, 1);
+    o << paretoSvg(map, Routine::Sphere) << paretoSvg(map, Routine::Triangle);
     return o.str();
 }
 

@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "remote.hpp"
+#include "vocabulary.hpp"
 
 namespace rt::grading {
 
@@ -61,7 +62,9 @@ struct MapSeries {
 
 // A measured point of the lab's accuracy.csv.
 struct LabPoint {
-    std::string shape, variant, precision;
+    Routine shape = Routine::Sphere;  // the routine it is of (the CSV's "sphere" or "triangle")
+    std::string variant;
+    Precision precision = Precision::Float;
     double p99RelError = 0, nsPerTest = 0;
     double relativeTime = 0;  // ns per test over the slides' variant's in float, same shape
 };

@@ -34,6 +34,13 @@ std::optional<Routine> routineFromText(const std::string& text)
 std::string shapeOf(Routine routine) { return routine == Routine::Sphere ? "sphere" : "triangle"; }
 std::string shapesOf(Routine routine) { return shapeOf(routine) + "s"; }
 
+std::optional<Routine> routineOfShape(const std::string& shape)
+{
+    for (Routine r : kRoutines)
+        if (shapeOf(r) == shape) return r;
+    return std::nullopt;
+}
+
 Group groupOf(Routine routine) { return routine == Routine::Sphere ? Group::Sphere : Group::Triangle; }
 
 std::optional<Routine> routineOf(Group group)

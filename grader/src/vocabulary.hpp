@@ -21,6 +21,7 @@ inline constexpr Routine kRoutines[] = {Routine::Sphere, Routine::Triangle};
 std::string toText(Routine routine);  // "intersectSphere", "intersectTriangle"
 std::optional<Routine> routineFromText(const std::string& text);
 std::string shapeOf(Routine routine);   // "sphere", "triangle"
+std::optional<Routine> routineOfShape(const std::string& shape);  // "sphere" -> Routine::Sphere
 std::string shapesOf(Routine routine);  // "spheres", "triangles"
 // A routine's own group (its unit and differential tests), and the routine a group belongs to.
 Group groupOf(Routine routine);

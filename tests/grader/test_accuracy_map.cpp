@@ -158,10 +158,10 @@ TEST_CASE("readLabAccuracy: the accuracy.csv that rt-bench --quick wrote", "[acc
     const std::vector<LabPoint> points = readLabAccuracy(csv);
     CHECK(points.size() == 12);  // 2 sphere and 4 triangle variants, in float and double
     for (const LabPoint& p : points) {
-        INFO(p.shape << " " << p.variant << " " << p.precision);
+        INFO(rt::grading::shapeOf(p.shape) << " " << p.variant << " " << rt::grading::toText(p.precision));
         CHECK(p.relativeTime > 0);
         CHECK(p.p99RelError >= 0);
-        if (p.precision == "float" && (p.variant == "slides-quadratic" || p.variant == "slides-area-sum"))
+        if (p.precision == rt::grading::Precision::Float && (p.variant == "slides-quadratic" || p.variant == "slides-area-sum"))
             CHECK(p.relativeTime == Approx(1.0));
     }
 }
