@@ -147,16 +147,21 @@ std::string htmlLines(const std::string& text)
     return out;
 }
 
-// What was graded: the files, and trace.cpp's lines where it differs from the kit's.
-std::string gradedHtml(const GradeResult& r)
+// What was graded: the files (`files`: Gradescope's page has them from run_autograder, with their
+// place in the upload), and trace.cpp's lines where it differs from the kit's.
+std::string gradedHtml(const GradeResult& r, bool files = true)
 {
     if (r.files.empty()) return "";
-    std::string out = "<p>Graded: ";
-    for (std::size_t i = 0; i < r.files.size(); ++i)
-        out += (i ? ", " : "") + html(r.files[i].name) + " (" + std::to_string(r.files[i].bytes) + " bytes, " +
-               std::to_string(r.files[i].lines) + " lines)";
-    out += r.traceChanged ? ". trace.cpp differs from the kit's:</p><pre>" + html(cleanText(r.traceDiff, 6000)) + "</pre>\n"
-                          : "; trace.cpp is the kit's.</p>\n";
+    std::string out = "<p>";
+    if (files) {
+        out += "Graded: ";
+        for (std::size_t i = 0; i < r.files.size(); ++i)
+            out += (i ? ", " : "") + html(r.files[i].name) + " (" + std::to_string(r.files[i].bytes) + " bytes, " +
+                   std::to_string(r.files[i].lines) + " lines)";
+        out += "; ";
+    }
+    out += r.traceChanged ? "trace.cpp differs from the kit's:</p><pre>" + html(cleanText(r.traceDiff, 6000)) + "</pre>\n"
+                          : "trace.cpp is the kit's.</p>\n";
     return out;
 }
 
@@ -296,7 +301,7 @@ std::string gradescopeHtml(const GradeResult& r)
               << htmlLines(d.explanation) << "</div>\n";
     }
     // run_autograder puts the upload's files (their place in it, size and SHA-256) here.
-    o << "<!-- rt-grade: graded files -->\n" << gradedHtml(r);
+    o << "<!-- rt-grade: graded files -->\n" << gradedHtml(r, false);
     std::string failing;
     int shown = 0, hiddenFailed = 0;
     for (const TestEntry& t : r.tests) {
