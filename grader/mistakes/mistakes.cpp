@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <set>
 #include <sstream>
 
@@ -37,14 +38,17 @@ std::vector<std::string> stringList(const nlohmann::json& j, const char* key, co
     return out;
 }
 
-std::vector<Replacement> parseReplacements(const nlohmann::json& j, const fs::path& file)
+// j[key]: a list of {"from", "to"}, non-empty unless `mayBeEmpty`.
+std::vector<Replacement> parseReplacements(const nlohmann::json& j, const fs::path& file,
+                                           const std::string& key = "replacements", bool mayBeEmpty = false)
 {
-    if (!j.is_object() || !j.contains("replacements") || !j["replacements"].is_array() || j["replacements"].empty())
-        throw MistakeError(file.string() + ": expected a non-empty list \"replacements\" of {\"from\", \"to\"}");
+    if (!j.is_object() || !j.contains(key) || !j[key].is_array() || (j[key].empty() && !mayBeEmpty))
+        throw MistakeError(file.string() + ": expected a " + (mayBeEmpty ? "" : "non-empty ") + "list \"" + key +
+                           "\" of {\"from\", \"to\"}");
     std::vector<Replacement> out;
     int index = 0;
-    for (const auto& r : j["replacements"]) {
-        const std::string where = file.string() + ": replacements[" + std::to_string(index++) + "]";
+    for (const auto& r : j[key]) {
+        const std::string where = file.string() + ": " + key + "[" + std::to_string(index++) + "]";
         if (!r.is_object() || !r.contains("from") || !r["from"].is_string() || !r.contains("to") || !r["to"].is_string())
             throw MistakeError(where + ": expected {\"from\": string, \"to\": string}");
         if (r["from"].get<std::string>().empty()) throw MistakeError(where + ": \"from\" must not be empty");
@@ -103,20 +107,29 @@ std::vector<Mistake> loadMistakes(const std::string& mistakesDir)
     return mistakes;
 }
 
-std::string applyMistake(const Mistake& mistake, const std::string& mistakesDir, const std::string& solutionIntersect)
+namespace {
+
+// `replacements` applied in order to `text` (`target` names it, `key` the list, for messages).
+std::string applied(const std::vector<Replacement>& replacements, const std::string& file, std::string text,
+                    const std::string& key, const std::string& target)
 {
-    const std::string file = (fs::path(mistakesDir) / (mistake.id + ".json")).string();
-    std::string text = solutionIntersect;
-    for (std::size_t i = 0; i < mistake.replacements.size(); ++i) {
-        const Replacement& r = mistake.replacements[i];
+    for (std::size_t i = 0; i < replacements.size(); ++i) {
+        const Replacement& r = replacements[i];
         const std::size_t n = countOccurrences(text, r.from);
         if (n != 1)
-            throw MistakeError(file + ": replacements[" + std::to_string(i) + "].from must occur exactly once in "
-                               "solution/intersect.cpp, but occurs " + std::to_string(n) +
-                               " times (has the solution changed?): \"" + r.from + "\"");
+            throw MistakeError(file + ": " + key + "[" + std::to_string(i) + "].from must occur exactly once in " + target +
+                               ", but occurs " + std::to_string(n) + " times (has the solution changed?): \"" + r.from + "\"");
         text.replace(text.find(r.from), r.from.size(), r.to);
     }
     return text;
+}
+
+}  // namespace
+
+std::string applyMistake(const Mistake& mistake, const std::string& mistakesDir, const std::string& solutionIntersect)
+{
+    return applied(mistake.replacements, (fs::path(mistakesDir) / (mistake.id + ".json")).string(), solutionIntersect,
+                   "replacements", "solution/intersect.cpp");
 }
 
 void writeMistakeTree(const Mistake& mistake, const std::string& mistakesDir, const std::string& solutionDir,
@@ -137,10 +150,17 @@ void writePartialTree(const std::string& srcDir, const std::string& solutionDir,
     const fs::path src(srcDir);
     const fs::path solution(solutionDir);
     std::string intersect;
+    struct Patch {
+        std::vector<Replacement> intersect, trace;
+    };
+    std::optional<Patch> patch;
+    std::string patchFile;
     if (fs::is_regular_file(src / "intersect.cpp")) {
         intersect = readFile(src / "intersect.cpp");
     } else if (fs::is_regular_file(src / "patch.json")) {
-        // A patch is a mistake without a story: replacements on the solution's intersect.cpp.
+        // A patch is a mistake without a story: replacements on the solution's intersect.cpp, and
+        // "trace_replacements" on its trace.cpp; a patch of trace.cpp alone may leave
+        // "replacements" empty.
         const fs::path file = src / "patch.json";
         nlohmann::json j;
         try {
@@ -148,32 +168,22 @@ void writePartialTree(const std::string& srcDir, const std::string& solutionDir,
         } catch (const nlohmann::json::parse_error& e) {
             throw MistakeError(file.string() + ": not valid JSON (" + e.what() + ")");
         }
-        intersect = readFile(solution / "intersect.cpp");
-        // A patch of trace.cpp alone leaves intersect.cpp the solution's: its "replacements" may
-        // then be empty.
-        const bool traceOnly = j.is_object() && j.contains("trace_replacements") && j.contains("replacements") &&
-                               j["replacements"].is_array() && j["replacements"].empty();
-        if (!traceOnly) {
-            Mistake patch;
-            patch.id = "patch";
-            patch.replacements = parseReplacements(j, file);
-            intersect = applyMistake(patch, srcDir, intersect);
-        }
+        const bool tracePatch = j.is_object() && j.contains("trace_replacements");
+        patch = Patch{parseReplacements(j, file, "replacements", tracePatch),
+                      tracePatch ? parseReplacements(j, file, "trace_replacements") : std::vector<Replacement>{}};
+        intersect = applied(patch->intersect, file.string(), readFile(solution / "intersect.cpp"), "replacements",
+                            "solution/intersect.cpp");
+        patchFile = file.string();
     } else {
         throw MistakeError(srcDir + ": expected intersect.cpp or patch.json in it (a partial tree holds intersect.cpp, "
                            "or patch.json with replacements on the solution's, and trace.cpp when it is not the solution's)");
     }
     std::string trace = readFile(fs::is_regular_file(src / "trace.cpp") ? src / "trace.cpp" : solution / "trace.cpp");
-    // A patch may change the solution's trace.cpp too: "trace_replacements", of the same form.
-    if (!fs::is_regular_file(src / "trace.cpp") && fs::is_regular_file(src / "patch.json")) {
-        const fs::path file = src / "patch.json";
-        const nlohmann::json j = nlohmann::json::parse(readFile(file));
-        if (j.contains("trace_replacements")) {
-            Mistake patch;
-            patch.id = "patch";
-            patch.replacements = parseReplacements({{"replacements", j["trace_replacements"]}}, file);
-            trace = applyMistake(patch, srcDir, trace);
-        }
+    if (patch && !patch->trace.empty()) {
+        if (fs::is_regular_file(src / "trace.cpp"))
+            throw MistakeError(patchFile + ": \"trace_replacements\" change the solution's trace.cpp, but " + srcDir +
+                               " has a trace.cpp of its own");
+        trace = applied(patch->trace, patchFile, trace, "trace_replacements", "solution/trace.cpp");
     }
     fs::create_directories(outDir);
     writeFile(fs::path(outDir) / "intersect.cpp", intersect);

@@ -142,3 +142,34 @@ TEST_CASE("writePartialTree: trace.cpp comes from the solution unless the tree h
     CHECK_THAT(errorOf([&] { writePartialTree((dir.path / "solution").string(), "x", (dir.path / "c").string()); }),
                Catch::Contains("expected intersect.cpp or patch.json in it"));
 }
+
+TEST_CASE("writePartialTree: a patch changes the solution's intersect.cpp, its trace.cpp, or trace.cpp alone", "[mistakes]")
+{
+    TempDir dir;
+    dir.write("solution/intersect.cpp", "return std::min(t1, t2);\n");
+    dir.write("solution/trace.cpp", "N = glm::normalize(N);\n");
+    auto tree = [&](const std::string& name, const std::string& patch) {
+        dir.write(name + "/patch.json", patch);
+        return errorOf([&] {
+            writePartialTree((dir.path / name).string(), (dir.path / "solution").string(), (dir.path / (name + "-out")).string());
+        });
+    };
+    CHECK(tree("both", R"({"replacements": [{"from": "min", "to": "max"}],
+                          "trace_replacements": [{"from": "glm::", "to": ""}, {"from": "N = normalize(N);", "to": ""}]})") ==
+          "(no error)");
+    CHECK(rt::readFile(dir.path / "both-out/intersect.cpp") == "return std::max(t1, t2);\n");
+    CHECK(rt::readFile(dir.path / "both-out/trace.cpp") == "\n");
+    CHECK(tree("trace_only", R"({"replacements": [], "trace_replacements": [{"from": "N = ", "to": "M = "}]})") == "(no error)");
+    CHECK(rt::readFile(dir.path / "trace_only-out/intersect.cpp") == "return std::min(t1, t2);\n");
+    CHECK(rt::readFile(dir.path / "trace_only-out/trace.cpp") == "M = glm::normalize(N);\n");
+    // Each error names the list, the entry and the file it was applied to; no tree is written.
+    CHECK_THAT(tree("missing", R"({"replacements": [], "trace_replacements": [{"from": "NOT THERE", "to": "x"}]})"),
+               Catch::Contains("trace_replacements[0].from must occur exactly once in solution/trace.cpp, but occurs 0 times"));
+    CHECK_THAT(tree("not_a_list", R"({"replacements": [], "trace_replacements": "nope"})"),
+               Catch::Contains("expected a non-empty list \"trace_replacements\""));
+    CHECK_THAT(tree("empty", R"({"replacements": []})"), Catch::Contains("expected a non-empty list \"replacements\""));
+    dir.write("own_trace/trace.cpp", "// mine\n");
+    CHECK_THAT(tree("own_trace", R"({"replacements": [], "trace_replacements": [{"from": "N", "to": "M"}]})"),
+               Catch::Contains("has a trace.cpp of its own"));
+    for (const char* name : {"missing", "not_a_list", "empty", "own_trace"}) CHECK_FALSE(fs::exists(dir.path / (std::string(name) + "-out")));
+}
