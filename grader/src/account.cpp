@@ -73,10 +73,20 @@ std::string kindsInWords(const std::vector<RayKind>& kinds)
 std::optional<DiagnosisEntry> routineAccount(const AccountEvidence& in, Routine routine)
 {
     std::vector<std::string> failedTests;
-    int hiddenFailed = 0;
+    int hiddenFailed = 0, stopped = 0;
+    std::string stoppedHow;  // the first crash's or hang's own words ("your intersectTriangle crashed with ...")
     std::vector<RayKind> testKinds;
     for (const TestCaseResult& c : in.cases) {
-        if (c.routine != routine || c.passed || c.processFailed) continue;
+        if (c.routine != routine || c.passed) continue;
+        // A test whose process crashed or hung says nothing of the routine's arithmetic: counted,
+        // with what stopped it.
+        if (c.processFailed) {
+            if (stopped++ == 0) {
+                const std::size_t at = c.output.find("your " + toText(routine));
+                stoppedHow = at == std::string::npos ? "" : c.output.substr(at, c.output.find('\n', at) - at);
+            }
+            continue;
+        }
         // A hidden test is counted, never described: its kinds would say what it asks.
         if (c.hidden) {
             ++hiddenFailed;
@@ -94,7 +104,7 @@ std::optional<DiagnosisEntry> routineAccount(const AccountEvidence& in, Routine 
             counted += t.counted;
             wrong += t.wrong;
         }
-    if (failedTests.empty() && hiddenFailed == 0 && wrong == 0) return std::nullopt;
+    if (failedTests.empty() && hiddenFailed == 0 && wrong == 0 && stopped == 0) return std::nullopt;
 
     DiagnosisEntry e;
     e.routine = routine;
@@ -160,6 +170,12 @@ std::optional<DiagnosisEntry> routineAccount(const AccountEvidence& in, Routine 
         why << "The slides do not cover these inputs: docs/student-guide.md (\"Beyond the slides\") says what to write.\n";
     e.title = toText(routine) + (titleKinds.empty() ? std::string(" fails its tests") : " is wrong on rays " + kindsInWords(titleKinds));
     e.explanation = why.str();
+    if (stopped > 0) {
+        e.title = toText(routine) + " crashes or hangs" + (titleKinds.empty() ? "" : ", and is wrong on rays " + kindsInWords(titleKinds));
+        e.explanation = "It stopped in " + std::to_string(stopped) + " of its tests" +
+                        (stoppedHow.empty() ? std::string(".") : ", the first time so: " + stoppedHow + ".") +
+                        " The report's \"What happened\" lists each.\n" + e.explanation;
+    }
     return e;
 }
 
