@@ -388,7 +388,8 @@ DifferentialResult differential(Routine routine, RemoteTree& submission,
     auto tallyOf = [](std::vector<RayTally>& tallies, RayKind kind) -> RayTally& {
         for (RayTally& t : tallies)
             if (t.kind == kind) return t;
-        tallies.push_back(RayTally{kind});
+        tallies.emplace_back();
+        tallies.back().kind = kind;
         return tallies.back();
     };
     double smallestOverall = std::numeric_limits<double>::infinity();
