@@ -431,7 +431,7 @@ DifferentialResult differential(Routine routine, RemoteTree& submission,
         // The test case to paste is the failing ray with the smallest numbers: the easiest to follow by hand.
         const std::size_t i = smallestIndex;
         const auto [shape, what] = describe(queries[i]);
-        result.firstDisagreement = "on the ray " + describeRay(queries[i].ray) + " and " + what + ", the solution gives " +
+        result.smallestDisagreement = "on the ray " + describeRay(queries[i].ray) + " and " + what + ", the solution gives " +
                                    describeAnswer(expected[i]) + " and yours gives " + describeAnswer(got[i]);
         result.regressionTest = regression(toText(routine), shapeOf(routine), queries[i].ray, shape, what, expected[i], got[i]);
     }
@@ -516,7 +516,7 @@ TestEntry differentialEntry(const DifferentialResult& d, const Rubric& rubric)
         e.reduction = std::to_string(d.disagreements) + " of the " + std::to_string(d.counted) +
                       " clear-cut rays disagree with the solution (" + share + "; " + band + ")";
     if (d.disagreements > 0)
-        e.output += "\nThe wrong ray with the smallest numbers: " + d.firstDisagreement +
+        e.output += "\nThe wrong ray with the smallest numbers: " + d.smallestDisagreement +
                     "\nAs a test case to paste into a test file:\n" + d.regressionTest;
     return e;
 }

@@ -26,7 +26,7 @@ struct DifferentialResult {
     long counted = 0;     // clear-cut, where the solution agrees with the exact answer
     long disagreements = 0;
     long edgeDisagreements = 0;
-    std::string firstDisagreement;  // the wrong ray with the smallest numbers, in words
+    std::string smallestDisagreement;  // the wrong ray with the smallest numbers, in words
     std::string regressionTest;     // a ready-to-paste Catch2 TEST_CASE of that ray
     std::string failure;            // the tree's process failed (crash, hang)
     long solutionOff = 0;           // clear-cut rays where the solution itself is off (calibration)

@@ -83,10 +83,12 @@ void gradeStages(const Run& run, GradeResult& result)
     result.traceDiff = build.traceDiff;
     result.compileSeconds = build.compileSeconds;
     result.solutionBuildSeconds = build.solutionBuildSeconds;
-    if (opts.seeds > 0 && !opts.fullFirstSeed) {
-        const SeedsOutcome seeds = gradeSeeds(run, builds, nullptr, 0, run.folder->root() + "/seeds");
+    auto takeSeeds = [&](const SeedsOutcome& seeds) {
         result.seedScores = seeds.scores;
         result.seededMaxScore = seeds.maxScore;
+    };
+    if (opts.seeds > 0 && !opts.fullFirstSeed) {
+        takeSeeds(gradeSeeds(run, builds, nullptr, 0, run.folder->root() + "/seeds"));
         return;
     }
     step(run, "rendering the scenes");
@@ -126,10 +128,7 @@ void gradeStages(const Run& run, GradeResult& result)
     result.diagnosisSeconds = diagnosis.seconds;
     if (opts.seeds > 0) {
         step(run, "grading the further seeds");
-        const SeedsOutcome seeds =
-            gradeSeeds(run, builds, &scenes, tests.differentialScore, run.folder->root() + "/further-seeds");
-        result.seedScores = seeds.scores;
-        result.seededMaxScore = seeds.maxScore;
+        takeSeeds(gradeSeeds(run, builds, &scenes, tests.differentialScore, run.folder->root() + "/further-seeds"));
     }
 }
 

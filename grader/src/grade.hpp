@@ -68,7 +68,6 @@ struct SceneEntry {
     std::string description;
     int hiddenNumber = 0;       // hidden scenes are "hidden scene: N" in what a student sees
     double score = 0, maxScore = 0;
-    std::optional<double> imageScore;  // the image's own score, before a public scene is held to its variation
     double share = 0;           // of full marks its image earns (before any hold), whatever its points
     double fraction = 1;        // of differing pixels against the truth
     double maxDifference = 0;

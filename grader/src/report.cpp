@@ -18,7 +18,6 @@ namespace {
 
 std::string points(double score, double max) { return format("%.1f", score) + "/" + format("%.1f", max); }
 
-std::string pct(double fraction) { return percent(fraction); }
 
 std::string sceneLabel(const SceneEntry& s)
 {
@@ -37,14 +36,14 @@ std::string sceneLine(const SceneEntry& s)
         line = s.problem;
         return line;
     } else {
-        line = pct(s.fraction) + " of the object pixels differ from " + s.truthName;
+        line = percent(s.fraction) + " of the object pixels differ from " + s.truthName;
         if (s.floatVsDouble) {
-            line += " (the float solution itself: " + pct(*s.floatVsDouble) + ")";
+            line += " (the float solution itself: " + percent(*s.floatVsDouble) + ")";
             if (s.outline && s.floatOutline)
-                line += "; outline: " + pct(*s.outline) + " of the object pixels show an object in one image only (the "
-                        "float solution: " + pct(*s.floatOutline) + ")";
+                line += "; outline: " + percent(*s.outline) + " of the object pixels show an object in one image only (the "
+                        "float solution: " + percent(*s.floatOutline) + ")";
             if (s.rightWhereFloatWrong)
-                line += "; where it is wrong you are right on " + pct(*s.rightWhereFloatWrong) +
+                line += "; where it is wrong you are right on " + percent(*s.rightWhereFloatWrong) +
                         format(" (bonus %.2f)", s.bonus);
         }
     }
@@ -111,8 +110,8 @@ std::string diagnosisLine(const DiagnosisEntry& d)
     if (!d.catalogued()) return d.title;
     std::string line = d.culprit() + ": your " + (d.routine ? shapesOf(*d.routine) : std::string("images")) + " look like '" +
                        d.title + "'";
-    if (d.imageAgreement) line += ": " + pct(*d.imageAgreement) + " of the pixels that differ agree with it";
-    if (d.testAgreement) line += (d.imageAgreement ? ", and " : ": ") + pct(*d.testAgreement) + " of the failing tests match";
+    if (d.imageAgreement) line += ": " + percent(*d.imageAgreement) + " of the pixels that differ agree with it";
+    if (d.testAgreement) line += (d.imageAgreement ? ", and " : ": ") + percent(*d.testAgreement) + " of the failing tests match";
     return line;
 }
 
@@ -406,7 +405,8 @@ std::string resultsJson(const GradeResult& r)
                                       {"float_vs_double", orNull(s.floatVsDouble)}, {"rendered", s.rendered}, {"bonus", s.bonus},
                                       {"outline", orNull(s.outline)}, {"float_outline", orNull(s.floatOutline)},
                                       {"right_where_float_wrong", orNull(s.rightWhereFloatWrong)},
-                                      {"image_score", orNull(s.imageScore, 1000)}};
+                                      // The image's own score, before a public scene is held to its variation.
+                                      {"image_score", std::round((s.share * s.maxScore + s.bonus) * 1000) / 1000}};
     }
     for (const TestEntry& t : r.tests) {
         std::string output = t.output;

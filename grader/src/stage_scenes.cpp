@@ -215,13 +215,13 @@ std::string referenceNote(const Rendered& sol, const SceneJob& job, double thres
 
 double pointsFor(const Rubric& rubric, const SceneJob& job)
 {
-    if (job.kind == SceneKind::Variation)
-        return job.group == Group::Stability ? rubric.stabilityVariationPoints : rubric.variationPoints;
-    if (job.group == Group::Stability) return rubric.stabilityScenePoints;
-    if (job.kind == SceneKind::Public && rubric.sceneOverrides.count(job.name)) return rubric.sceneOverrides.at(job.name);
-    return job.kind == SceneKind::Hidden ? rubric.hiddenScenePoints
-           : job.kind == SceneKind::Variation ? rubric.variationPoints
-                                              : rubric.scenePoints;
+    const bool precision = job.group == Group::Stability;
+    switch (job.kind) {
+    case SceneKind::Variation: return precision ? rubric.stabilityVariationPoints : rubric.variationPoints;
+    case SceneKind::Hidden: return precision ? rubric.stabilityScenePoints : rubric.hiddenScenePoints;
+    case SceneKind::Public: break;
+    }
+    return rubric.publicScenePoints(job.name);  // the preview's and the catalogue's rule too
 }
 
 // A public scene's reference image is in every student's hands and could be replayed: a public
@@ -235,7 +235,6 @@ void holdPublicScenesToVariations(std::vector<SceneEntry>& scenes)
     // must not see each seed's variation moved twice into its points.
     auto share = [](const SceneEntry& s) { return std::min(1.0, 2 * s.share); };
     for (SceneEntry& s : scenes) {
-        s.imageScore = s.score;
         if (s.kind != SceneKind::Public || s.score <= 0) continue;
         for (const SceneEntry& v : scenes) {
             if (v.kind != SceneKind::Variation || v.name != s.name) continue;
@@ -295,7 +294,6 @@ struct RenderedScene {
         Comparison subVsSol;
     };
     std::optional<Images> images;  // a fixed scene that rendered, not a precision one
-    bool within() const { return !(entry.score < entry.maxScore - 1e-9); }
 };
 
 // Renders one scene with both trees, compares and scores it. `hiddenNumber`: what a hidden scene
@@ -443,7 +441,6 @@ SceneOutcome renderAll(const Run& run, const Builds& builds, std::vector<SceneJo
         RenderedScene r = renderJob(run, builds, job, buildProblem, job.kind == SceneKind::Hidden ? hiddenCount : 0,
                                     outcome.renderTimeouts >= 2, outDir);
         if (r.timedOut) ++outcome.renderTimeouts;
-        if (!r.entry.rendered) outcome.allWithin = false;
         outcome.events.insert(outcome.events.end(), r.events.begin(), r.events.end());
         if (r.images) {
             const std::string tag = sceneTag(job);
